@@ -18,7 +18,7 @@ def shared_data_or_skip(*parts: str) -> Path:
     """Return ``../shared/data/<parts>``, or skip the test with a reason when it is absent."""
     path = SHARED_DATA.joinpath(*parts)
     if not path.exists():
-        pytest.skip(f"real test material not available: {path} is absent (it lives outside the repo)")
+        pytest.skip(f"real test material not available: {path} is absent (kept outside the repo)")
     return path
 
 
