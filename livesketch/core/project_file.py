@@ -1,0 +1,408 @@
+"""Save and load ``*.livesketch`` project files (DESIGN.md "File formats").
+
+One JSON document with ``"format": "livesketch.project"`` and an integer ``"version"``.
+The video is referenced by a path relative to the project file, never embedded. Loading
+validates every field and names the bad one (``sketch.strokes[3].points: expected a
+list of [x, y]``); saving writes a temporary file and renames it over the old one.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from livesketch.core.atomic import atomic_write_text
+from livesketch.core.errors import ProjectError
+from livesketch.core.model import (
+    STROKE_ROLES,
+    Binding,
+    ControlPoint,
+    ExportSettings,
+    Joint,
+    Keyframe,
+    Layer,
+    Motion,
+    MotionAdjust,
+    Pin,
+    Project,
+    Sketch,
+    Stroke,
+    Track,
+    VideoRef,
+)
+
+FORMAT = "livesketch.project"
+VERSION = 1
+#: Project files larger than this are refused before parsing (a real one is a few MB).
+MAX_BYTES = 256 * 2**20
+
+
+# --------------------------------------------------------------------- writing
+
+
+def _round(values: np.ndarray, digits: int = 4) -> list:
+    return np.round(np.asarray(values, dtype=np.float64), digits).tolist()
+
+
+def _relative_video_path(video_path: str, project_path: Path) -> str:
+    path = Path(video_path)
+    if not path.is_absolute():
+        return path.as_posix()
+    try:
+        return Path(os.path.relpath(path, project_path.parent.resolve())).as_posix()
+    except ValueError:  # another drive on Windows: keep it absolute
+        return path.as_posix()
+
+
+def project_to_dict(project: Project, project_path: Path | None = None) -> dict[str, Any]:
+    """The JSON-ready form of ``project``; video paths relative to ``project_path``'s folder."""
+
+    def video_path(path: str) -> str:
+        return path if project_path is None else _relative_video_path(path, Path(project_path))
+
+    motions = []
+    for m in project.motions:
+        points = []
+        for p in m.points:
+            entry: dict[str, Any] = {
+                "id": p.id, "name": p.name, "color": p.color,
+                "keyframes": {str(k.frame): [k.x, k.y] for k in
+                              sorted(p.keyframes.values(), key=lambda k: k.frame)},
+            }
+            if p.track is not None:
+                entry["track"] = _round(p.track.positions)
+                entry["visible"] = p.track.visible.tolist()
+                entry["cost"] = float(p.track.cost)
+            points.append(entry)
+        v = m.video
+        motions.append({
+            "id": m.id,
+            "video": {"path": video_path(v.path), "fps": v.fps, "width": v.width,
+                      "height": v.height, "frames": v.frames},
+            "points": points,
+        })
+    s = project.sketch
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "motions": motions,
+        "sketch": {
+            "width": s.width, "height": s.height, "source": s.source,
+            "layers": [{"id": la.id, "name": la.name, "color": la.color, "z": la.z,
+                        "motion_id": la.motion_id} for la in s.layers],
+            "strokes": [{"id": st.id, "points": _round(st.points), "color": st.color,
+                         "width": st.width, "role": st.role, "rigidity": st.rigidity,
+                         "layer_id": st.layer_id, "closed": st.closed} for st in s.strokes],
+        },
+        "bindings": [{"motion_id": b.motion_id, "point_id": b.point_id, "x": b.x, "y": b.y,
+                      "user_set": b.user_set} for b in project.bindings],
+        "pins": [{"id": p.id, "x": p.x, "y": p.y} for p in project.pins],
+        "joints": [{"id": j.id, "layer_a": j.layer_a, "layer_b": j.layer_b, "x": j.x, "y": j.y,
+                    "auto": j.auto} for j in project.joints],
+        "auto_joints": project.auto_joints,
+        "adjust": {str(mid): {"scale": a.scale, "rotation": a.rotation, "offset": list(a.offset),
+                              "start": a.start, "end": a.end, "speed": a.speed, "loop": a.loop,
+                              "loop_blend": a.loop_blend, "smoothing": a.smoothing}
+                   for mid, a in sorted(project.adjust.items())},
+        "reference_frame": project.reference_frame,
+        "export": vars(project.export).copy(),
+    }
+
+
+def save_project(project: Project, path: str | os.PathLike[str]) -> None:
+    """Write ``project`` to ``path`` atomically (a crash never leaves half a file).
+
+    Raises
+    ------
+    ProjectError
+        When the file cannot be written (the old file, if any, is untouched).
+    """
+    path = Path(path)
+    text = json.dumps(project_to_dict(project, path), indent=1, allow_nan=False)
+    try:
+        atomic_write_text(path, text)
+    except OSError as exc:
+        raise ProjectError(f"could not save the project to {path}: {exc.strerror or exc}") from exc
+
+
+# --------------------------------------------------------------------- reading
+
+
+class _Reader:
+    """Typed access to a JSON value that names the field in every error."""
+
+    def __init__(self, value: Any, where: str) -> None:
+        self.value = value
+        self.where = where
+
+    def fail(self, why: str) -> ProjectError:
+        return ProjectError(f"{self.where}: {why}")
+
+    def __getitem__(self, key: str) -> _Reader:
+        if not isinstance(self.value, dict):
+            raise self.fail("expected an object")
+        if key not in self.value:
+            raise ProjectError(f"{self._join(key)}: missing")
+        return _Reader(self.value[key], self._join(key))
+
+    def get(self, key: str, default: Any) -> _Reader:
+        if not isinstance(self.value, dict):
+            raise self.fail("expected an object")
+        return _Reader(self.value.get(key, default), self._join(key))
+
+    def _join(self, key: str) -> str:
+        return key if not self.where else f"{self.where}.{key}"
+
+    def items(self) -> list[_Reader]:
+        if not isinstance(self.value, list):
+            raise self.fail("expected a list")
+        return [_Reader(v, f"{self.where}[{i}]") for i, v in enumerate(self.value)]
+
+    def mapping(self) -> dict[str, _Reader]:
+        if not isinstance(self.value, dict):
+            raise self.fail("expected an object")
+        return {k: _Reader(v, f"{self.where}.{k}") for k, v in self.value.items()}
+
+    def int(self, minimum: int | None = None) -> int:
+        v = self.value
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise self.fail(f"expected a whole number, got {json.dumps(v)[:40]}")
+        if minimum is not None and v < minimum:
+            raise self.fail(f"must be at least {minimum}, got {v}")
+        return v
+
+    def float(self, minimum: float | None = None, positive: bool = False) -> float:
+        v = self.value
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise self.fail(f"expected a finite number, got {json.dumps(v)[:40]}")
+        if positive and v <= 0:
+            raise self.fail(f"must be positive, got {v}")
+        if minimum is not None and v < minimum:
+            raise self.fail(f"must be at least {minimum}, got {v}")
+        return float(v)
+
+    def str(self) -> str:
+        if not isinstance(self.value, str):
+            raise self.fail(f"expected text, got {json.dumps(self.value)[:40]}")
+        return self.value
+
+    def bool(self) -> bool:
+        if not isinstance(self.value, bool):
+            raise self.fail(f"expected true or false, got {json.dumps(self.value)[:40]}")
+        return self.value
+
+    def xy(self) -> tuple[float, float]:
+        v = self.value
+        if not (isinstance(v, list) and len(v) == 2):
+            raise self.fail("expected [x, y]")
+        x, y = _Reader(v[0], self.where).float(), _Reader(v[1], self.where).float()
+        return x, y
+
+    def points(self, min_count: int = 0) -> np.ndarray:
+        v = self.value
+        try:
+            arr = np.asarray(v, dtype=np.float64)
+        except (TypeError, ValueError):
+            arr = None
+        bad_shape = arr is None or (arr.size > 0 and (arr.ndim != 2 or arr.shape[1] != 2))
+        if not isinstance(v, list) or bad_shape:
+            raise self.fail("expected a list of [x, y]")
+        arr = arr.reshape(-1, 2)
+        if not np.isfinite(arr).all():
+            raise self.fail("every coordinate must be a finite number")
+        if len(arr) < min_count:
+            raise self.fail(f"expected at least {min_count} points")
+        return arr
+
+
+def _color(r: _Reader) -> str:
+    c = r.str()
+    if not (c.startswith("#") and len(c) in (7, 9)):
+        raise r.fail(f"expected a colour like #rrggbb, got {c!r}")
+    try:
+        int(c[1:], 16)
+    except ValueError:
+        raise r.fail(f"expected a colour like #rrggbb, got {c!r}") from None
+    return c
+
+
+def _read_point(r: _Reader, n_frames: int) -> ControlPoint:
+    pid = r["id"].int(minimum=0)
+    keyframes: dict[int, Keyframe] = {}
+    for key, kr in r["keyframes"].mapping().items():
+        try:
+            frame = int(key)
+        except ValueError:
+            raise kr.fail("keyframes are keyed by frame number") from None
+        if frame < 0 or (n_frames and frame >= n_frames):
+            raise kr.fail(f"frame {frame} is outside the video's {n_frames} frames")
+        x, y = kr.xy()
+        keyframes[frame] = Keyframe(frame, x, y)
+    if not keyframes:
+        raise r["keyframes"].fail("a control point needs at least one keyframe")
+    track = None
+    if isinstance(r.value, dict) and "track" in r.value:
+        positions = r["track"].points()
+        visible_r = r["visible"]
+        visible = visible_r.value
+        if not (isinstance(visible, list) and all(isinstance(v, bool) for v in visible)):
+            raise visible_r.fail("expected a list of true/false")
+        if len(visible) != len(positions):
+            raise visible_r.fail(f"expected {len(positions)} entries, one per track position")
+        if n_frames and len(positions) != n_frames:
+            raise r["track"].fail(f"expected {n_frames} positions, one per video frame")
+        track = Track(positions, np.array(visible, dtype=bool), r.get("cost", 0.0).float())
+    return ControlPoint(pid, name=r.get("name", "").str(), color=_color(r.get("color", "#e6194b")),
+                        keyframes=keyframes, track=track)
+
+
+def _unique(ids: list[int], r: _Reader, what: str) -> None:
+    seen: set[int] = set()
+    for i, x in enumerate(ids):
+        if x in seen:
+            raise ProjectError(f"{r.where}[{i}].id: {what} id {x} is used twice")
+        seen.add(x)
+
+
+def project_from_dict(data: Any, project_path: Path | None = None) -> Project:
+    """Validate ``data`` and build a Project; raises ProjectError naming the bad field."""
+    root = _Reader(data, "")
+    if not isinstance(data, dict):
+        raise ProjectError("not a Live Sketch project: the file does not hold a JSON object")
+    if data.get("format") != FORMAT:
+        raise ProjectError(f"not a Live Sketch project: 'format' should be {FORMAT!r}")
+    version = root["version"].int(minimum=1)
+    if version > VERSION:
+        raise ProjectError(
+            f"this project was saved by a newer Live Sketch (file version {version}; this "
+            f"program reads up to version {VERSION}). Update Live Sketch to open it."
+        )
+    base = Path(project_path).parent if project_path is not None else None
+
+    motions = []
+    for mr in root.get("motions", []).items():
+        vr = mr["video"]
+        path = vr["path"].str()
+        if base is not None and not Path(path).is_absolute():
+            path = os.path.normpath(base / path)
+        video = VideoRef(path, vr.get("fps", 0.0).float(minimum=0), vr.get("width", 0).int(0),
+                         vr.get("height", 0).int(0), vr.get("frames", 0).int(0))
+        points_r = mr.get("points", [])
+        points = [_read_point(pr, video.frames) for pr in points_r.items()]
+        _unique([p.id for p in points], points_r, "control point")
+        motions.append(Motion(mr["id"].int(minimum=0), video, points))
+    _unique([m.id for m in motions], root.get("motions", []), "motion")
+
+    sr = root["sketch"]
+    layers_r = sr.get("layers", [{"id": 0}])
+    layers = [Layer(lr["id"].int(0), name=lr.get("name", "").str(),
+                    color=_color(lr.get("color", "#1f77b4")), z=lr.get("z", 0).int(),
+                    motion_id=lr.get("motion_id", 0).int(0)) for lr in layers_r.items()]
+    if not layers:
+        raise layers_r.fail("a drawing needs at least one layer")
+    _unique([la.id for la in layers], layers_r, "layer")
+    layer_ids = {la.id for la in layers}
+    strokes = []
+    strokes_r = sr.get("strokes", [])
+    for st in strokes_r.items():
+        role = st.get("role", "normal").str()
+        if role not in STROKE_ROLES:
+            raise st["role"].fail(f"expected one of {', '.join(STROKE_ROLES)}, got {role!r}")
+        layer_id = st.get("layer_id", layers[0].id).int()
+        if layer_id not in layer_ids:
+            raise st["layer_id"].fail(f"there is no layer {layer_id}")
+        strokes.append(Stroke(
+            st["id"].int(0), st["points"].points(min_count=1), _color(st.get("color", "#000000")),
+            st.get("width", 2.0).float(positive=True), role,
+            st.get("rigidity", 1.0).float(minimum=1.0), layer_id, st.get("closed", False).bool(),
+        ))
+    _unique([s.id for s in strokes], strokes_r, "stroke")
+    sketch = Sketch(sr.get("width", 512.0).float(positive=True),
+                    sr.get("height", 512.0).float(positive=True), strokes, layers,
+                    sr.get("source", "").str())
+
+    motion_ids = {m.id for m in motions}
+    bindings = []
+    for br in root.get("bindings", []).items():
+        mid = br["motion_id"].int(0)
+        if mid not in motion_ids:
+            raise br["motion_id"].fail(f"there is no motion {mid}")
+        pid = br["point_id"].int(0)
+        if pid not in {p.id for p in next(m for m in motions if m.id == mid).points}:
+            raise br["point_id"].fail(f"motion {mid} has no control point {pid}")
+        bindings.append(Binding(mid, pid, br["x"].float(), br["y"].float(),
+                                br.get("user_set", False).bool()))
+    pins = [Pin(pr["id"].int(0), pr["x"].float(), pr["y"].float())
+            for pr in root.get("pins", []).items()]
+    joints = []
+    for jr in root.get("joints", []).items():
+        a, b = jr["layer_a"].int(), jr["layer_b"].int()
+        for key, lid in (("layer_a", a), ("layer_b", b)):
+            if lid not in layer_ids:
+                raise jr[key].fail(f"there is no layer {lid}")
+        joints.append(Joint(jr["id"].int(0), a, b, jr["x"].float(), jr["y"].float(),
+                            jr.get("auto", True).bool()))
+    adjust = {}
+    for key, ar in root.get("adjust", {}).mapping().items():
+        try:
+            mid = int(key)
+        except ValueError:
+            raise ar.fail("adjustments are keyed by motion id") from None
+        end = ar.get("end", -1).int()
+        start = ar.get("start", 0).int(0)
+        if end != -1 and end < start:
+            raise ar["end"].fail(f"the frame range {start}..{end} is empty")
+        adjust[mid] = MotionAdjust(
+            ar.get("scale", 1.0).float(positive=True), ar.get("rotation", 0.0).float(),
+            ar.get("offset", [0.0, 0.0]).xy(), start, end,
+            ar.get("speed", 1.0).float(positive=True),
+            ar.get("loop", False).bool(), ar.get("loop_blend", 8).int(0),
+            min(1.0, ar.get("smoothing", 0.0).float(minimum=0.0)),
+        )
+    er = root.get("export", {})
+    export = ExportSettings(
+        er.get("path", "").str(), er.get("scale", 1.0).float(positive=True),
+        er.get("width", 0).int(0), er.get("fps", 0.0).float(minimum=0.0),
+        er.get("background", "#ffffff").str(), er.get("loop_count", 0).int(0),
+        er.get("svg_precision", 0.1).float(positive=True),
+    )
+    return Project(motions, sketch, bindings, pins, joints, root.get("auto_joints", True).bool(),
+                   adjust, root.get("reference_frame", 0).int(0), export)
+
+
+def load_project(path: str | os.PathLike[str]) -> Project:
+    """Read and validate a project file.
+
+    Raises
+    ------
+    ProjectError
+        Missing or unreadable file, invalid JSON, a newer version, or any invalid field
+        (the message names the field and says why).
+    """
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        if size > MAX_BYTES:
+            raise ProjectError(f"{path} is {size / 2**20:.0f} MB, too large to be a project file")
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise ProjectError(f"there is no project file at {path}") from None
+    except IsADirectoryError:
+        raise ProjectError(f"{path} is a folder, not a project file") from None
+    except OSError as exc:
+        raise ProjectError(f"could not read {path}: {exc.strerror or exc}") from exc
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise ProjectError(f"{path} is not a Live Sketch project (it is not text)") from None
+    except json.JSONDecodeError as exc:
+        raise ProjectError(
+            f"{path} is not a valid project file: broken JSON at line {exc.lineno}, "
+            f"column {exc.colno} ({exc.msg})"
+        ) from None
+    return project_from_dict(data, path)
