@@ -1,0 +1,7 @@
+"""``python -m livesketch`` is the ``livesketch`` command."""
+
+import sys
+
+from livesketch.cli import main
+
+sys.exit(main())

@@ -1,0 +1,83 @@
+"""The main job: ``livesketch [PROJECT]`` and ``livesketch --example``.
+
+With a display it opens the app. Without one (a server, CI, ``--headless``) it renders
+the project's animation to a file and prints the path, so the same command shows a new
+user what Live Sketch does wherever they run it.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from livesketch.core.errors import LiveSketchError
+
+NAME = "app"
+HELP = "open the app (the default when no subcommand is given)"
+DESCRIPTION = (
+    "Open Live Sketch with PROJECT, or with the bundled example (--example). Where there "
+    "is no display, or with --headless, render the animation to a file instead and print "
+    "its path."
+)
+ORDER = 0
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("project", nargs="?", help="a .livesketch project to open")
+    parser.add_argument("--example", action="store_true",
+                        help="open the bundled example (a swimming fish and its sketch)")
+    parser.add_argument("--headless", action="store_true",
+                        help="do not open a window: render the animation to a file")
+    parser.add_argument("--out", default=None,
+                        help="where the headless render goes (default: livesketch-example.gif "
+                             "in the current folder, or PROJECT beside the project)")
+
+
+def has_display() -> bool:
+    """True where a Qt window can be shown."""
+    if os.environ.get("QT_QPA_PLATFORM", "") in ("offscreen", "minimal"):
+        return False
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
+
+
+def _default_out(args) -> Path:
+    if args.out:
+        return Path(args.out)
+    if args.project:
+        return Path(args.project).with_suffix(".gif")
+    return Path.cwd() / "livesketch-example.gif"
+
+
+def run_headless(args) -> int:
+    """Render the example (or the project) to a file and print its path."""
+    from livesketch import pipeline
+
+    out = _default_out(args)
+    if args.project:
+        from livesketch.core.project_file import load_project
+
+        project = load_project(args.project)
+        print(f"Rendering {args.project} ...", file=sys.stderr)
+    else:
+        project = pipeline.example_project()
+        print("Rendering the bundled example (a swimming fish) ...", file=sys.stderr)
+    written = pipeline.render_project(project, out)
+    print(written)
+    return 0
+
+
+def run(args) -> int:
+    if args.project and args.example:
+        raise LiveSketchError("give either a project or --example, not both")
+    if args.project and not Path(args.project).exists():
+        raise LiveSketchError(f"there is no project file at {args.project}")
+    if not args.example and not args.project and not has_display():
+        args.example = True
+    if args.headless or not has_display():
+        return run_headless(args)
+    from livesketch.ui.app import run_app
+
+    return run_app(args.project, example=args.example)
