@@ -1,0 +1,344 @@
+"""Stroke-preserving ARAP over one or several layer meshes tied by joints.
+
+Each layer is its own mesh; its unknowns are the mesh vertices followed by the samples of
+its deformable strokes. Triangle weight groups are global: group 0 the mesh (E0), group 1
+the link triangles (gamma_l), group ``2 + s`` the sketch triangles of stroke ``s``
+(gamma_s times that stroke's rigidity).
+
+Solve order. Step 1 is singular for a layer held by fewer than two points, so layers are
+solved in tiers, decided once at precompute:
+
+1. every layer held by at least two of its own control points is solved in one coupled
+   system, in which a joint between two of them is one shared constraint (the two
+   layers' barycentric points must coincide);
+2. then, repeatedly, the layers held by at least two points counting joints to layers
+   already solved (a joint's position is then known and acts as a control point) are
+   solved together the same way, so they stay attached exactly;
+3. when no layer qualifies, the one held by the most points (one at most) is moved by
+   translation with that point (its control point or joint), or stays at rest if it has
+   none, and the tiers continue from there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from livesketch.core.errors import DeformError
+from livesketch.deform.arap import ArapSystem
+from livesketch.deform.locate import locate, nearest_in_mesh
+from livesketch.deform.strokes import link_triangles, sketch_triangles
+
+GAMMA_LINK = 0.01
+GAMMA_SKETCH = 1.0
+
+
+@dataclass
+class LayerMesh:
+    """One layer's mesh and the evenly spaced samples of its deformable strokes.
+
+    Attributes
+    ----------
+    V : ndarray, shape (n, 2)
+    F : ndarray of int, shape (m, 3)
+    samples : list of ndarray, each shape (k_i, 2)
+        Samples of each deformable stroke of this layer (empty for plain ARAP).
+    stroke_ids : list of int
+        Global index of each of those strokes (its rigidity and sketch group).
+    closed : list of bool
+    """
+
+    V: np.ndarray
+    F: np.ndarray
+    samples: list[np.ndarray] = field(default_factory=list)
+    stroke_ids: list[int] = field(default_factory=list)
+    closed: list[bool] = field(default_factory=list)
+
+    @property
+    def n_mesh(self) -> int:
+        return len(self.V)
+
+    @property
+    def n_samples(self) -> int:
+        return int(sum(len(s) for s in self.samples))
+
+
+@dataclass
+class _Anchor:
+    layer: int
+    verts: np.ndarray  # (3,) layer-local vertex ids
+    bary: np.ndarray  # (3,)
+
+    def position(self, U: np.ndarray) -> np.ndarray:
+        return self.bary @ U[self.verts]
+
+
+@dataclass
+class _Tier:
+    layers: list[int]
+    system: ArapSystem | None
+    offsets: dict[int, int]
+    rows: list[tuple]  # ("handle", h) | ("fixed", anchor) | ("pair",) | ("none",)
+
+
+class LayeredRig:
+    """Precomputed stroke-preserving ARAP for layers, control points and joints.
+
+    Parameters
+    ----------
+    layers : list of LayerMesh
+        In z-order (first drawn first).
+    handles : ndarray, shape (H, 2)
+        Rest positions of control points and pins (pins are handles whose target never
+        changes; the caller gives them constant targets).
+    handle_names : list of str, length H
+        Used in error messages ("control point 3").
+    joints : list of (layer_a, layer_b, point (2,))
+        Points tying two layers together; each must be inside both meshes.
+    handle_layers : ndarray of int, shape (H,), optional
+        Layer of each handle; by default the topmost layer whose mesh contains it.
+    rigidity : ndarray, shape (S,), optional
+        Rigidity multiplier (>= 1) of every stroke, by global stroke index.
+    gamma_link, gamma_sketch : float
+        Weights of Eq. 3.
+
+    Raises
+    ------
+    DeformError
+        A handle outside every mesh (named), a joint outside one of its layers, handles
+        that over-constrain the mesh, or a rigidity below 1.
+    """
+
+    def __init__(self, layers, handles, handle_names=None, joints=(), handle_layers=None,
+                 rigidity=None, gamma_link=GAMMA_LINK, gamma_sketch=GAMMA_SKETCH) -> None:
+        self.layers = list(layers)
+        self.handles = np.asarray(handles, dtype=np.float64).reshape(-1, 2)
+        H = len(self.handles)
+        self.names = list(handle_names) if handle_names is not None else [str(i) for i in range(H)]
+        n_strokes = 1 + max([s for L in self.layers for s in L.stroke_ids], default=-1)
+        self.gamma_link, self.gamma_sketch = float(gamma_link), float(gamma_sketch)
+        self.rigidity = np.ones(n_strokes)
+        if rigidity is not None:
+            self.rigidity = self._check_rigidity(rigidity, n_strokes)
+        if not np.all(np.isfinite(self.handles)):
+            raise DeformError("control point rest positions must be finite numbers")
+        self._build_layers()
+        self.anchors = [self._anchor_handle(h, handle_layers) for h in range(H)]
+        self.joints = [self._anchor_joint(j, a, b, p) for j, (a, b, p) in enumerate(joints)]
+        self.joint_points = [np.asarray(p, dtype=np.float64) for _, _, p in joints]
+        self._schedule()
+
+    # -- construction ---------------------------------------------------------------
+    def _check_rigidity(self, rigidity, n_strokes) -> np.ndarray:
+        r = np.asarray(rigidity, dtype=np.float64).reshape(-1)
+        if r.size < n_strokes:
+            raise DeformError(f"expected a rigidity for each of {n_strokes} strokes, got {r.size}")
+        if not np.all(np.isfinite(r)) or np.any(r < 1.0):
+            bad = np.nonzero(~(np.isfinite(r) & (r >= 1.0)))[0]
+            raise DeformError(f"stroke rigidity must be a number >= 1 (strokes {bad.tolist()})")
+        return r
+
+    def _weights(self) -> np.ndarray:
+        return np.concatenate([[1.0, self.gamma_link], self.gamma_sketch * self.rigidity])
+
+    def _build_layers(self) -> None:
+        self._X, self._tris, self._groups, self._sample_loc = [], [], [], []
+        for L in self.layers:
+            X = [L.V]
+            tris = [L.F]
+            groups = [np.zeros(len(L.F), dtype=np.int64)]
+            if L.samples:
+                S = np.vstack(L.samples)
+                t, b, _ = nearest_in_mesh(L.V, L.F, S)
+                self._sample_loc.append((t, b))
+                X.append(S)
+                link = link_triangles(t, L.F, L.n_mesh)
+                tris.append(link)
+                groups.append(np.ones(len(link), dtype=np.int64))
+                counts = np.array([len(s) for s in L.samples])
+                st, owner = sketch_triangles(counts, np.asarray(L.closed, dtype=bool))
+                tris.append(st + L.n_mesh)
+                groups.append(2 + np.asarray(L.stroke_ids, dtype=np.int64)[owner])
+            else:
+                self._sample_loc.append(None)
+            self._X.append(np.vstack(X))
+            self._tris.append(np.vstack(tris))
+            self._groups.append(np.concatenate(groups))
+
+    def _anchor_handle(self, h: int, handle_layers) -> _Anchor:
+        p = self.handles[h : h + 1]
+        order = range(len(self.layers) - 1, -1, -1)
+        if handle_layers is not None:
+            order = [int(handle_layers[h])]
+        for layer in order:
+            L = self.layers[layer]
+            t, b = locate(L.V, L.F, p)
+            if t[0] >= 0:
+                return _Anchor(layer, L.F[t[0]], b[0])
+        x, y = p[0]
+        where = "its layer's mesh" if handle_layers is not None else "every mesh"
+        raise DeformError(
+            f"control point {self.names[h]} at ({x:.1f}, {y:.1f}) lies outside {where}; "
+            "move it onto the drawing"
+        )
+
+    def _anchor_joint(self, j, a, b, p):
+        p = np.asarray(p, dtype=np.float64).reshape(1, 2)
+        out = []
+        for layer in (a, b):
+            L = self.layers[layer]
+            t, w = locate(L.V, L.F, p)
+            if t[0] < 0:
+                raise DeformError(
+                    f"joint {j} at ({p[0, 0]:.1f}, {p[0, 1]:.1f}) is not inside "
+                    f"layer {layer}'s mesh"
+                )
+            out.append(_Anchor(layer, L.F[t[0]], w[0]))
+        return tuple(out)
+
+    def _schedule(self) -> None:
+        n = len(self.layers)
+        own = np.zeros(n, dtype=np.int64)
+        for a in self.anchors:
+            own[a.layer] += 1
+        solved: set[int] = set()
+        self.tiers: list[_Tier] = []
+        while len(solved) < n:
+            todo = [layer for layer in range(n) if layer not in solved]
+
+            def count(layer):
+                fixed = sum(1 for ja, jb in self.joints
+                            if (ja.layer == layer and jb.layer in solved)
+                            or (jb.layer == layer and ja.layer in solved))
+                return own[layer] + fixed
+
+            ready = [layer for layer in todo if count(layer) >= 2]
+            if ready:
+                self.tiers.append(self._arap_tier(ready, solved))
+            else:
+                best = max(todo, key=lambda layer: (count(layer), -layer))
+                self.tiers.append(self._translate_tier(best, solved))
+                ready = [best]
+            solved.update(ready)
+
+    def _arap_tier(self, ready: list[int], solved: set[int]) -> _Tier:
+        offsets, start = {}, 0
+        for layer in ready:
+            offsets[layer] = start
+            start += len(self._X[layer])
+        X = np.vstack([self._X[layer] for layer in ready])
+        tris = np.vstack([self._tris[layer] + offsets[layer] for layer in ready])
+        groups = np.concatenate([self._groups[layer] for layer in ready])
+        rows, cr, cc, cv, names = [], [], [], [], []
+
+        def add(r, anchor, sign=1.0):
+            cr.extend([r] * 3)
+            cc.extend((anchor.verts + offsets[anchor.layer]).tolist())
+            cv.extend((sign * anchor.bary).tolist())
+
+        for h, a in enumerate(self.anchors):
+            if a.layer in offsets:
+                add(len(rows), a)
+                rows.append(("handle", h))
+                names.append(f"control point {self.names[h]}")
+        for j, (ja, jb) in enumerate(self.joints):
+            inside_a, inside_b = ja.layer in offsets, jb.layer in offsets
+            if inside_a and inside_b:
+                add(len(rows), ja)
+                add(len(rows), jb, -1.0)
+                rows.append(("pair",))
+            elif inside_a and jb.layer in solved:
+                add(len(rows), ja)
+                rows.append(("fixed", jb))
+            elif inside_b and ja.layer in solved:
+                add(len(rows), jb)
+                rows.append(("fixed", ja))
+            else:
+                continue
+            names.append(f"joint {j}")
+        C = sp.csr_matrix((cv, (cr, cc)), shape=(len(rows), len(X)))
+        system = ArapSystem(X, tris, groups, self._weights(), C, names)
+        return _Tier(ready, system, offsets, rows)
+
+    def _translate_tier(self, layer: int, solved: set[int]) -> _Tier:
+        for h, a in enumerate(self.anchors):
+            if a.layer == layer:
+                return _Tier([layer], None, {layer: 0}, [("handle", h)])
+        for ja, jb in self.joints:
+            if ja.layer == layer and jb.layer in solved:
+                return _Tier([layer], None, {layer: 0}, [("fixed", jb), ja])
+            if jb.layer == layer and ja.layer in solved:
+                return _Tier([layer], None, {layer: 0}, [("fixed", ja), jb])
+        return _Tier([layer], None, {layer: 0}, [("none",)])
+
+    # -- per frame -----------------------------------------------------------------
+    def set_rigidity(self, rigidity) -> None:
+        """Change stroke rigidity multipliers (>= 1): re-weight and re-factor each tier."""
+        self.rigidity = self._check_rigidity(rigidity, len(self.rigidity))
+        for tier in self.tiers:
+            if tier.system is not None:
+                tier.system.set_weights(self._weights())
+
+    def solve(self, targets: np.ndarray, step1_only: bool = False) -> list[np.ndarray]:
+        """Deform every layer for one frame of handle targets.
+
+        Parameters
+        ----------
+        targets : ndarray, shape (H, 2)
+        step1_only : bool
+            Return the scale-free similarity solve (step 1) instead of the final result.
+
+        Returns
+        -------
+        U : list of ndarray, one per layer, shape (n_mesh + n_samples, 2)
+            Each layer's deformed mesh vertices followed by its deformed stroke samples.
+        """
+        T = np.asarray(targets, dtype=np.float64)
+        if T.shape != self.handles.shape:
+            raise DeformError(
+                f"expected targets for {len(self.handles)} control points, got shape {T.shape}"
+            )
+        bad = np.nonzero(~np.isfinite(T).all(axis=1))[0]
+        if bad.size:
+            raise DeformError(
+                "targets are not finite numbers for control points "
+                + ", ".join(self.names[i] for i in bad)
+            )
+        out: list[np.ndarray | None] = [None] * len(self.layers)
+        for tier in self.tiers:
+            if tier.system is None:
+                layer = tier.layers[0]
+                X = self._X[layer]
+                kind = tier.rows[0][0]
+                if kind == "handle":
+                    h = tier.rows[0][1]
+                    shift = T[h] - self.anchors[h].position(self.layers[layer].V)
+                elif kind == "fixed":
+                    src, mine = tier.rows[0][1], tier.rows[1]
+                    shift = src.position(out[src.layer]) - mine.position(X)
+                else:
+                    shift = np.zeros(2)
+                out[layer] = X + shift
+                continue
+            D = np.zeros((len(tier.rows), 2))
+            for r, row in enumerate(tier.rows):
+                if row[0] == "handle":
+                    D[r] = T[row[1]]
+                elif row[0] == "fixed":
+                    D[r] = row[1].position(out[row[1].layer])
+            U = tier.system.step1(D) if step1_only else tier.system.solve(D)
+            for layer in tier.layers:
+                a = tier.offsets[layer]
+                out[layer] = U[a : a + len(self._X[layer])]
+        return out
+
+    def joint_gaps(self, U: list[np.ndarray]) -> np.ndarray:
+        """Distance between the two sides of every joint for a solve result: (J,)."""
+        return np.array([np.linalg.norm(ja.position(U[ja.layer]) - jb.position(U[jb.layer]))
+                         for ja, jb in self.joints])
+
+    def handle_positions(self, U: list[np.ndarray]) -> np.ndarray:
+        """Where each handle's barycentric point ended up: (H, 2)."""
+        return np.array([a.position(U[a.layer]) for a in self.anchors]).reshape(-1, 2)

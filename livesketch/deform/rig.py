@@ -1,0 +1,70 @@
+"""libigl-style entry points: ``precompute(V, F, handles) -> rig``, ``solve(rig, targets) -> U``."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from livesketch.deform.layers import GAMMA_LINK, GAMMA_SKETCH, LayeredRig, LayerMesh
+from livesketch.deform.strokes import resample_stroke
+
+
+def mean_edge_length(V: np.ndarray, F: np.ndarray) -> float:
+    """Mean length of the mesh's triangle edges."""
+    if len(F) == 0:
+        return 0.0
+    P = V[F]
+    return float(np.mean(np.linalg.norm(P - np.roll(P, 1, axis=1), axis=2)))
+
+
+def precompute(
+    V: np.ndarray,
+    F: np.ndarray,
+    handles: np.ndarray,
+    strokes: list[np.ndarray] | None = None,
+    closed: list[bool] | None = None,
+    rigidity: np.ndarray | None = None,
+    sample_spacing: float | None = None,
+    gamma_link: float = GAMMA_LINK,
+    gamma_sketch: float = GAMMA_SKETCH,
+) -> LayeredRig:
+    """Build and factor the ARAP rig of one mesh.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 2)
+        Mesh vertices.
+    F : ndarray of int, shape (m, 3)
+    handles : ndarray, shape (k, 2)
+        Control point rest positions, anywhere inside the mesh (barycentric constraints,
+        met exactly). ``k == 0``: the result is the rest mesh; ``k == 1``: the rest mesh
+        translated with the handle.
+    strokes : list of ndarray, each shape (n_i, 2), optional
+        Strokes to preserve (Eq. 3-4). None gives plain ARAP on the mesh.
+    closed : list of bool, optional
+    rigidity : ndarray, shape (S,), optional
+        Per-stroke rigidity multiplier (>= 1).
+    sample_spacing : float, optional
+        Stroke sample spacing; default the mesh's mean edge length.
+
+    Returns
+    -------
+    rig : LayeredRig
+    """
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+    samples, ids, cl = [], [], []
+    if strokes:
+        h = sample_spacing or mean_edge_length(V, F)
+        closed = closed or [False] * len(strokes)
+        for s, (p, c) in enumerate(zip(strokes, closed, strict=True)):
+            samples.append(resample_stroke(p, h, c))
+            ids.append(s)
+            cl.append(bool(c))
+    layer = LayerMesh(V, F, samples, ids, cl)
+    return LayeredRig([layer], handles, rigidity=rigidity, gamma_link=gamma_link,
+                      gamma_sketch=gamma_sketch)
+
+
+def solve(rig: LayeredRig, targets: np.ndarray) -> np.ndarray:
+    """Deformed mesh vertices ``U (n, 2)`` of a one-mesh rig for handle targets ``(k, 2)``."""
+    return rig.solve(targets)[0][: rig.layers[0].n_mesh]

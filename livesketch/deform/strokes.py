@@ -1,0 +1,158 @@
+"""Stroke samples, sketch triangles and link triangles for stroke-preserving ARAP (Fig. 8).
+
+Each deformable stroke is resampled evenly by arc length. Every three consecutive samples
+make a sketch triangle; each sample is linked to the three vertices of the mesh triangle
+it falls in by three link triangles. Degenerate triangles (samples on a straight
+segment, a sample on a mesh edge) are dropped by the solver, as the paper says.
+
+The output stroke keeps the user's own points: each original point is written in the
+frame of its nearest sample segment, ``p = s_a + alpha * e + beta * R90 e`` with
+``e = s_b - s_a``, and re-placed in that segment's deformed frame. A point on the
+sampled polyline is thus interpolated along it, and a corner the sampling cut keeps its
+offset, turning and scaling with the segment.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def resample_stroke(points: np.ndarray, spacing: float, closed: bool = False) -> np.ndarray:
+    """Evenly spaced samples along a polyline, end points included.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 2)
+    spacing : float
+        Target distance between samples (the last interval is adjusted to fit).
+    closed : bool
+        Whether the stroke returns to its start (the closing segment is sampled too and
+        the start is not repeated).
+
+    Returns
+    -------
+    samples : ndarray, shape (k, 2)
+        ``k = 1`` for a dot or a stroke of zero length, otherwise ``k >= 2`` (``>= 3``
+        for a closed stroke).
+    """
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if closed and len(p) > 2:
+        p = np.vstack([p, p[:1]])
+    seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    if len(p) < 2 or s[-1] <= 1e-12:
+        return p[:1].copy()
+    n = max(3 if closed else 1, int(np.ceil(s[-1] / spacing)))
+    t = np.linspace(0.0, s[-1], n + 1)
+    out = np.column_stack([np.interp(t, s, p[:, 0]), np.interp(t, s, p[:, 1])])
+    return out[:-1] if closed else out
+
+
+def sketch_triangles(counts: np.ndarray, closed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles of every three consecutive samples, strokes' samples concatenated.
+
+    Parameters
+    ----------
+    counts : ndarray of int, shape (S,)
+        Samples per stroke.
+    closed : ndarray of bool, shape (S,)
+
+    Returns
+    -------
+    tris : ndarray of int, shape (m, 3)
+        Indices into the concatenated samples.
+    stroke : ndarray of int, shape (m,)
+        The stroke each triangle belongs to.
+    """
+    tris, owner = [], []
+    start = 0
+    for s, (k, c) in enumerate(zip(counts, closed, strict=True)):
+        k = int(k)
+        if k >= 3:
+            idx = np.arange(k) + start
+            if c:
+                t = np.column_stack([np.roll(idx, 1), idx, np.roll(idx, -1)])
+            else:
+                t = np.column_stack([idx[:-2], idx[1:-1], idx[2:]])
+            tris.append(t)
+            owner.append(np.full(len(t), s))
+        start += k
+    if not tris:
+        return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
+    return np.vstack(tris).astype(np.int64), np.concatenate(owner).astype(np.int64)
+
+
+def link_triangles(sample_tri: np.ndarray, F: np.ndarray, first_sample: int) -> np.ndarray:
+    """Three link triangles per sample: the sample with each edge of its mesh triangle.
+
+    Parameters
+    ----------
+    sample_tri : ndarray of int, shape (k,)
+        Mesh triangle holding each sample.
+    F : ndarray of int, shape (m, 3)
+    first_sample : int
+        Index of sample 0 among the unknowns (samples follow the mesh vertices).
+
+    Returns
+    -------
+    tris : ndarray of int, shape (3k, 3)
+    """
+    s = np.arange(len(sample_tri)) + first_sample
+    f = F[sample_tri]
+    return np.vstack([
+        np.column_stack([s, f[:, 0], f[:, 1]]),
+        np.column_stack([s, f[:, 1], f[:, 2]]),
+        np.column_stack([s, f[:, 2], f[:, 0]]),
+    ]).astype(np.int64)
+
+
+def segment_frames(points: np.ndarray, samples: np.ndarray, closed: bool = False):
+    """Write each original point in the frame of its nearest sample segment.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 2)
+        The stroke's own points.
+    samples : ndarray, shape (k, 2)
+        Its evenly spaced samples.
+    closed : bool
+
+    Returns
+    -------
+    seg : ndarray of int, shape (n, 2)
+        Sample indices ``(a, b)`` of each point's segment (``a == b`` for a one-sample
+        stroke: the point keeps its offset from that sample).
+    coords : ndarray, shape (n, 2)
+        ``(alpha, beta)`` with ``p = s_a + alpha e + beta R90 e``, ``e = s_b - s_a``, or the
+        plain offset ``p - s_a`` when ``a == b``.
+    """
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    k = len(samples)
+    if k == 1:
+        return np.zeros((len(p), 2), dtype=np.int64), p - samples[0]
+    a = np.arange(k - 1)
+    if closed:
+        a = np.arange(k)
+    b = (a + 1) % k
+    sa, e = samples[a], samples[b] - samples[a]
+    ee = np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
+    d = p[:, None, :] - sa[None]  # (n, segs, 2)
+    t = np.clip(np.einsum("nsd,sd->ns", d, e) / ee, 0.0, 1.0)
+    dist = np.linalg.norm(d - t[..., None] * e[None], axis=2)
+    best = np.argmin(dist, axis=1)
+    dd, eb = d[np.arange(len(p)), best], e[best]
+    alpha = np.einsum("ij,ij->i", dd, eb) / ee[best]
+    beta = (dd[:, 1] * eb[:, 0] - dd[:, 0] * eb[:, 1]) / ee[best]
+    return np.column_stack([a[best], b[best]]), np.column_stack([alpha, beta])
+
+
+def apply_segment_frames(
+    samples_now: np.ndarray, seg: np.ndarray, coords: np.ndarray
+) -> np.ndarray:
+    """Re-place points (see :func:`segment_frames`) on deformed samples ``(k, 2)``: (n, 2)."""
+    sa = samples_now[seg[:, 0]]
+    e = samples_now[seg[:, 1]] - sa
+    single = seg[:, 0] == seg[:, 1]
+    out = sa + coords[:, :1] * e + coords[:, 1:] * np.column_stack([-e[:, 1], e[:, 0]])
+    out[single] = sa[single] + coords[single]
+    return out
