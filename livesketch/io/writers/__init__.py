@@ -1,0 +1,167 @@
+"""Export writers, chosen by the output's ending.
+
+``write_animation(geometry, path)`` writes:
+
+========================  ==============================================
+ending                    format
+========================  ==============================================
+``.svg``                  animated SVG (SMIL), a still first frame without SMIL
+``.json``                 Lottie (lottie-web, LottieFiles)
+``.gif``                  animated GIF
+``.mp4``                  H.264 video (yuv420p)
+``.npz``                  the raw geometry arrays (``livesketch.io.geometry_npz``)
+``DIR/``, ``x_%04d.png``  PNG frames (see :mod:`livesketch.io.writers.png_frames`)
+========================  ==============================================
+
+Every file goes through a temporary name and is renamed only when complete: a cancel,
+a full disk or any error leaves nothing half-written.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+from livesketch.core.animation import AnimationGeometry
+from livesketch.core.errors import ExportError
+from livesketch.io.writers.common import Cancel, Progress, check_cancel, check_geometry
+from livesketch.io.writers.options import ExportOptions, FramePlan, plan_frames, validate_options
+from livesketch.io.writers.png_frames import is_frames_target
+
+SUPPORTED_ENDINGS: dict[str, str] = {
+    ".svg": "animated SVG",
+    ".json": "Lottie animation",
+    ".gif": "animated GIF",
+    ".mp4": "H.264 video",
+    ".npz": "geometry arrays",
+    ".png": "PNG frames: a folder OUT/ or a pattern such as frame_%04d.png",
+}
+
+__all__ = [
+    "SUPPORTED_ENDINGS", "ExportOptions", "FramePlan", "plan_frames", "write_animation",
+    "writer_for",
+]
+
+
+def _supported_text() -> str:
+    return ", ".join(f"{end} ({what})" for end, what in SUPPORTED_ENDINGS.items())
+
+
+def writer_for(path: str | os.PathLike[str]) -> Callable:
+    """The writer function for ``path``'s ending.
+
+    Raises
+    ------
+    ExportError
+        For an ending no writer knows; the message lists the supported ones.
+    """
+    text = os.fspath(path)
+    ending = Path(text).suffix.lower()
+    if ending == ".svg":
+        from livesketch.io.writers.svg import write_svg
+
+        return write_svg
+    if ending == ".json":
+        from livesketch.io.writers.lottie import write_lottie
+
+        return write_lottie
+    if ending == ".gif":
+        from livesketch.io.writers.gif import write_gif
+
+        return write_gif
+    if ending == ".mp4":
+        from livesketch.io.writers.mp4 import write_mp4
+
+        return write_mp4
+    if ending == ".npz":
+        return _write_npz
+    if is_frames_target(text):
+        from livesketch.io.writers.png_frames import write_png_frames
+
+        return write_png_frames
+    shown = ending or "no ending"
+    raise ExportError(
+        f"cannot export to {text}: {shown!s} is not a format this program writes; "
+        f"supported are {_supported_text()}"
+    )
+
+
+def _select(geometry: AnimationGeometry, plan: FramePlan) -> AnimationGeometry:
+    """The geometry restricted to the planned frames (for the raw npz export)."""
+    idx = plan.indices
+    mesh_frames = geometry.mesh_frames
+    targets = geometry.handle_targets
+    return AnimationGeometry(
+        rest_points=geometry.rest_points, stroke_offsets=geometry.stroke_offsets,
+        frames=geometry.frames[idx], fps=plan.playback_fps,
+        width=geometry.width, height=geometry.height, colors=list(geometry.colors),
+        widths=geometry.widths, closed=geometry.closed, mesh_vertices=geometry.mesh_vertices,
+        mesh_triangles=geometry.mesh_triangles,
+        mesh_frames=mesh_frames[idx] if len(mesh_frames) == geometry.n_frames else mesh_frames,
+        handle_vertices=geometry.handle_vertices,
+        handle_targets=targets[idx] if len(targets) == geometry.n_frames else targets,
+    )
+
+
+def _write_npz(geometry, path, options, progress=None, cancel=None) -> Path:
+    try:
+        from livesketch.io.geometry_npz import save_npz
+    except ImportError:
+        raise ExportError(
+            "cannot write .npz: the geometry file module (livesketch.io.geometry_npz) is "
+            "not part of this installation"
+        ) from None
+    from livesketch.io.writers import common
+
+    check_cancel(cancel)
+    selected = _select(geometry, plan_frames(geometry, options))
+    with common.output_errors(path):
+        save_npz(selected, path)
+    if progress is not None:
+        progress(1, 1)
+    return Path(path)
+
+
+def write_animation(
+    geometry: AnimationGeometry,
+    path: str | os.PathLike[str],
+    *,
+    options: ExportOptions | None = None,
+    progress: Progress = None,
+    cancel: Cancel = None,
+) -> Path:
+    """Write ``geometry`` to ``path`` in the format its ending names.
+
+    Parameters
+    ----------
+    geometry : AnimationGeometry
+        Per-frame stroke points ``frames (T, N, 2)`` with styles.
+    path : path-like
+        Destination; see the module docstring for endings.
+    options : ExportOptions, optional
+        Size, fps, frame range, speed, background, loop, precision.
+    progress : callable(done, total), optional
+        Called after each frame and once when the file is complete.
+    cancel : callable returning bool, or threading.Event, optional
+        Checked before each frame; when set, :class:`~livesketch.core.errors.Cancelled`
+        is raised and nothing is written.
+
+    Returns
+    -------
+    Path
+        What was written (the folder for PNG frames).
+
+    Raises
+    ------
+    ExportError
+        Unknown ending, bad options, an empty animation, or a file that cannot be
+        written (missing folder, full disk, permission), with the reason.
+    Cancelled
+        When ``cancel`` fired.
+    """
+    options = ExportOptions() if options is None else options
+    writer = writer_for(path)
+    validate_options(options)
+    check_geometry(geometry)
+    return writer(geometry, path, options, progress=progress, cancel=cancel)

@@ -1,0 +1,44 @@
+"""Compact number text for the vector formats: a few characters per coordinate matter at 1 MB."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def grid_integers(values: np.ndarray, step: float) -> np.ndarray:
+    """Round values to multiples of ``step`` and return the multiples as int64.
+
+    Parameters
+    ----------
+    values : ndarray, any shape
+    step : float
+        Rounding step (the precision option), > 0.
+
+    Returns
+    -------
+    ndarray of int64, same shape
+    """
+    return np.rint(np.asarray(values, dtype=np.float64) / step).astype(np.int64)
+
+
+def format_grid_values(ints: np.ndarray, step: float) -> list[str]:
+    """Shortest decimal text of ``ints * step``, one string per element (flattened).
+
+    Parameters
+    ----------
+    ints : ndarray of int, any shape
+    step : float
+
+    Returns
+    -------
+    list of str
+        ``"12.3"``, ``"-0.5"``, ``"7"`` (no trailing ``.0``).
+    """
+    # Rounding to 9 decimals removes binary noise such as 0.30000000000000004 before repr.
+    vals = np.round(np.asarray(ints, dtype=np.float64).ravel() * step, 9).tolist()
+    return [f"{v:.15g}" for v in vals]
+
+
+def join_signed(numbers: list[str]) -> str:
+    """Join numbers for SVG path data: a minus sign already separates, so no space before it."""
+    return " ".join(numbers).replace(" -", "-")

@@ -1,0 +1,134 @@
+"""Export options shared by every writer, and the frame plan they imply."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from livesketch.core.animation import AnimationGeometry
+from livesketch.core.errors import ExportError
+
+
+@dataclass
+class ExportOptions:
+    """What the user can choose for any export.
+
+    Attributes
+    ----------
+    scale : float, optional
+        Output pixels per sketch unit (raster size, SVG/Lottie width and height).
+    width : int, optional
+        Output width in pixels (the height follows); exclusive with ``scale``.
+    fps : float, optional
+        Output frame rate. The animation keeps its duration: frames are picked (or
+        repeated) from the source frames at the new rate. Default: the geometry's fps.
+    start, stop : int, optional
+        Source frame range ``[start, stop)``, 0-based like a Python slice.
+    speed : float
+        Playback speed factor (2.0 plays twice as fast; the frames are the same).
+    background : str
+        ``"#rrggbb"``, ``"#rrggbbaa"``, a basic colour name, or ``"transparent"``.
+    loop : int
+        How many times the animation plays: 0 = forever (the default).
+    precision : float
+        Rounding step of SVG / Lottie coordinates, in sketch units (default 0.1).
+    """
+
+    scale: float | None = None
+    width: int | None = None
+    fps: float | None = None
+    start: int | None = None
+    stop: int | None = None
+    speed: float = 1.0
+    background: str = "#ffffff"
+    loop: int = 0
+    precision: float = 0.1
+
+    @property
+    def transparent(self) -> bool:
+        return self.background.strip().lower() in ("transparent", "none")
+
+
+@dataclass
+class FramePlan:
+    """Which source frames the output shows, and how fast.
+
+    Attributes
+    ----------
+    indices : ndarray of int, shape (K,)
+        Source frame of each output frame.
+    playback_fps : float
+        Output frames per second, speed included.
+    """
+
+    indices: np.ndarray
+    playback_fps: float
+
+    @property
+    def duration(self) -> float:
+        """Seconds one pass of the animation lasts."""
+        return len(self.indices) / self.playback_fps
+
+
+def _positive(value: float, what: str) -> float:
+    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+        raise ExportError(f"{what} must be a positive number, not {value!r}")
+    return float(value)
+
+
+def validate_options(options: ExportOptions) -> None:
+    """Raise :class:`ExportError` naming the first option that makes no sense."""
+    if options.scale is not None and options.width is not None:
+        raise ExportError("give either an output scale or an output width, not both")
+    if options.scale is not None:
+        _positive(options.scale, "the output scale")
+    if options.width is not None and (int(options.width) != options.width or options.width < 1):
+        raise ExportError(
+            f"the output width must be a whole number of pixels >= 1, not {options.width!r}"
+        )
+    if options.fps is not None:
+        _positive(options.fps, "the frame rate (fps)")
+    _positive(options.speed, "the speed")
+    _positive(options.precision, "the coordinate precision")
+    if int(options.loop) != options.loop or options.loop < 0:
+        raise ExportError(
+            f"the loop count must be 0 (forever) or a whole number of plays, not {options.loop!r}"
+        )
+    from livesketch.render.colors import parse_color  # pure Python, no Qt
+
+    try:
+        parse_color(options.background)
+    except ValueError as exc:
+        raise ExportError(f"background: {exc}") from None
+
+
+def plan_frames(geometry: AnimationGeometry, options: ExportOptions) -> FramePlan:
+    """Turn the frame range, fps override and speed into output frames.
+
+    Parameters
+    ----------
+    geometry : AnimationGeometry
+        Source animation with ``T`` frames at ``geometry.fps``.
+    options : ExportOptions
+
+    Returns
+    -------
+    FramePlan
+    """
+    n = geometry.n_frames
+    src_fps = _positive(float(geometry.fps), "the animation's frame rate (fps)")
+    start = 0 if options.start is None else int(options.start)
+    stop = n if options.stop is None else int(options.stop)
+    if not (0 <= start < stop <= n):
+        raise ExportError(
+            f"the frame range {start}:{stop} is not inside the animation's frames 0:{n}"
+        )
+    count = stop - start
+    out_fps = src_fps if options.fps is None else float(options.fps)
+    # Same duration at the new rate; the small epsilon keeps exact ratios (24 -> 12) exact.
+    n_out = max(1, int(math.ceil(count * out_fps / src_fps - 1e-9)))
+    picks = np.floor(np.arange(n_out) * (src_fps / out_fps) + 1e-9).astype(np.int64)
+    indices = start + np.minimum(picks, count - 1)
+    return FramePlan(indices=indices, playback_fps=out_fps * float(options.speed))

@@ -1,0 +1,149 @@
+"""Animated SVG: one ``<path>`` per stroke whose ``d`` is animated with SMIL ``<animate>``.
+
+Coordinates are written as whole multiples of the precision step inside a
+``transform="scale(step)"`` group, the first point absolute and the rest relative
+(``M x y l dx dy ...``): that keeps 100 frames of a 50-stroke drawing under 1 MB at 0.1 px.
+The path's own ``d`` is the first frame, so viewers without SMIL show a still picture.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from livesketch.core.animation import AnimationGeometry
+from livesketch.core.atomic import atomic_path
+from livesketch.io.writers import common
+from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
+from livesketch.io.writers.numbers import format_grid_values, grid_integers, join_signed
+from livesketch.io.writers.options import ExportOptions, plan_frames
+from livesketch.render.colors import parse_color
+
+
+def _path_data(ints: np.ndarray, offsets: np.ndarray, closed: np.ndarray) -> list[str]:
+    """Path data per stroke for one frame.
+
+    Parameters
+    ----------
+    ints : ndarray of int64, shape (N, 2)
+        Points of all strokes on the precision grid.
+    offsets : ndarray of int, shape (S + 1,)
+    closed : ndarray of bool, shape (S,)
+
+    Returns
+    -------
+    list of str, length S
+    """
+    rel = ints.copy()
+    rel[1:] -= ints[:-1]
+    starts = offsets[:-1]
+    rel[starts] = ints[starts]  # each stroke starts absolute
+    text = [str(v) for v in rel.ravel().tolist()]
+    out = []
+    for s in range(len(starts)):
+        a, b = int(offsets[s]), int(offsets[s + 1])
+        head = join_signed(text[2 * a : 2 * a + 2])
+        tail = join_signed(text[2 * a + 2 : 2 * b]) if b - a > 1 else "0 0"
+        out.append(f"M{head}l{tail}" + ("z" if closed[s] else ""))
+    return out
+
+
+def _stroke_attrs(color: str, width: float, step: float) -> str:
+    r, g, b, a = parse_color(color)
+    attrs = f'stroke="#{r:02x}{g:02x}{b:02x}"'
+    if a < 255:
+        attrs += f' stroke-opacity="{a / 255:.3g}"'
+    # Widths live inside the scale(step) group, so they are given in grid units.
+    return attrs + f' stroke-width="{float(width) / step:.6g}"'
+
+
+def write_svg(
+    geometry: AnimationGeometry,
+    path: str | Path,
+    options: ExportOptions,
+    progress: Progress = None,
+    cancel: Cancel = None,
+) -> Path:
+    """Write an animated SVG (SMIL, discrete per-frame values, looping).
+
+    Parameters
+    ----------
+    geometry : AnimationGeometry
+    path : path-like
+        Destination ``.svg``.
+    options : ExportOptions
+        ``scale``/``width`` set the SVG's width and height (the viewBox stays the sketch
+        canvas), ``precision`` the coordinate rounding, ``loop`` the repeat count.
+    progress : callable(done, total), optional
+    cancel : callable or threading.Event, optional
+
+    Returns
+    -------
+    Path
+    """
+    plan = plan_frames(geometry, options)
+    step = float(options.precision)
+    offsets = np.asarray(geometry.stroke_offsets, dtype=np.int64)
+    closed = np.asarray(geometry.closed, dtype=bool)
+    n_out = len(plan.indices)
+    total = n_out + 1
+
+    per_frame: list[list[str]] = []
+    for k, src in enumerate(plan.indices):
+        check_cancel(cancel)
+        per_frame.append(_path_data(grid_integers(geometry.frames[src], step), offsets, closed))
+        report(progress, k + 1, total)
+
+    W, H = float(geometry.width), float(geometry.height)
+    scale = options.scale if options.scale is not None else 1.0
+    if options.width is not None:
+        scale = options.width / W
+    vb = " ".join(format_grid_values(np.array([0, 0, W, H]), 1e-6))
+    width_txt, height_txt = format_grid_values(np.array([W * scale, H * scale]), 1e-3)
+    # A finite loop ends on the last frame, as a GIF does; without fill="freeze" SMIL would
+    # jump back to the path's own d (the first frame).
+    repeat = 'repeatCount="indefinite"' if options.loop == 0 else (
+        f'repeatCount="{int(options.loop)}" fill="freeze"'
+    )
+    dur = f"{plan.duration:.6g}s"
+
+    parts = [
+        '<?xml version="1.0" encoding="UTF-8"?>\n',
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{width_txt}" height="{height_txt}" '
+        f'viewBox="{vb}">\n',
+    ]
+    if not options.transparent:
+        r, g, b, a = parse_color(options.background)
+        opacity = f' fill-opacity="{a / 255:.3g}"' if a < 255 else ""
+        parts.append(
+            f'<rect x="0" y="0" width="{vb.split()[2]}" height="{vb.split()[3]}" '
+            f'fill="#{r:02x}{g:02x}{b:02x}"{opacity}/>\n'
+        )
+    step_txt = format_grid_values(np.array([1]), step)[0]
+    parts.append(
+        f'<g fill="none" stroke-linecap="round" stroke-linejoin="round" '
+        f'transform="scale({step_txt})">\n'
+    )
+    for s in range(geometry.n_strokes):
+        check_cancel(cancel)
+        first = per_frame[0][s]
+        attrs = _stroke_attrs(geometry.colors[s], geometry.widths[s], step)
+        values = [frame[s] for frame in per_frame]
+        if n_out == 1 or all(v == first for v in values):
+            parts.append(f'<path d="{first}" {attrs}/>\n')
+            continue
+        parts.append(
+            f'<path d="{first}" {attrs}><animate attributeName="d" dur="{dur}" '
+            f'{repeat} calcMode="discrete" values="{";".join(values)}"/></path>\n'
+        )
+    parts.append("</g>\n</svg>\n")
+    data = "".join(parts).encode("utf-8")
+
+    dest = Path(path)
+    with common.output_errors(dest), atomic_path(dest) as tmp:
+        check_cancel(cancel)
+        with common.output_file(tmp) as fh:
+            fh.write(data)
+    report(progress, total, total)
+    return dest
