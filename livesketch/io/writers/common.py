@@ -64,10 +64,13 @@ def report(progress: Progress, done: int, total: int) -> None:
         progress(done, total)
 
 
-def _umask() -> int:
-    mask = os.umask(0)
+def _read_umask() -> int:
+    mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+_UMASK = _read_umask()  # read once at import: os.umask is process-wide
 
 
 def open_output(path: Path) -> BinaryIO:
@@ -84,7 +87,7 @@ def output_file(path: Path) -> Iterator[BinaryIO]:
         fh.flush()
         with contextlib.suppress(OSError, AttributeError, ValueError):
             # Temporary files are created private (0600); exports are ordinary files.
-            os.fchmod(fh.fileno(), 0o666 & ~_umask())
+            os.fchmod(fh.fileno(), 0o666 & ~_UMASK)
             os.fsync(fh.fileno())
     finally:
         with contextlib.suppress(OSError):

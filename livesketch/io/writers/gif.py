@@ -18,6 +18,7 @@ from livesketch.io.writers import common
 from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
 from livesketch.io.writers.options import ExportOptions, plan_frames
 from livesketch.io.writers.raster import iter_rgba_frames
+from livesketch.render.colors import parse_color
 
 TRANSPARENT_INDEX = 255
 _PALETTE_SAMPLES = 12  # frames the palette is fitted to: enough to see every stroke colour
@@ -45,18 +46,75 @@ def gif_durations_ms(n_frames: int, fps: float) -> list[int]:
     return (np.maximum(cs, 2) * 10).tolist()
 
 
-def _fit_palette(frames: list[np.ndarray], colors: int) -> Image.Image:
-    """A P-mode image whose palette has ``colors`` entries fitted to a sample of frames."""
-    pick = np.linspace(0, len(frames) - 1, min(_PALETTE_SAMPLES, len(frames))).round()
-    sample = np.concatenate([frames[int(i)][..., :3] for i in np.unique(pick)], axis=0)
-    opaque = np.concatenate([frames[int(i)][..., 3] for i in np.unique(pick)], axis=0) >= 128
-    if opaque.any():
-        sample = sample[opaque][None, :, :]  # only colours that will be shown
-    else:
-        sample = sample.reshape(1, -1, 3)
-    return Image.fromarray(np.ascontiguousarray(sample)).quantize(
-        colors=colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
-    )
+def _key_colors(geometry: AnimationGeometry, options: ExportOptions) -> list[tuple[int, ...]]:
+    """Colours that must be exact: the background and every stroke's full-coverage colour."""
+    bg = (255, 255, 255) if options.transparent else parse_color(options.background)[:3]
+    keys = [] if options.transparent else [tuple(bg)]
+    for color in geometry.colors:
+        r, g, b, a = parse_color(color)
+        alpha = 1.0 if options.transparent else a / 255  # transparent GIFs store straight RGB
+        mixed = tuple(int(round(alpha * c + (1 - alpha) * d)) for c, d in zip((r, g, b), bg,
+                                                                              strict=True))
+        if mixed not in keys:
+            keys.append(mixed)
+    return keys
+
+
+def _fit_palette(frames: list[np.ndarray], keys: list[tuple[int, ...]], colors: int) -> Image.Image:
+    """A P-mode palette image: the exact ``keys`` plus median-cut colours of a frame sample.
+
+    Median cut alone averages each box, so even the background would come out a shade
+    off (254, 252, 252 for white); the key colours are therefore put in as they are.
+    """
+    pick = np.unique(np.linspace(0, len(frames) - 1, min(_PALETTE_SAMPLES, len(frames))).round())
+    sample = np.concatenate([frames[int(i)] for i in pick], axis=0).reshape(-1, 4)
+    sample = sample[sample[:, 3] >= 128, :3]  # only colours that will be shown
+    keys = keys[: colors - 1]
+    fitted: list[int] = []
+    if len(sample):
+        mc = Image.fromarray(np.ascontiguousarray(sample[None])).quantize(
+            colors=colors - len(keys), method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
+        )
+        used = len(mc.getcolors(colors) or [])
+        fitted = mc.getpalette()[: 3 * max(used, 1)]
+    entries = [c for key in keys for c in key] + fitted
+    entries = entries[: 3 * colors]
+    palette = Image.new("P", (1, 1))
+    palette.putpalette(entries + entries[:3] * (256 - len(entries) // 3))
+    return palette
+
+
+class _PaletteMapper:
+    """Exact nearest-palette-colour lookup for RGB frames, cached over all frames.
+
+    Pillow's own palette conversion looks colours up in a coarse colour cube, which turns
+    white into (254, 252, 252) and bands antialiased shades; here every distinct colour
+    gets its true nearest entry once, then a table lookup maps whole frames.
+
+    Parameters
+    ----------
+    palette : ndarray of int, shape (K, 3)
+        Usable palette entries (the transparent index, if any, is left out).
+    """
+
+    def __init__(self, palette: np.ndarray) -> None:
+        self.palette = palette
+        self.table = np.full(1 << 24, -1, dtype=np.int16)
+
+    def __call__(self, rgb: np.ndarray) -> np.ndarray:
+        """Map an (H, W, 3) uint8 frame to (H, W) uint8 palette indices."""
+        c = rgb.astype(np.int32)
+        keys = (c[..., 0] << 16) | (c[..., 1] << 8) | c[..., 2]
+        idx = self.table[keys]
+        missing = idx < 0
+        if missing.any():
+            new = np.unique(keys[missing])
+            cols = np.stack([new >> 16, (new >> 8) & 255, new & 255], axis=1)
+            for a in range(0, len(cols), 4096):  # bounded memory: 4096 x K distances
+                d = ((cols[a : a + 4096, None, :] - self.palette[None]) ** 2).sum(axis=2)
+                self.table[new[a : a + 4096]] = np.argmin(d, axis=1)
+            idx = self.table[keys]
+        return idx.astype(np.uint8)
 
 
 def write_gif(
@@ -89,19 +147,18 @@ def write_gif(
                                    cancel=cancel, total=total))
     check_cancel(cancel)
     transparent = options.transparent
-    palette_img = _fit_palette(frames, 255 if transparent else 256)
+    usable = 255 if transparent else 256
+    palette_img = _fit_palette(frames, _key_colors(geometry, options), usable)
+    palette = palette_img.getpalette()[: 3 * 256]
+    to_index = _PaletteMapper(np.asarray(palette, dtype=np.int64).reshape(-1, 3)[:usable])
     images = []
     for rgba in frames:
         check_cancel(cancel)
-        p = Image.fromarray(np.ascontiguousarray(rgba[..., :3])).quantize(
-            palette=palette_img, dither=Image.Dither.NONE
-        )
+        idx = to_index(rgba[..., :3])
         if transparent:
-            idx = np.asarray(p).copy()
             idx[rgba[..., 3] < 128] = TRANSPARENT_INDEX
-            p = Image.fromarray(idx, mode="P")
-            pal = palette_img.getpalette()[: 3 * 255]
-            p.putpalette(pal + [0, 0, 0] * (256 - len(pal) // 3))
+        p = Image.fromarray(idx, mode="P")
+        p.putpalette(palette)
         images.append(p)
 
     save_args: dict = {

@@ -42,3 +42,8 @@ def format_grid_values(ints: np.ndarray, step: float) -> list[str]:
 def join_signed(numbers: list[str]) -> str:
     """Join numbers for SVG path data: a minus sign already separates, so no space before it."""
     return " ".join(numbers).replace(" -", "-")
+
+
+def format_number(value: float, decimals: int = 6) -> str:
+    """Short decimal text of one number, rounded to ``decimals`` places (no trailing ``.0``)."""
+    return f"{round(float(value), decimals):.15g}"

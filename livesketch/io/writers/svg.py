@@ -16,7 +16,7 @@ from livesketch.core.animation import AnimationGeometry
 from livesketch.core.atomic import atomic_path
 from livesketch.io.writers import common
 from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
-from livesketch.io.writers.numbers import format_grid_values, grid_integers, join_signed
+from livesketch.io.writers.numbers import format_number, grid_integers, join_signed
 from livesketch.io.writers.options import ExportOptions, plan_frames
 from livesketch.render.colors import parse_color
 
@@ -99,8 +99,9 @@ def write_svg(
     scale = options.scale if options.scale is not None else 1.0
     if options.width is not None:
         scale = options.width / W
-    vb = " ".join(format_grid_values(np.array([0, 0, W, H]), 1e-6))
-    width_txt, height_txt = format_grid_values(np.array([W * scale, H * scale]), 1e-3)
+    w_txt, h_txt = format_number(W), format_number(H)
+    vb = f"0 0 {w_txt} {h_txt}"
+    width_txt, height_txt = format_number(W * scale, 3), format_number(H * scale, 3)
     # A finite loop ends on the last frame, as a GIF does; without fill="freeze" SMIL would
     # jump back to the path's own d (the first frame).
     repeat = 'repeatCount="indefinite"' if options.loop == 0 else (
@@ -117,10 +118,10 @@ def write_svg(
         r, g, b, a = parse_color(options.background)
         opacity = f' fill-opacity="{a / 255:.3g}"' if a < 255 else ""
         parts.append(
-            f'<rect x="0" y="0" width="{vb.split()[2]}" height="{vb.split()[3]}" '
+            f'<rect x="0" y="0" width="{w_txt}" height="{h_txt}" '
             f'fill="#{r:02x}{g:02x}{b:02x}"{opacity}/>\n'
         )
-    step_txt = format_grid_values(np.array([1]), step)[0]
+    step_txt = format_number(step, 9)
     parts.append(
         f'<g fill="none" stroke-linecap="round" stroke-linejoin="round" '
         f'transform="scale({step_txt})">\n'

@@ -1,0 +1,122 @@
+"""``livesketch export INPUT OUT``: write an animation as SVG, Lottie, GIF, MP4, PNGs or npz."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from livesketch.core.errors import ExportError
+
+NAME = "export"
+HELP = "write an animation to .svg, .json (Lottie), .gif, .mp4, .npz or PNG frames"
+DESCRIPTION = (
+    "Export an animation. INPUT is a geometry file (.npz, as written by 'livesketch deform') "
+    "or a project (.livesketch). The format follows OUT's ending: .svg (animated SVG), "
+    ".json (Lottie), .gif, .mp4 (H.264), .npz (geometry), or PNG frames: OUT ending in '/' "
+    "or an existing folder (frame_0000.png, ...), a pattern such as 'walk_%04d.png', or a "
+    "single 'still.png' when one frame is exported. Nothing is left behind on error or "
+    "Ctrl-C."
+)
+ORDER = 50
+
+
+def _frame_range(text: str) -> tuple[int | None, int | None]:
+    """Parse ``A:B``, ``A:`` or ``:B`` (0-based, end excluded, like a Python slice)."""
+    if ":" not in text:
+        raise argparse.ArgumentTypeError(f"{text!r}: write a frame range as START:STOP, e.g. 0:48")
+    a, b = text.split(":", 1)
+    try:
+        return (int(a) if a.strip() else None, int(b) if b.strip() else None)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: START and STOP must be whole frame numbers, e.g. 0:48"
+        ) from None
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("input", metavar="INPUT", help="geometry (.npz) or project (.livesketch)")
+    parser.add_argument("output", metavar="OUT", help="output file; its ending picks the format")
+    size = parser.add_mutually_exclusive_group()
+    size.add_argument("--scale", type=float, help="output pixels per sketch unit (default 1)")
+    size.add_argument("--width", type=int, help="output width in pixels (height follows)")
+    parser.add_argument("--fps", type=float,
+                        help="output frame rate; the duration is kept (default: the animation's)")
+    parser.add_argument("--frames", type=_frame_range, metavar="START:STOP",
+                        help="export only frames START..STOP-1 (0-based)")
+    parser.add_argument("--speed", type=float, default=1.0,
+                        help="playback speed factor (2 = twice as fast; default 1)")
+    parser.add_argument("--background", default="#ffffff",
+                        help="'#rrggbb', '#rrggbbaa', a colour name, or 'transparent' "
+                             "(default white)")
+    parser.add_argument("--loop", type=int, default=0,
+                        help="times the animation plays; 0 = forever (default)")
+    parser.add_argument("--precision", type=float, default=0.1,
+                        help="SVG / Lottie coordinate rounding in sketch units (default 0.1)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def load_animation_input(path: str | os.PathLike[str]):
+    """Read the AnimationGeometry to export from a geometry file or a project.
+
+    Parameters
+    ----------
+    path : path-like
+        ``.npz`` geometry, or ``.livesketch`` project (needs :mod:`livesketch.pipeline`).
+
+    Returns
+    -------
+    AnimationGeometry
+
+    Raises
+    ------
+    ExportError
+        Missing file, an input kind this command cannot read, or a missing module.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise ExportError(f"cannot export {p}: the file does not exist")
+    ending = p.suffix.lower()
+    if ending == ".npz":
+        try:
+            from livesketch.io.geometry_npz import load_npz
+        except ImportError:
+            raise ExportError(
+                f"cannot read {p}: the geometry file module (livesketch.io.geometry_npz) is "
+                "not part of this installation"
+            ) from None
+        return load_npz(p)
+    if ending == ".livesketch":
+        try:
+            from livesketch.pipeline import animation_from_project
+        except ImportError:
+            raise ExportError(
+                f"cannot export the project {p}: exporting a project needs the animation "
+                "pipeline (livesketch.pipeline), which this installation does not have yet; "
+                "export a geometry file (.npz from 'livesketch deform') instead"
+            ) from None
+        return animation_from_project(p)
+    raise ExportError(
+        f"cannot export {p}: INPUT must be a geometry file (.npz) or a project (.livesketch)"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from livesketch.commands.progress import ProgressBar
+    from livesketch.io.writers import ExportOptions, plan_frames, write_animation
+
+    start, stop = args.frames if args.frames else (None, None)
+    options = ExportOptions(
+        scale=args.scale, width=args.width, fps=args.fps, start=start, stop=stop,
+        speed=args.speed, background=args.background, loop=args.loop,
+        precision=args.precision,
+    )
+    geometry = load_animation_input(args.input)
+    progress = None if args.quiet else ProgressBar("exporting")
+    written = write_animation(geometry, args.output, options=options, progress=progress)
+    plan = plan_frames(geometry, options)
+    print(
+        f"wrote {written} ({len(plan.indices)} frames, {plan.duration:.2f} s at "
+        f"{plan.playback_fps:g} fps)"
+    )
+    return 0

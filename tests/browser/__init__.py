@@ -1,0 +1,1 @@
+"""Headless-browser harness for the export tests (pages, local server, screenshots)."""
