@@ -1,0 +1,80 @@
+"""``livesketch track``: track clicked control points through a video (paper Eq. 1-2)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+NAME = "track"
+HELP = "track control points (points.json) through a video and write motion.json"
+ORDER = 20
+DESCRIPTION = """\
+Track the control points of POINTS.json through VIDEO and write their tracks to
+MOTION.json. POINTS.json holds the clicks; several entries of one id are that point's
+keyframes (hard constraints), on any frames:
+
+  {"points": [{"id": 0, "frame": 0, "x": 120.5, "y": 88.0, "name": "left wing"},
+              {"id": 0, "frame": 40, "x": 180.0, "y": 95.5}]}
+
+MOTION.json has one [x, y] per frame for each point, "visible" false where the point
+is occluded (positions there are interpolated) and the track's energy as "cost".
+Nothing is written if tracking fails or is interrupted.
+"""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from livesketch.tracking.params import TrackerParams
+
+    d = TrackerParams()
+    parser.add_argument("video", metavar="VIDEO", help="the video (file, GIF or image folder)")
+    parser.add_argument("--points", required=True, metavar="POINTS.json",
+                        help="the clicked points and keyframes")
+    parser.add_argument("--out", required=True, metavar="MOTION.json", help="output file")
+    parser.add_argument("--max-candidates", type=int, default=d.max_candidates, metavar="N",
+                        help=f"appearance candidates per frame and point (default "
+                             f"{d.max_candidates})")
+    parser.add_argument("--skip", type=int, default=d.skip, metavar="M",
+                        help=f"longest occlusion one edge can jump, in frames (default {d.skip})")
+    parser.add_argument("--lambda-d", type=float, default=d.lambda_d, metavar="W",
+                        help=f"weight of the velocity term (default {d.lambda_d})")
+    parser.add_argument("--lambda-u", type=float, default=d.lambda_u, metavar="W",
+                        help=f"weight of the appearance-change term (default {d.lambda_u})")
+    parser.add_argument("--lambda-o", type=float, default=d.lambda_o, metavar="W",
+                        help=f"cost of one occlusion skip (default {d.lambda_o})")
+    parser.add_argument("--search-radius", type=float, default=None, metavar="PX",
+                        help="search for a point only this far from where it is predicted "
+                             "(default: the whole frame)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from livesketch.commands.progress import ProgressBar
+    from livesketch.core.errors import PointsError, TrackingError
+    from livesketch.io.motion_file import MotionFile, MotionTrack, write_motion
+    from livesketch.io.points_file import check_fits_video, read_points
+    from livesketch.io.video import open_video
+    from livesketch.tracking.params import TrackerParams
+    from livesketch.tracking.session import TrackerSession
+
+    try:
+        params = TrackerParams(max_candidates=args.max_candidates, skip=args.skip,
+                               lambda_d=args.lambda_d, lambda_u=args.lambda_u,
+                               lambda_o=args.lambda_o, search_radius=args.search_radius)
+    except ValueError as exc:
+        raise TrackingError(str(exc)) from None
+    out = Path(args.out)
+    if not out.parent.is_dir() and str(out.parent):
+        raise PointsError(f"cannot write {out}: the folder {out.parent} does not exist")
+    points = read_points(args.points)
+    with open_video(args.video) as video:
+        check_fits_video(points, len(video), video.width, video.height)
+        session = TrackerSession(video, params)
+        for spec in points:
+            session.add_point(spec.id, spec.keyframes, spec.name)
+        results = session.solve(progress=ProgressBar("tracking"))
+        tracks = [MotionTrack(spec.id, results[spec.id].positions, results[spec.id].visible,
+                              results[spec.id].cost, spec.keyframes, spec.name)
+                  for spec in points]
+        info = {"path": str(args.video), "fps": video.fps, "width": video.width,
+                "height": video.height, "frames": len(video)}
+    write_motion(out, MotionFile(video=info, points=tracks))
+    return 0

@@ -1,0 +1,198 @@
+"""Ambiguity handling (paper "Ambiguity Handling", Eq. 2, Fig. 5).
+
+Points that look alike are grouped; for each point of a group we collect a few candidate
+trajectories (its shortest path and alternatives that overlap it, and each other, on at
+most ``T/4`` frames and cost at most 4x as much); then we pick one trajectory per point
+minimising ``sum_i E_tr(x_i)/T + beta * sum_{i<j} E_o(x_i, x_j)`` greedily.
+
+Two choices the paper leaves open, decided here:
+
+- ``E_tr`` enters Eq. 2 divided by the number of frames (the mean energy per frame), so
+  that it is on the same scale as ``E_o``, which is a fraction of the frames; with the
+  unit-descriptor energies of :class:`~livesketch.tracking.params.TrackerParams` the
+  paper's ``beta = 0.25`` then weighs a full collapse like a mediocre match on every frame.
+- Alternatives come from the shortest path with a node penalty on the positions already
+  taken (a few penalty strengths solved in one batch), kept when they satisfy the
+  overlap and cost limits. Keyframe frames, where every trajectory of a point coincides
+  by construction, do not count as overlap.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from livesketch.tracking.descriptors import squared_distances
+from livesketch.tracking.shortest_path import shortest_paths
+
+
+def appearance_groups(desc: np.ndarray, threshold: float) -> list[list[int]]:
+    """Connected groups of points whose descriptors are within ``threshold``.
+
+    Parameters
+    ----------
+    desc : ndarray, shape (P, 128)
+        One descriptor per point (its first keyframe's).
+    threshold : float
+        Squared-distance limit for "similar appearance" (the ``u`` of Eq. 1).
+
+    Returns
+    -------
+    groups : list of list of int
+        Indices into ``desc``; every point is in exactly one group, sorted.
+    """
+    n = len(desc)
+    parent = list(range(n))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    if n > 1:
+        close = squared_distances(desc, desc) < threshold
+        for i, j in zip(*np.nonzero(np.triu(close, 1)), strict=True):
+            parent[find(int(i))] = find(int(j))
+    groups: dict[int, list[int]] = {}
+    for i in range(n):
+        groups.setdefault(find(i), []).append(i)
+    return sorted(groups.values())
+
+
+def overlap_frames(pos_a: np.ndarray, vis_a: np.ndarray, pos_b: np.ndarray,
+                   vis_b: np.ndarray, radius: float,
+                   ignore: np.ndarray | None = None) -> np.ndarray:
+    """Number of frames where two trajectories are both visible and within ``radius``.
+
+    Parameters
+    ----------
+    pos_a, pos_b : ndarray, shape (..., T, 2)
+        Broadcastable trajectories.
+    vis_a, vis_b : ndarray of bool, shape (..., T)
+    radius : float
+    ignore : ndarray of bool, shape (T,), optional
+        Frames not to count.
+
+    Returns
+    -------
+    count : ndarray of int, shape (...)
+    """
+    near = np.sum((pos_a - pos_b) ** 2, axis=-1) < radius * radius
+    both = near & vis_a & vis_b
+    if ignore is not None:
+        both = both & ~ignore
+    return np.sum(both, axis=-1)
+
+
+def alternative_paths(pos, desc, node_w, keyframes, best_positions,
+                      best_visible, best_cost, *, n_paths: int, max_overlap: float,
+                      max_cost_ratio: float, overlap_radius: float, **dp) -> list:
+    """Candidate trajectories of one point: its best path plus limited-overlap alternatives.
+
+    Parameters
+    ----------
+    pos, desc, node_w, keyframes : ndarray
+        One point's graph, shapes (T, K, 2), (T, K, D), (T, K), (T,).
+    best_positions, best_visible : ndarray
+        Its shortest path, (T, 2), (T,).
+    best_cost : float
+    n_paths : int
+        At most this many trajectories in all.
+    max_overlap : float
+        Frames two trajectories may share.
+    max_cost_ratio : float
+    overlap_radius : float
+    **dp
+        ``lambda_d, lambda_u, lambda_o, skip, motion_scale`` of :func:`shortest_paths`.
+
+    Returns
+    -------
+    paths : list of (cost, positions (T, 2), visible (T,))
+        The best path first.
+    """
+    accepted = [(float(best_cost), best_positions, best_visible)]
+    if n_paths <= 1:
+        return accepted
+    n_frames, n_cand = node_w.shape
+    strengths = np.array([0.5, 1.0, 2.0, 4.0]) * max(dp["lambda_o"], 0.1)
+    limit_cost = max_cost_ratio * max(float(best_cost), 1e-9)
+    for _round in range(2):
+        taken = np.zeros((n_frames, n_cand), bool)
+        for _, apos, avis in accepted:
+            near = np.sum((pos - apos[:, None, :]) ** 2, axis=-1) < overlap_radius**2
+            taken |= near & avis[:, None]
+        taken &= ~keyframes[:, None]
+        penalty = strengths[:, None, None] * taken[None]
+        b = len(strengths)
+        res = shortest_paths(np.broadcast_to(pos, (b, *pos.shape)),
+                             np.broadcast_to(desc, (b, *desc.shape)),
+                             np.broadcast_to(node_w, (b, *node_w.shape)),
+                             np.broadcast_to(keyframes, (b, n_frames)), penalty=penalty, **dp)
+        added = False
+        for i in range(b):
+            if not np.isfinite(res.cost[i]) or res.cost[i] > limit_cost:
+                continue
+            shared = [overlap_frames(res.positions[i], res.visible[i], apos, avis,
+                                     overlap_radius, keyframes) for _, apos, avis in accepted]
+            if max(shared) > max_overlap:
+                continue
+            accepted.append((float(res.cost[i]), res.positions[i], res.visible[i]))
+            added = True
+            if len(accepted) >= n_paths:
+                return accepted
+        if not added:
+            break
+    return accepted
+
+
+def joint_selection(options: list[list], n_frames: int, beta: float,
+                    overlap_radius: float) -> list[int]:
+    """Greedy minimisation of Eq. 2 over one group.
+
+    Parameters
+    ----------
+    options : list (one per point) of list of (cost, positions (T, 2), visible (T,))
+        Candidate trajectories; the first of each is the point's best.
+    n_frames : int
+        T, which normalises both energies.
+    beta : float
+    overlap_radius : float
+
+    Returns
+    -------
+    choice : list of int
+        The selected trajectory index per point.
+    """
+    n = len(options)
+    choice = [0] * n
+    if n < 2:
+        return choice
+    costs = [np.array([o[0] for o in opts]) / n_frames for opts in options]
+    # Pairwise overlap energies between every option of i and every option of j.
+    eo: dict[tuple[int, int], np.ndarray] = {}
+    for i in range(n):
+        pi = np.stack([o[1] for o in options[i]])[:, None]
+        vi = np.stack([o[2] for o in options[i]])[:, None]
+        for j in range(i + 1, n):
+            pj = np.stack([o[1] for o in options[j]])[None]
+            vj = np.stack([o[2] for o in options[j]])[None]
+            eo[i, j] = overlap_frames(pi, vi, pj, vj, overlap_radius) / n_frames
+            eo[j, i] = eo[i, j].T
+
+    def point_energy(i: int, ci: int) -> float:
+        return costs[i][ci] + beta * sum(eo[i, j][ci, choice[j]] for j in range(n) if j != i)
+
+    for _ in range(4 * n * max(len(o) for o in options)):
+        order = sorted(range(n), key=lambda i: -point_energy(i, choice[i]))
+        improved = False
+        for i in order:
+            current = point_energy(i, choice[i])
+            energies = [point_energy(i, c) for c in range(len(options[i]))]
+            best = int(np.argmin(energies))
+            if energies[best] < current - 1e-12:
+                choice[i] = best
+                improved = True
+                break
+        if not improved:
+            break
+    return choice

@@ -1,0 +1,135 @@
+"""Per-frame data the tracker reuses, kept in a least-recently-used cache bounded in bytes.
+
+For each frame we keep what every point needs, so the work is shared between points:
+the gray frame for Lucas-Kanade, the blurred frame SIFT descriptors are computed
+on, and the half-resolution frame the appearance search correlates templates with. A
+frame evicted from the cache is decoded again when it is needed.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from livesketch.core.errors import LiveSketchError, VideoError
+from livesketch.tracking.descriptors import blurred_frame
+
+
+@dataclass
+class FrameFeatures:
+    """Everything the tracker derives from one frame.
+
+    Attributes
+    ----------
+    shape : (int, int)
+        ``(H, W)``.
+    gray : ndarray, shape (H, W), uint8
+        The gray frame (Lucas-Kanade builds its pyramid; OpenCV's Python binding does not
+        take prebuilt pyramids).
+    blurred : ndarray, shape (H + 2*PAD, W + 2*PAD), float32
+        See :func:`livesketch.tracking.descriptors.blurred_frame`.
+    half : ndarray, shape (ceil(H/2), ceil(W/2)), float32
+        The gray frame at half resolution (area average) for template correlation.
+    """
+
+    shape: tuple[int, int]
+    gray: np.ndarray
+    blurred: np.ndarray
+    half: np.ndarray
+
+    @property
+    def nbytes(self) -> int:
+        return (self.gray.nbytes + self.blurred.nbytes
+                + self.half.nbytes)
+
+
+def to_gray(frame: np.ndarray) -> np.ndarray:
+    """RGB (H, W, 3) or gray (H, W) uint8 -> gray (H, W) uint8."""
+    frame = np.asarray(frame)
+    if frame.ndim == 2:
+        return np.ascontiguousarray(frame, dtype=np.uint8)
+    if frame.ndim == 3 and frame.shape[2] == 3:
+        return cv2.cvtColor(np.ascontiguousarray(frame, dtype=np.uint8), cv2.COLOR_RGB2GRAY)
+    raise VideoError(f"a video frame has shape {frame.shape}; expected (H, W, 3) RGB")
+
+
+def compute_features(frame: np.ndarray, lk_window: int, lk_levels: int) -> FrameFeatures:
+    """Derive :class:`FrameFeatures` from one RGB (H, W, 3) uint8 frame."""
+    gray = to_gray(frame)
+    height, width = gray.shape
+    half = cv2.resize(gray, ((width + 1) // 2, (height + 1) // 2),
+                      interpolation=cv2.INTER_AREA).astype(np.float32)
+    return FrameFeatures(shape=(height, width), gray=gray,
+                         blurred=blurred_frame(gray), half=half)
+
+
+class FrameCache:
+    """Thread-safe LRU of :class:`FrameFeatures` by frame index, bounded by ``max_bytes``.
+
+    Parameters
+    ----------
+    video : VideoSource-like
+        Anything with ``len()`` and ``frame(k) -> (H, W, 3) uint8``.
+    max_bytes : int
+        The budget; the most recent frame is always kept even if it alone is larger.
+    lk_window, lk_levels : int
+        Pyramid parameters (must match the Lucas-Kanade calls).
+    """
+
+    def __init__(self, video, max_bytes: int, lk_window: int, lk_levels: int) -> None:
+        self.video = video
+        self.max_bytes = int(max_bytes)
+        self.lk_window = lk_window
+        self.lk_levels = lk_levels
+        self._items: OrderedDict[int, FrameFeatures] = OrderedDict()
+        self._bytes = 0
+        self._lock = threading.Lock()
+        self.misses = 0
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    @property
+    def nbytes(self) -> int:
+        return self._bytes
+
+    def get(self, k: int) -> FrameFeatures:
+        """Features of frame ``k``, decoding and computing them on a miss.
+
+        Raises
+        ------
+        VideoError
+            When the frame cannot be read.
+        """
+        with self._lock:
+            item = self._items.get(k)
+            if item is not None:
+                self._items.move_to_end(k)
+                return item
+        try:
+            frame = self.video.frame(k)
+        except LiveSketchError:
+            raise
+        except Exception as exc:  # a decoder failing mid-way must read as a video problem
+            raise VideoError(f"frame {k} of the video cannot be read ({exc})") from exc
+        if frame is None:
+            raise VideoError(f"frame {k} of the video cannot be read")
+        item = compute_features(frame, self.lk_window, self.lk_levels)
+        with self._lock:
+            self.misses += 1
+            if k not in self._items:
+                self._items[k] = item
+                self._bytes += item.nbytes
+            while self._bytes > self.max_bytes and len(self._items) > 1:
+                _, old = self._items.popitem(last=False)
+                self._bytes -= old.nbytes
+        return item
+
+    def clear(self) -> None:
+        with self._lock:
+            self._items.clear()
+            self._bytes = 0

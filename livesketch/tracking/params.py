@@ -1,0 +1,86 @@
+"""Tracking parameters with the defaults we settled on (paper Eq. 1-2 and DESIGN.md)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class TrackerParams:
+    """Weights and sizes of the tracker.
+
+    Units: descriptors are unit length, so the appearance terms ``a`` and ``u`` (squared
+    descriptor distances) lie in [0, 2]. The velocity term ``d`` is the squared
+    displacement in units of ``motion_scale`` pixels, so ``lambda_d = 0.1`` means a move of
+    ``motion_scale`` px per frame costs as much as an appearance change of 0.1.
+
+    Attributes
+    ----------
+    lambda_d, lambda_u, lambda_o : float
+        Weights of the velocity term, the appearance-update term and the per-skip
+        occlusion cost (Eq. 1 and the skip edges of Fig. 4).
+    skip : int
+        m: an edge may jump up to ``skip`` frames ahead; the frames in between are
+        reported occluded.
+    max_candidates : int
+        Appearance candidates kept per frame and point (the chains of the local tracker
+        from each keyframe come on top).
+    motion_scale : float or None
+        Pixels that make ``d = 1``; None picks 1% of the frame diagonal.
+    search_radius : float or None
+        Half size in px of the appearance search window around the point's predicted
+        position; None searches the whole frame.
+    template_radius : int
+        Half size (in half-resolution pixels) of the correlation template that proposes
+        appearance candidates, which SIFT distances then rank and refine.
+    lk_window, lk_levels : int
+        Pyramidal Lucas-Kanade window and levels of the local tracker.
+    group_threshold : float
+        Points whose keyframe descriptors are closer than this (squared distance) form an
+        ambiguity group.
+    overlap_radius : float
+        Two tracks closer than this (px) on a frame overlap there (E_o of Eq. 2).
+    beta : float
+        Weight of the overlap energy in Eq. 2.
+    n_paths : int
+        Candidate trajectories per point of a group (the best one included).
+    max_overlap_fraction : float
+        Candidate trajectories of one point share at most this fraction of the frames.
+    max_cost_ratio : float
+        Candidate trajectories cost at most this multiple of the best one.
+    cache_bytes : int
+        Memory budget of the per-frame cache (gray frames, pyramids, blurred frames).
+    """
+
+    lambda_d: float = 0.1
+    lambda_u: float = 0.5
+    lambda_o: float = 2.0
+    skip: int = 10
+    max_candidates: int = 6
+    motion_scale: float | None = None
+    search_radius: float | None = None
+    template_radius: int = 5
+    lk_window: int = 21
+    lk_levels: int = 3
+    group_threshold: float = 0.5
+    overlap_radius: float = 3.0
+    beta: float = 0.25
+    n_paths: int = 4
+    max_overlap_fraction: float = 0.25
+    max_cost_ratio: float = 4.0
+    cache_bytes: int = 512 * 1024 * 1024
+
+    def __post_init__(self) -> None:
+        if self.skip < 1:
+            raise ValueError("skip (m) must be at least 1")
+        if self.max_candidates < 1:
+            raise ValueError("max_candidates must be at least 1")
+        for name in ("lambda_d", "lambda_u", "lambda_o", "beta"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must not be negative")
+
+    def scale_for(self, width: int, height: int) -> float:
+        """The motion scale in px for a frame of ``width`` x ``height``."""
+        if self.motion_scale is not None:
+            return float(self.motion_scale)
+        return 0.01 * float((width**2 + height**2) ** 0.5)

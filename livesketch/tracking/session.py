@@ -1,0 +1,569 @@
+"""The incremental tracker behind the motion-extraction UI and ``livesketch track``.
+
+A :class:`TrackerSession` owns every cache of one video: per-frame features (bounded
+LRU, :mod:`livesketch.tracking.frame_cache`), each point's appearance candidates (found
+once, against the keyframes the point had then), the local-tracker chains from each of
+its keyframes (forward to the next keyframe, backward to the previous one), and each
+point's candidate trajectories for ambiguity handling. An edit (a keyframe set or
+removed) recomputes only that point's chains next to the edited frame, its node weights
+(``min_k a`` over the new keyframe set) and its shortest path, then re-runs the joint
+selection of its ambiguity group: the other groups are not touched.
+
+Threading: ``solve`` may run in a worker thread (one at a time) while other threads edit
+points or read finished tracks; edits made during a solve mark the point for the next
+solve, and ``track``/``tracks`` return copies of the last published results.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from livesketch.core.errors import Cancelled, TrackingError
+from livesketch.tracking import candidates as cand
+from livesketch.tracking.ambiguity import alternative_paths, appearance_groups, joint_selection
+from livesketch.tracking.descriptors import DESCRIPTOR_SIZE, descriptors_at, squared_distances
+from livesketch.tracking.frame_cache import FrameCache
+from livesketch.tracking.params import TrackerParams
+from livesketch.tracking.shortest_path import shortest_paths
+
+#: Previous-frame candidates of a point carried forward by Lucas-Kanade each frame.
+CARRIED = 2
+
+
+@dataclass
+class TrackResult:
+    """A point's trajectory: positions (T, 2), visible (T,) bool, cost E_tr (Eq. 1)."""
+
+    positions: np.ndarray
+    visible: np.ndarray
+    cost: float
+
+
+@dataclass
+class _Chain:
+    """Lucas-Kanade chain from a keyframe: frames ``frames`` (L,), pos (L, 2), desc (L, D)."""
+
+    key: tuple
+    frames: np.ndarray
+    pos: np.ndarray
+    desc: np.ndarray
+
+
+@dataclass
+class _Point:
+    keyframes: dict[int, tuple[float, float]]
+    name: str | None = None
+    version: int = 0
+    kf_desc: dict[int, np.ndarray] = field(default_factory=dict)
+    app_pos: np.ndarray | None = None  # (T, Ka, 2), NaN where empty
+    app_desc: np.ndarray | None = None  # (T, Ka, D)
+    chains: dict[tuple, _Chain] = field(default_factory=dict)
+    options: list | None = None  # candidate trajectories for ambiguity handling
+    options_version: int = -1
+    best: TrackResult | None = None
+
+
+class TrackerSession:
+    """Interactive tracking of control points through one video.
+
+    Parameters
+    ----------
+    video : VideoSource-like
+        ``len(video)``, ``video.width``, ``video.height`` and ``video.frame(k) -> (H, W, 3)
+        uint8 RGB`` (thread-safe reads), e.g. :class:`livesketch.io.video.ArrayVideo`.
+    params : TrackerParams, optional
+    """
+
+    def __init__(self, video, params: TrackerParams | None = None) -> None:
+        self.video = video
+        self.params = params or TrackerParams()
+        self.n_frames = int(len(video))
+        if self.n_frames < 1:
+            raise TrackingError("the video has no frames to track")
+        self.width = int(video.width)
+        self.height = int(video.height)
+        p = self.params
+        self.cache = FrameCache(video, p.cache_bytes, p.lk_window, p.lk_levels)
+        self.motion_scale = p.scale_for(self.width, self.height)
+        self._points: dict[int, _Point] = {}
+        self._published: dict[int, TrackResult] = {}
+        self._dirty: set[int] = set()
+        self._lock = threading.RLock()
+        self._solve_lock = threading.Lock()
+
+    # ----------------------------------------------------------------- editing
+    def _check_keyframe(self, point_id: int, frame: int, x: float, y: float) -> None:
+        if not 0 <= int(frame) < self.n_frames:
+            raise TrackingError(
+                f"point {point_id}: frame {frame} is outside the video (frames 0 to "
+                f"{self.n_frames - 1})")
+        if not (np.isfinite(x) and np.isfinite(y) and 0 <= x <= self.width - 1
+                and 0 <= y <= self.height - 1):
+            raise TrackingError(
+                f"point {point_id}: position ({x}, {y}) on frame {frame} is outside the "
+                f"{self.width}x{self.height} frame")
+
+    def add_point(self, point_id: int, keyframes: dict[int, tuple[float, float]],
+                  name: str | None = None) -> None:
+        """Add a point with at least one keyframe ``{frame: (x, y)}``."""
+        if not keyframes:
+            raise TrackingError(f"point {point_id} needs at least one keyframe")
+        for frame, (x, y) in keyframes.items():
+            self._check_keyframe(point_id, frame, x, y)
+        with self._lock:
+            if point_id in self._points:
+                raise TrackingError(f"point {point_id} already exists")
+            self._points[point_id] = _Point(
+                keyframes={int(f): (float(x), float(y)) for f, (x, y) in keyframes.items()},
+                name=name)
+            self._dirty.add(point_id)
+
+    def remove_point(self, point_id: int) -> None:
+        """Forget a point; the rest of its ambiguity group is re-solved next time."""
+        with self._lock:
+            self._require(point_id)
+            group = self._group_of(point_id)
+            del self._points[point_id]
+            self._published.pop(point_id, None)
+            self._dirty.discard(point_id)
+            self._dirty.update(g for g in group if g != point_id)
+
+    def set_keyframe(self, point_id: int, frame: int, x: float, y: float) -> None:
+        """Pin ``point_id`` to ``(x, y)`` on ``frame`` (a hard constraint)."""
+        self._check_keyframe(point_id, frame, x, y)
+        with self._lock:
+            pt = self._require(point_id)
+            pt.keyframes[int(frame)] = (float(x), float(y))
+            pt.version += 1
+            self._dirty.add(point_id)
+
+    def remove_keyframe(self, point_id: int, frame: int) -> None:
+        """Drop a keyframe; a point keeps at least one."""
+        with self._lock:
+            pt = self._require(point_id)
+            if int(frame) not in pt.keyframes:
+                raise TrackingError(f"point {point_id} has no keyframe on frame {frame}")
+            if len(pt.keyframes) == 1:
+                raise TrackingError(f"point {point_id}: its only keyframe cannot be removed")
+            del pt.keyframes[int(frame)]
+            pt.kf_desc.pop(int(frame), None)
+            pt.version += 1
+            self._dirty.add(point_id)
+
+    def _require(self, point_id: int) -> _Point:
+        pt = self._points.get(point_id)
+        if pt is None:
+            raise TrackingError(f"there is no point {point_id}")
+        return pt
+
+    # ----------------------------------------------------------------- reading
+    @property
+    def point_ids(self) -> list[int]:
+        with self._lock:
+            return sorted(self._points)
+
+    def keyframes(self, point_id: int) -> dict[int, tuple[float, float]]:
+        with self._lock:
+            return dict(self._require(point_id).keyframes)
+
+    def name(self, point_id: int) -> str | None:
+        with self._lock:
+            return self._require(point_id).name
+
+    def track(self, point_id: int) -> TrackResult | None:
+        """The last solved track of a point (a copy), or None before its first solve."""
+        with self._lock:
+            res = self._published.get(point_id)
+            if res is None:
+                return None
+            return TrackResult(res.positions.copy(), res.visible.copy(), res.cost)
+
+    def tracks(self) -> dict[int, TrackResult]:
+        with self._lock:
+            return {pid: self.track(pid) for pid in self._published}
+
+    @property
+    def dirty(self) -> set[int]:
+        """Points whose published track is out of date."""
+        with self._lock:
+            return set(self._dirty)
+
+    # ----------------------------------------------------------------- solving
+    def solve(self, point_ids: Iterable[int] | None = None,
+              progress: Callable[[float, float], None] | None = None,
+              cancel: Callable[[], bool] | threading.Event | None = None,
+              ) -> dict[int, TrackResult]:
+        """Bring tracks up to date: the given points (default: every changed point) and
+        their ambiguity groups.
+
+        Parameters
+        ----------
+        point_ids : iterable of int, optional
+        progress : callable ``(done, total)``, optional
+        cancel : callable returning True, or threading.Event, optional
+            Checked every frame; when set, :class:`Cancelled` is raised and the published
+            tracks stay as they were.
+
+        Returns
+        -------
+        tracks : dict of int to TrackResult
+            The re-solved points.
+        """
+        check = _cancel_checker(cancel)
+        with self._solve_lock:
+            with self._lock:
+                wanted = set(self._dirty) if point_ids is None else set(point_ids)
+                for pid in wanted:
+                    self._require(pid)
+                versions = {pid: pt.version for pid, pt in self._points.items()}
+                snapshot = {pid: dict(pt.keyframes) for pid, pt in self._points.items()}
+            if not wanted:
+                return {}
+            need_gen = [pid for pid in sorted(snapshot) if self._points[pid].app_pos is None]
+            total = (self.n_frames if need_gen else 0) + 1.0
+            report = progress or (lambda done, tot: None)
+            report(0.0, total)
+            if need_gen:
+                self._generate(need_gen, snapshot, check,
+                               lambda done: report(float(done), total))
+            for pid in sorted(snapshot):
+                self._update_keyframes(pid, snapshot[pid], check)
+            groups = self._groups(snapshot)
+            affected = [g for g in groups if wanted & set(g)]
+            results: dict[int, TrackResult] = {}
+            for group in affected:
+                check()
+                results.update(self._solve_group(group, snapshot, versions))
+            with self._lock:
+                for pid, res in results.items():
+                    pt = self._points.get(pid)
+                    if pt is None:
+                        continue
+                    self._published[pid] = res
+                    if pt.version == versions.get(pid):
+                        self._dirty.discard(pid)
+            report(total, total)
+            return results
+
+    def _groups(self, snapshot: dict[int, dict]) -> list[list[int]]:
+        pids = sorted(snapshot)
+        if not pids:
+            return []
+        desc = np.stack([self._points[p].kf_desc[min(snapshot[p])] for p in pids])
+        return [[pids[i] for i in g]
+                for g in appearance_groups(desc, self.params.group_threshold)]
+
+    def _group_of(self, point_id: int) -> list[int]:
+        pids = [p for p, pt in self._points.items() if pt.kf_desc]
+        if point_id not in pids:
+            return [point_id]
+        snap = {p: {min(self._points[p].kf_desc): None} for p in pids}
+        for g in self._groups(snap):
+            if point_id in g:
+                return g
+        return [point_id]
+
+    # ------------------------------------------------------ candidate generation
+    def _kf_descriptors(self, pid: int, keyframes: dict[int, tuple]) -> None:
+        pt = self._points[pid]
+        for f, xy in keyframes.items():
+            if f not in pt.kf_desc:
+                feat = self.cache.get(f)
+                pt.kf_desc[f] = descriptors_at(feat.blurred, feat.shape, np.array([xy]))[0]
+
+    def _generate(self, pids: list[int], snapshot: dict[int, dict], check, report) -> None:
+        """One pass over the frames computing appearance candidates and forward chains."""
+        p = self.params
+        n_app = p.max_candidates
+        for pid in pids:
+            self._kf_descriptors(pid, snapshot[pid])
+        templates = {}
+        for pid in pids:
+            templates[pid] = [cand.make_template(self.cache.get(f).half, np.array(xy),
+                                                 p.template_radius)
+                              for f, xy in sorted(snapshot[pid].items())]
+        kf_desc = [np.stack([self._points[pid].kf_desc[f] for f in sorted(snapshot[pid])])
+                   for pid in pids]
+        app_pos = np.full((len(pids), self.n_frames, n_app, 2), np.nan)
+        app_desc = np.zeros((len(pids), self.n_frames, n_app, DESCRIPTOR_SIZE), np.float32)
+        # Forward chains being extended: pid index -> (key, frames, positions, descs).
+        chains: dict[int, list] = {}
+        prev_feat = None
+        for t in range(self.n_frames):
+            check()
+            feat = self.cache.get(t)
+            # Local tracker: chains and the previous frame's best candidates, in one call.
+            carried_idx, carried_pts = [], []
+            for i in chains:
+                carried_idx.append((i, -1))
+                carried_pts.append(chains[i][2][-1])
+            if prev_feat is not None:
+                for i in range(len(pids)):
+                    for c in range(CARRIED):
+                        if np.isfinite(app_pos[i, t - 1, c, 0]):
+                            carried_idx.append((i, c))
+                            carried_pts.append(app_pos[i, t - 1, c])
+            moved = np.zeros((0, 2))
+            ok = np.zeros(0, bool)
+            if carried_pts and prev_feat is not None:
+                moved, ok = cand.lk_step(prev_feat, feat, np.array(carried_pts), p.lk_window,
+                                         p.lk_levels)
+            # Appearance proposals around the chain's prediction (or anywhere).
+            prop_pos, prop_owner = [], []
+            for i, pid in enumerate(pids):
+                center = None
+                if p.search_radius is not None:
+                    center = self._window_center(i, t, chains, carried_idx, moved, ok,
+                                                 app_pos)
+                found = cand.propose(feat.half, templates[pid], n_app, center,
+                                     p.search_radius)
+                prop_pos.append(found)
+                prop_owner.append(np.full(len(found), i))
+            prop_pos = np.concatenate(prop_pos) if prop_pos else np.zeros((0, 2))
+            prop_owner = np.concatenate(prop_owner).astype(np.int64)
+            ref_pos, ref_desc, ref_a = cand.refine(feat, prop_pos, prop_owner, kf_desc)
+            # LK-carried positions are candidates too.
+            lk_owner = np.array([i for (i, _c) in carried_idx], dtype=np.int64)
+            lk_desc = descriptors_at(feat.blurred, feat.shape, moved) if len(moved) else \
+                np.zeros((0, DESCRIPTOR_SIZE), np.float32)
+            lk_a = np.full(len(moved), np.inf)
+            for i in np.unique(lk_owner) if len(lk_owner) else []:
+                sel = (lk_owner == i) & ok
+                if sel.any():
+                    lk_a[sel] = squared_distances(lk_desc[sel], kf_desc[i]).min(axis=1)
+            for i in range(len(pids)):
+                sel_r = prop_owner == i
+                sel_l = (lk_owner == i) & ok
+                pool_pos = np.concatenate([ref_pos[sel_r], moved[sel_l]])
+                pool_desc = np.concatenate([ref_desc[sel_r], lk_desc[sel_l]])
+                pool_a = np.concatenate([ref_a[sel_r], lk_a[sel_l]])
+                keep = cand.dedupe(pool_pos, pool_a, n_app)
+                app_pos[i, t, :len(keep)] = pool_pos[keep]
+                app_desc[i, t, :len(keep)] = pool_desc[keep]
+            # Extend or end the chains, then start new ones at keyframes of this frame.
+            for n_idx, (i, c) in enumerate(carried_idx):
+                if c != -1:
+                    continue
+                if ok[n_idx]:
+                    chain = chains[i]
+                    chain[1].append(t)
+                    chain[2].append(moved[n_idx])
+                    chain[3].append(lk_desc[n_idx])
+                else:
+                    self._close_chain(pids[i], chains.pop(i), snapshot[pids[i]])
+            for i, pid in enumerate(pids):
+                if t in snapshot[pid]:
+                    if i in chains:
+                        last = chains.pop(i)
+                        for lst in (last[1], last[2], last[3]):
+                            lst.pop()  # the keyframe frame itself is not part of the chain
+                        self._close_chain(pid, last, snapshot[pid])
+                    xy = snapshot[pid][t]
+                    key = ("f", t, xy)
+                    chains[i] = [key, [], [], []]
+                    chains[i][1].append(t)
+                    chains[i][2].append(np.array(xy, dtype=np.float64))
+                    chains[i][3].append(self._points[pid].kf_desc[t])
+            prev_feat = feat
+            report(t + 1)
+        for i in list(chains):
+            self._close_chain(pids[i], chains.pop(i), snapshot[pids[i]])
+        for i, pid in enumerate(pids):
+            pt = self._points[pid]
+            pt.app_pos = app_pos[i]
+            pt.app_desc = app_desc[i]
+
+    def _window_center(self, i, t, chains, carried_idx, moved, ok, app_pos):
+        for n_idx, (j, c) in enumerate(carried_idx):
+            if j == i and c == -1 and ok[n_idx]:
+                return moved[n_idx]
+        if t > 0 and np.isfinite(app_pos[i, t - 1, 0, 0]):
+            return app_pos[i, t - 1, 0]
+        return None
+
+    def _close_chain(self, pid: int, chain: list, keyframes: dict[int, tuple]) -> None:
+        key, frames, pos, desc = chain
+        later = [f for f in keyframes if f > key[1]]
+        requested_end = (min(later) if later else self.n_frames) - 1
+        # The chain's first entry is the keyframe itself; the graph holds it separately.
+        frames, pos, desc = frames[1:], pos[1:], desc[1:]
+        if not frames:
+            return
+        full_key = (*key, requested_end)
+        self._points[pid].chains[full_key] = _Chain(
+            full_key, np.asarray(frames), np.asarray(pos), np.asarray(desc))
+
+    def _update_keyframes(self, pid: int, keyframes: dict[int, tuple], check) -> None:
+        """Make the point's chains match its keyframes: forward from each keyframe to the
+        next one, backward to the previous one (reusing those already computed)."""
+        pt = self._points[pid]
+        self._kf_descriptors(pid, keyframes)
+        for f in list(pt.kf_desc):
+            if f not in keyframes:
+                del pt.kf_desc[f]
+        frames = sorted(keyframes)
+        wanted = {}
+        for n, f in enumerate(frames):
+            xy = keyframes[f]
+            nxt = frames[n + 1] if n + 1 < len(frames) else self.n_frames
+            prv = frames[n - 1] if n > 0 else -1
+            if nxt - f > 1:
+                wanted[("f", f, xy)] = nxt - 1
+            if f - prv > 1:
+                wanted[("b", f, xy)] = prv + 1
+        new_chains = {}
+        for key, chain in pt.chains.items():
+            base, old_end = key[:3], key[3]
+            if base not in wanted:
+                continue
+            end = wanted[base]
+            forward = base[0] == "f"
+            last = int(chain.frames[-1])
+            stopped_early = last < old_end if forward else last > old_end
+            if (end <= old_end) if forward else (end >= old_end):
+                sel = chain.frames <= end if forward else chain.frames >= end
+            elif stopped_early:
+                sel = np.ones(len(chain.frames), bool)  # the flow failed: more will not help
+            else:
+                continue
+            if sel.any():
+                new_chains[(*base, end)] = _Chain((*base, end), chain.frames[sel],
+                                                  chain.pos[sel], chain.desc[sel])
+        have = {key[:3] for key in new_chains}
+        for base, end in wanted.items():
+            if base in have:
+                continue
+            check()
+            chain = self._run_chain(base, end, check)
+            if chain is not None:
+                new_chains[chain.key] = chain
+        pt.chains = new_chains
+
+    def _run_chain(self, base: tuple, end: int, check) -> _Chain | None:
+        direction, start, xy = base
+        step = 1 if direction == "f" else -1
+        p = self.params
+        frames, pos, desc = [], [], []
+        cur = np.array([xy], dtype=np.float64)
+        prev = self.cache.get(start)
+        t = start + step
+        while (t <= end) if step > 0 else (t >= end):
+            check()
+            feat = self.cache.get(t)
+            moved, ok = cand.lk_step(prev, feat, cur, p.lk_window, p.lk_levels)
+            if not ok[0]:
+                break
+            cur = moved
+            frames.append(t)
+            pos.append(moved[0])
+            desc.append(descriptors_at(feat.blurred, feat.shape, moved)[0])
+            prev = feat
+            t += step
+        if not frames:
+            return None
+        return _Chain((*base, end), np.asarray(frames), np.asarray(pos), np.asarray(desc))
+
+    # --------------------------------------------------------------- the graph
+    def _graph(self, pid: int, keyframes: dict[int, tuple]):
+        """The point's candidate graph: pos (T, K, 2), desc (T, K, D), node_w (T, K),
+        keyframe mask (T,)."""
+        pt = self._points[pid]
+        n_frames = self.n_frames
+        chains = list(pt.chains.values())
+        n_app = pt.app_pos.shape[1]
+        k = n_app + len(chains)
+        pos = np.zeros((n_frames, k, 2))
+        desc = np.zeros((n_frames, k, DESCRIPTOR_SIZE), np.float32)
+        valid = np.zeros((n_frames, k), bool)
+        pos[:, :n_app] = np.nan_to_num(pt.app_pos)
+        desc[:, :n_app] = pt.app_desc
+        valid[:, :n_app] = np.isfinite(pt.app_pos[:, :, 0])
+        for c, chain in enumerate(chains):
+            pos[chain.frames, n_app + c] = chain.pos
+            desc[chain.frames, n_app + c] = chain.desc
+            valid[chain.frames, n_app + c] = True
+        kf = np.zeros(n_frames, bool)
+        q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
+        node_w = squared_distances(desc.reshape(-1, DESCRIPTOR_SIZE), q).min(axis=1)
+        node_w = node_w.reshape(n_frames, k).astype(np.float64)
+        node_w[~valid] = np.inf
+        for f, xy in keyframes.items():
+            kf[f] = True
+            pos[f, 0] = xy
+            desc[f, 0] = pt.kf_desc[f]
+            node_w[f] = np.inf
+            node_w[f, 0] = 0.0
+        return pos, desc, node_w, kf
+
+    def _dp_args(self) -> dict:
+        p = self.params
+        return dict(lambda_d=p.lambda_d, lambda_u=p.lambda_u, lambda_o=p.lambda_o,
+                    skip=p.skip, motion_scale=self.motion_scale)
+
+    def _solve_group(self, group: list[int], snapshot: dict[int, dict],
+                     versions: dict[int, int]) -> dict[int, TrackResult]:
+        p = self.params
+        graphs = {pid: self._graph(pid, snapshot[pid]) for pid in group}
+        need = [pid for pid in group if self._points[pid].best is None
+                or self._points[pid].options_version != versions[pid]]
+        if need:
+            kmax = max(graphs[pid][2].shape[1] for pid in need)
+            stacked = [_pad_graph(graphs[pid], kmax) for pid in need]
+            res = shortest_paths(np.stack([s[0] for s in stacked]),
+                                 np.stack([s[1] for s in stacked]),
+                                 np.stack([s[2] for s in stacked]),
+                                 np.stack([s[3] for s in stacked]), **self._dp_args())
+            for b, pid in enumerate(need):
+                pt = self._points[pid]
+                pt.best = TrackResult(res.positions[b], res.visible[b], float(res.cost[b]))
+                pt.options = None
+                pt.options_version = versions[pid]
+        if len(group) == 1:
+            pt = self._points[group[0]]
+            return {group[0]: pt.best}
+        options = []
+        for pid in group:
+            pt = self._points[pid]
+            if pt.options is None:
+                pos, desc, node_w, kf = graphs[pid]
+                pt.options = alternative_paths(
+                    pos, desc, node_w, kf, pt.best.positions, pt.best.visible,
+                    pt.best.cost, n_paths=p.n_paths,
+                    max_overlap=p.max_overlap_fraction * self.n_frames,
+                    max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
+                    **self._dp_args())
+            options.append(pt.options)
+        choice = joint_selection(options, self.n_frames, p.beta, p.overlap_radius)
+        out = {}
+        for pid, opts, c in zip(group, options, choice, strict=True):
+            cost, positions, visible = opts[c]
+            out[pid] = TrackResult(positions, visible, cost)
+        return out
+
+
+def _pad_graph(graph, kmax: int):
+    pos, desc, node_w, kf = graph
+    extra = kmax - node_w.shape[1]
+    if extra <= 0:
+        return graph
+    pos = np.concatenate([pos, np.zeros((pos.shape[0], extra, 2))], axis=1)
+    desc = np.concatenate([desc, np.zeros((desc.shape[0], extra, desc.shape[2]),
+                                          np.float32)], axis=1)
+    node_w = np.concatenate([node_w, np.full((node_w.shape[0], extra), np.inf)], axis=1)
+    return pos, desc, node_w, kf
+
+
+def _cancel_checker(cancel) -> Callable[[], None]:
+    if cancel is None:
+        return lambda: None
+    is_set = cancel.is_set if hasattr(cancel, "is_set") else cancel
+
+    def check() -> None:
+        if is_set():
+            raise Cancelled("tracking was cancelled")
+
+    return check

@@ -1,0 +1,176 @@
+"""The cheapest trajectory through per-frame candidates (paper Eq. 1 and Fig. 4).
+
+The graph is layered by frame: the nodes of frame t are that frame's candidate positions
+(or the keyframe alone, a hard constraint). An edge t -> t+1 costs
+``lambda_d * d + lambda_u * u``; a skip edge t -> t' (t+1 < t' <= t+m) costs
+``lambda_o + lambda_d * d + (t' - t) * lambda_u * u`` and marks the frames in between
+occluded. Node weights are ``min_k a(p_t, c_k)``. Because the graph is a DAG ordered by
+frame, the shortest path is a dynamic programme over frames; every step is vectorised
+over (predecessor frame, predecessor node, node) and over a batch of independent
+problems (several points, or several penalty variants of one point).
+
+A path may also start up to m-1 frames late or end up to m-1 frames early (the point is
+hidden at the start or end of the clip), at the cost of one skip, but never skips a
+keyframe.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class PathResult:
+    """Shortest paths of a batch of problems.
+
+    Attributes
+    ----------
+    nodes : ndarray, shape (B, T), int
+        Chosen candidate per frame, -1 where the frame is skipped (occluded).
+    positions : ndarray, shape (B, T, 2)
+        Track positions; occluded frames are linearly interpolated between the visible
+        frames around them (held constant before the first / after the last).
+    visible : ndarray of bool, shape (B, T)
+    cost : ndarray, shape (B,)
+        The path's energy E_tr (Eq. 1), excluding any extra node penalty.
+    """
+
+    nodes: np.ndarray
+    positions: np.ndarray
+    visible: np.ndarray
+    cost: np.ndarray
+
+
+def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
+                   keyframes: np.ndarray, *, lambda_d: float, lambda_u: float,
+                   lambda_o: float, skip: int, motion_scale: float,
+                   penalty: np.ndarray | None = None) -> PathResult:
+    """Solve Eq. 1 for a batch of candidate graphs.
+
+    Parameters
+    ----------
+    pos : ndarray, shape (B, T, K, 2)
+        Candidate positions ``(x, y)``; padding entries may hold anything finite.
+    desc : ndarray, shape (B, T, K, D)
+        Unit descriptors of the candidates.
+    node_w : ndarray, shape (B, T, K)
+        Node weights ``min_k a(p_t, c_k)``; ``inf`` marks padding (no node).
+    keyframes : ndarray of bool, shape (B, T)
+        Frames that hold a keyframe: they cannot be skipped (their only finite node is
+        the keyframe).
+    lambda_d, lambda_u, lambda_o : float
+        Weights of Eq. 1 and of the skip edges.
+    skip : int
+        m, the longest jump of an edge in frames.
+    motion_scale : float
+        Pixels that make a velocity term of 1.
+    penalty : ndarray, shape (B, T, K), optional
+        Extra node cost used to find alternative paths; not counted in ``cost``.
+
+    Returns
+    -------
+    PathResult
+    """
+    pos = np.asarray(pos, dtype=np.float64)
+    desc = np.asarray(desc, dtype=np.float32)
+    node_w = np.asarray(node_w, dtype=np.float64)
+    keyframes = np.asarray(keyframes, dtype=bool)
+    n_batch, n_frames, n_cand = node_w.shape
+    m = max(1, int(skip))
+    inv_scale2 = 1.0 / float(motion_scale) ** 2
+    weight = node_w if penalty is None else node_w + penalty
+    # The last keyframe strictly before each frame: no edge may jump over it.
+    frame_idx = np.arange(n_frames)
+    kf_at = np.where(keyframes, frame_idx[None, :], -1)
+    last_kf_upto = np.maximum.accumulate(kf_at, axis=1)  # (B, T) last kf <= t
+    last_kf_before = np.concatenate(
+        [np.full((n_batch, 1), -1), last_kf_upto[:, :-1]], axis=1)
+
+    cost = np.full((n_batch, n_frames, n_cand), np.inf)
+    back_t = np.full((n_batch, n_frames, n_cand), -1, dtype=np.int64)
+    back_k = np.full((n_batch, n_frames, n_cand), -1, dtype=np.int64)
+    # A late start at frame t skips frames 0..t-1 (one skip, allowed if none is a keyframe).
+    start_ok = (frame_idx[None, :] < m) & (last_kf_before < 0)
+    start_cost = np.where(frame_idx > 0, lambda_o, 0.0)[None, :]
+    cost_start = np.where(start_ok, start_cost, np.inf)[:, :, None] + weight
+    cost[:, 0] = cost_start[:, 0]
+    desc_sq = np.sum(desc.astype(np.float64) ** 2, axis=-1)  # (B, T, K)
+    bidx = np.arange(n_batch)[:, None]
+    for t in range(1, n_frames):
+        lo = max(0, t - m)
+        span = t - np.arange(lo, t)  # (S,)
+        # Predecessor frames before the last keyframe are unreachable (a keyframe between).
+        reach = np.arange(lo, t)[None, :] >= last_kf_before[:, t, None]  # (B, S)
+        prev_pos = pos[:, lo:t]  # (B, S, K, 2)
+        diff = prev_pos[:, :, :, None, :] - pos[:, t, None, None, :, :]
+        d = np.sum(diff * diff, axis=-1) * inv_scale2  # (B, S, K, K)
+        dots = np.einsum("bskd,bjd->bskj", desc[:, lo:t], desc[:, t])
+        u = np.maximum(desc_sq[:, lo:t, :, None] + desc_sq[:, t, None, None, :] - 2.0 * dots,
+                       0.0)
+        edge = lambda_d * d + lambda_u * u * span[None, :, None, None]
+        edge += np.where(span > 1, lambda_o, 0.0)[None, :, None, None]
+        prev_cost = np.where(reach[:, :, None], cost[:, lo:t], np.inf)  # (B, S, K)
+        total = (prev_cost[:, :, :, None] + edge).reshape(n_batch, -1, n_cand)
+        best = np.argmin(total, axis=1)  # (B, K) flat index over (S, K_prev)
+        best_val = total[bidx, best, np.arange(n_cand)[None, :]]
+        via_edge = best_val + weight[:, t]
+        use_start = cost_start[:, t] < via_edge
+        cost[:, t] = np.where(use_start, cost_start[:, t], via_edge)
+        back_t[:, t] = np.where(use_start, -1, lo + best // n_cand)
+        back_k[:, t] = np.where(use_start, -1, best % n_cand)
+    # An early end at frame t skips t+1..T-1 (allowed if none of them is a keyframe).
+    later_kf = np.flip(np.maximum.accumulate(np.flip(keyframes, axis=1), axis=1), axis=1)
+    kf_after = np.concatenate([later_kf[:, 1:], np.zeros((n_batch, 1), bool)], axis=1)
+    end_ok = (frame_idx[None, :] >= n_frames - m) & ~kf_after
+    end_cost = np.where(frame_idx < n_frames - 1, lambda_o, 0.0)[None, :]
+    final = cost + np.where(end_ok, end_cost, np.inf)[:, :, None]
+    flat = final.reshape(n_batch, -1)
+    best_end = np.argmin(flat, axis=1)
+    total_cost = flat[np.arange(n_batch), best_end]
+
+    nodes = np.full((n_batch, n_frames), -1, dtype=np.int64)
+    path_pen = np.zeros(n_batch)
+    for b in range(n_batch):
+        if not np.isfinite(total_cost[b]):
+            continue
+        t, k = divmod(int(best_end[b]), n_cand)
+        while t >= 0:
+            nodes[b, t] = k
+            if penalty is not None:
+                path_pen[b] += penalty[b, t, k]
+            t, k = int(back_t[b, t, k]), int(back_k[b, t, k])
+    visible = nodes >= 0
+    chosen = np.take_along_axis(pos, np.maximum(nodes, 0)[:, :, None, None], axis=2)[:, :, 0]
+    positions = interpolate_hidden(chosen, visible)
+    return PathResult(nodes=nodes, positions=positions, visible=visible,
+                      cost=total_cost - path_pen)
+
+
+def interpolate_hidden(positions: np.ndarray, visible: np.ndarray) -> np.ndarray:
+    """Fill hidden frames by linear interpolation between visible ones.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (B, T, 2)
+    visible : ndarray of bool, shape (B, T)
+
+    Returns
+    -------
+    filled : ndarray, shape (B, T, 2)
+        Hidden frames before the first / after the last visible frame take its position;
+        a problem with no visible frame is all NaN.
+    """
+    out = np.array(positions, dtype=np.float64, copy=True)
+    frames = np.arange(out.shape[1])
+    for b in range(out.shape[0]):
+        vis = visible[b]
+        if not vis.any():
+            out[b] = np.nan
+            continue
+        if vis.all():
+            continue
+        for axis in range(2):
+            out[b, :, axis] = np.interp(frames, frames[vis], out[b, vis, axis])
+    return out
