@@ -1,0 +1,91 @@
+"""Starting the app: ``livesketch [PROJECT]`` and ``livesketch --example``."""
+
+from __future__ import annotations
+
+import sys
+import weakref
+from pathlib import Path
+
+from livesketch.core.document import Document
+from livesketch.core.errors import LiveSketchError
+from livesketch.core.model import ControlPoint, Keyframe, Motion, Project
+
+
+def example_document():
+    """The bundled example as a new, unsaved project: the fish clip, its sketch and its
+    points (keyframes on frame 0); returns ``(document, opened video)``."""
+    from livesketch.examples import example_paths
+    from livesketch.io.points_file import check_fits_video, read_points
+    from livesketch.io.sketch_file import load_sketch
+    from livesketch.io.video import open_video
+    from livesketch.ui.projects import video_ref
+
+    paths = example_paths()
+    video = open_video(paths["video"])
+    try:
+        sketch = load_sketch(paths["sketch"])
+        specs = read_points(paths["points"])
+        check_fits_video(specs, video.n_frames, video.width, video.height)
+    except LiveSketchError:
+        video.close()
+        raise
+    points = [ControlPoint(s.id, name=s.name or "",
+                           keyframes={f: Keyframe(f, x, y) for f, (x, y) in s.keyframes.items()})
+              for s in specs]
+    motion = Motion(0, video_ref(paths["video"], video), points)
+    return Document(Project(motions=[motion], sketch=sketch)), video
+
+
+def build_main_window(document: Document | None = None, video=None, **options):
+    """The main window over ``document`` (tests pass settings / dialogs / autosave_dir)."""
+    from livesketch.ui.main_window import MainWindow
+
+    return MainWindow(document, video, **options)
+
+
+def run_app(project_path: str | None = None, example: bool = False) -> int:
+    """Create the QApplication, open the main window and run the event loop.
+
+    Parameters
+    ----------
+    project_path : str, optional
+        A project to open; without one (and without ``example``) the last open project
+        is reopened when it still exists.
+    example : bool
+        Open the bundled example (as an unsaved project).
+
+    Returns
+    -------
+    int
+        The exit status (0 after a normal quit).
+    """
+    from PySide6.QtCore import QTimer
+    from PySide6.QtWidgets import QApplication
+
+    from livesketch.ui.main_window import APP_NAME, excepthook
+
+    app = QApplication.instance() or QApplication(sys.argv[:1])
+    app.setApplicationName("livesketch")
+    app.setOrganizationName("LiveSketch")
+    app.setApplicationDisplayName(APP_NAME)
+    window = build_main_window()
+    sys.excepthook = excepthook(weakref.ref(window))
+    window.show()
+
+    def start() -> None:
+        if example:
+            try:
+                document, video = example_document()
+            except LiveSketchError as exc:
+                window.error("Could not open the example", str(exc))
+            else:
+                window.install(document, video, modified=False)
+                window.status("The example: a fish and its drawing. Press Track, then play.")
+            return
+        window.projects.offer_unsaved_restore()
+        path = project_path or str(window.settings.value("last_project", "") or "")
+        if path and (project_path or Path(path).is_file()):
+            window.projects.open_project(path, ask_to_save=False)
+
+    QTimer.singleShot(0, start)
+    return int(app.exec())

@@ -1,0 +1,498 @@
+"""The main window: video pane and sketch pane side by side over a shared timeline.
+
+The window holds the current :class:`~livesketch.core.document.Document`, one undo stack,
+the tracking runner and the view state (current frame, selection, layout). It shows the
+model and never owns it: edits go through the undo stack, redraws follow change events.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from PySide6.QtCore import QSettings, QStandardPaths, Qt, QTimer, Signal
+from PySide6.QtGui import QAction, QKeySequence, QShortcut, QUndoStack
+from PySide6.QtWidgets import (
+    QLabel,
+    QMainWindow,
+    QProgressBar,
+    QPushButton,
+    QSplitter,
+    QStyle,
+    QVBoxLayout,
+    QWidget,
+)
+
+from livesketch.core.document import Document
+from livesketch.ui import autosave
+from livesketch.ui.dialogs import Dialogs
+from livesketch.ui.projects import ProjectActions
+from livesketch.ui.sketch_pane import SketchPane
+from livesketch.ui.tasks import BackgroundTask
+from livesketch.ui.timeline import FrameCursor, Playback, Timeline
+from livesketch.ui.tracking_runner import TrackingRunner
+from livesketch.ui.undo import UndoController
+from livesketch.ui.video_pane import VideoPane
+from livesketch.ui.workflow import PointWorkflow
+
+APP_NAME = "Live Sketch"
+AUTOSAVE_MS = 60_000
+
+
+def app_settings() -> QSettings:
+    """The app's settings (an ini file in the user's config folder)."""
+    return QSettings(QSettings.Format.IniFormat, QSettings.Scope.UserScope, "LiveSketch",
+                     "livesketch")
+
+
+def default_autosave_dir() -> Path:
+    location = QStandardPaths.writableLocation(QStandardPaths.StandardLocation.AppDataLocation)
+    return Path(location or Path.home() / ".livesketch") / "autosave"
+
+
+class MainWindow(QMainWindow):
+    """Live Sketch's window.
+
+    Parameters
+    ----------
+    document : Document
+        The project to show first.
+    video : VideoSource, optional
+        Its opened video.
+    settings : QSettings, optional
+        Where layout, geometry and recent files live (tests pass a temporary one).
+    dialogs : Dialogs, optional
+        The dialog hook (tests answer dialogs through it).
+    autosave_dir : Path, optional
+        Where unsaved projects autosave.
+    """
+
+    document_installed = Signal()
+    saved = Signal(str)
+
+    def __init__(self, document: Document | None = None, video=None,
+                 settings: QSettings | None = None, dialogs: Dialogs | None = None,
+                 autosave_dir: Path | None = None, runner: TrackingRunner | None = None) -> None:
+        super().__init__()
+        self.settings = settings if settings is not None else app_settings()
+        self.dialogs = dialogs if dialogs is not None else Dialogs()
+        self.autosave_dir = autosave_dir if autosave_dir is not None else default_autosave_dir()
+        self.document = document if document is not None else Document()
+        self.video = None
+        self._busy_count = 0
+        self._tasks: list[BackgroundTask] = []
+
+        self.undo_stack = QUndoStack(self)
+        self.undo = UndoController(self.document, self.undo_stack,
+                                   lambda m: self.error("That edit is not possible", m))
+        self.runner = runner if runner is not None else TrackingRunner()
+        self.cursor = FrameCursor()
+        self.playback = Playback(self.cursor)
+        self.workflow = PointWorkflow(self, self.runner)
+        self.projects = ProjectActions(self)
+
+        self.video_pane = VideoPane(self.document, self.cursor, self.workflow)
+        self.sketch_pane = SketchPane(self.document)
+        self.splitter = QSplitter(Qt.Orientation.Horizontal)
+        self.splitter.addWidget(self._titled(self.video_pane, "Video: track the motion"))
+        self.splitter.addWidget(self._titled(self.sketch_pane, "Sketch"))
+        self.splitter.setChildrenCollapsible(True)
+        self.timeline = Timeline(self.cursor, self.playback)
+        central = QWidget()
+        column = QVBoxLayout(central)
+        column.setContentsMargins(0, 0, 0, 0)
+        column.setSpacing(0)
+        column.addWidget(self.splitter, 1)
+        column.addWidget(self.timeline)
+        self.setCentralWidget(central)
+        self.setAcceptDrops(True)
+        self.setMinimumSize(720, 460)
+
+        self._build_status_bar()
+        self._build_actions()
+        self._build_menus_and_toolbar()
+        self._build_shortcuts()
+        self._connect()
+
+        self.autosave_timer = QTimer(self)
+        self.autosave_timer.setInterval(AUTOSAVE_MS)
+        self.autosave_timer.timeout.connect(self.projects.autosave_now)
+        self.autosave_timer.start()
+
+        self.install(self.document, video, modified=False)
+        self.restore_layout()
+
+    # -------------------------------------------------------------- building
+    @staticmethod
+    def _titled(widget: QWidget, title: str) -> QWidget:
+        box = QWidget()
+        layout = QVBoxLayout(box)
+        layout.setContentsMargins(2, 2, 2, 2)
+        layout.setSpacing(2)
+        label = QLabel(f"<b>{title}</b>")
+        label.setContentsMargins(6, 2, 6, 2)
+        layout.addWidget(label)
+        layout.addWidget(widget, 1)
+        return box
+
+    def _build_status_bar(self) -> None:
+        bar = self.statusBar()
+        self.progress = QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.progress.setMaximumWidth(260)
+        self.progress.setTextVisible(True)
+        self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.setMinimumHeight(30)
+        self.cancel_button.clicked.connect(self.workflow.cancel_tracking)
+        self.busy_label = QLabel()
+        bar.addPermanentWidget(self.busy_label)
+        bar.addPermanentWidget(self.progress)
+        bar.addPermanentWidget(self.cancel_button)
+        self.progress.hide()
+        self.cancel_button.hide()
+
+    def _action(self, text: str, slot, shortcut=None, tip: str = "",
+                icon: QStyle.StandardPixmap | None = None) -> QAction:
+        action = QAction(text, self)
+        if icon is not None:
+            action.setIcon(self.style().standardIcon(icon))
+        if shortcut is not None:
+            action.setShortcut(QKeySequence(shortcut))
+        if tip:
+            action.setToolTip(tip)
+            action.setStatusTip(tip)
+        action.triggered.connect(lambda _checked=False: slot())
+        return action
+
+    def _build_actions(self) -> None:
+        sp = QStyle.StandardPixmap
+        p = self.projects
+        self.new_action = self._action("&New Project…", p.new_project, QKeySequence.StandardKey.New,
+                                       "Start from a video (and optionally a sketch)",
+                                       sp.SP_FileIcon)
+        self.open_action = self._action("&Open…", p.open_dialog, QKeySequence.StandardKey.Open,
+                                        "Open a .livesketch project", sp.SP_DialogOpenButton)
+        self.save_action = self._action("&Save", p.save, QKeySequence.StandardKey.Save,
+                                        "Save the project", sp.SP_DialogSaveButton)
+        self.save_as_action = self._action("Save &As…", p.save_as,
+                                           QKeySequence.StandardKey.SaveAs)
+        self.import_sketch_action = self._action("&Import Sketch…", p.import_sketch, None,
+                                                 "Import an SVG drawing to animate")
+        self.locate_video_action = self._action("&Locate Video…", p.locate_video)
+        self.quit_action = self._action("&Quit", self.close, QKeySequence.StandardKey.Quit)
+        # Own actions rather than the stack's: those put the whole step name on the
+        # tool bar button; here it goes into the tooltip and the Edit menu's status tip.
+        self.undo_action = self._action("&Undo", self.undo_stack.undo,
+                                        QKeySequence.StandardKey.Undo, "Undo",
+                                        sp.SP_ArrowBack)
+        self.redo_action = self._action("&Redo", self.undo_stack.redo, "Ctrl+Shift+Z", "Redo",
+                                        sp.SP_ArrowForward)
+        self.redo_action.setShortcuts([QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")])
+        w = self.workflow
+        self.rename_action = self._action("Re&name Point…", self._rename_selected, "F2")
+        self.delete_action = self._action("&Delete Point", w.delete_point,
+                                          QKeySequence.StandardKey.Delete,
+                                          "Delete the selected control point")
+        self.delete_action.setShortcuts([QKeySequence.StandardKey.Delete,
+                                         QKeySequence(Qt.Key.Key_Backspace)])
+        self.track_all_action = self._action("&Track All Points", lambda: w.track(None),
+                                             "Ctrl+T", "Follow every control point through "
+                                             "the video", sp.SP_MediaPlay)
+        self.track_one_action = self._action("Track &Selected Point", self._track_selected,
+                                             "Ctrl+Shift+T", "Track only the selected point")
+        self.cancel_track_action = self._action("&Cancel Tracking", w.cancel_tracking, None,
+                                                "Stop tracking (finished tracks are kept)",
+                                                sp.SP_BrowserStop)
+        self.fit_action = self._action("&Fit to Window", self._fit_panes, "Ctrl+0",
+                                       "Show the whole video and sketch")
+        self.max_video_action = self._action("Maximise &Video Pane",
+                                             lambda: self.maximise_pane(0), "Ctrl+1")
+        self.max_sketch_action = self._action("Maximise S&ketch Pane",
+                                              lambda: self.maximise_pane(1), "Ctrl+2")
+        self.both_panes_action = self._action("Show &Both Panes",
+                                              lambda: self.maximise_pane(None), "Ctrl+3")
+
+    def _build_menus_and_toolbar(self) -> None:
+        bar = self.menuBar()
+        file_menu = bar.addMenu("&File")
+        for a in (self.new_action, self.open_action):
+            file_menu.addAction(a)
+        self.recent_menu = file_menu.addMenu("Open &Recent")
+        file_menu.addSeparator()
+        for a in (self.save_action, self.save_as_action):
+            file_menu.addAction(a)
+        file_menu.addSeparator()
+        file_menu.addAction(self.import_sketch_action)
+        file_menu.addAction(self.locate_video_action)
+        file_menu.addSeparator()
+        file_menu.addAction(self.quit_action)
+        edit = bar.addMenu("&Edit")
+        for a in (self.undo_action, self.redo_action):
+            edit.addAction(a)
+        edit.addSeparator()
+        edit.addAction(self.rename_action)
+        edit.addAction(self.delete_action)
+        track = bar.addMenu("&Track")
+        for a in (self.track_all_action, self.track_one_action, self.cancel_track_action):
+            track.addAction(a)
+        view = bar.addMenu("&View")
+        for a in (self.fit_action, self.max_video_action, self.max_sketch_action,
+                  self.both_panes_action):
+            view.addAction(a)
+        tools = self.addToolBar("Main")
+        tools.setObjectName("main_toolbar")
+        tools.setToolButtonStyle(Qt.ToolButtonStyle.ToolButtonTextBesideIcon)
+        for a in (self.new_action, self.open_action, self.save_action, None, self.undo_action,
+                  self.redo_action, None, self.track_all_action, self.track_one_action,
+                  self.cancel_track_action, None, self.fit_action):
+            tools.addSeparator() if a is None else tools.addAction(a)
+        self.rebuild_recent_menu()
+
+    def _build_shortcuts(self) -> None:
+        c = self.cursor
+
+        def key(seq, slot) -> None:
+            s = QShortcut(QKeySequence(seq), self)
+            s.setContext(Qt.ShortcutContext.WindowShortcut)
+            s.activated.connect(slot)
+
+        key(Qt.Key.Key_Space, self.playback.toggle)
+        key(Qt.Key.Key_Left, lambda: c.step(-1))
+        key(Qt.Key.Key_Right, lambda: c.step(1))
+        key(Qt.Key.Key_Home, lambda: c.set(0))
+        key(Qt.Key.Key_End, lambda: c.set(c.n_frames - 1))
+        key(Qt.Key.Key_Escape, self.escape)
+
+    def _connect(self) -> None:
+        # Bound methods, not lambdas: Qt drops them when the window goes, so a stack
+        # emitting while it is destroyed does not call into a deleted window.
+        self.undo_stack.cleanChanged.connect(self.update_title)
+        self.undo_stack.indexChanged.connect(self._update_actions)
+        self.video_pane.selection_changed.connect(self._update_actions)
+        w = self.workflow
+        w.tracking_started.connect(self._tracking_started)
+        w.tracking_progress.connect(lambda f: self.progress.setValue(int(1000 * f)))
+        w.tracking_finished.connect(self._tracking_finished)
+
+    # -------------------------------------------------------------- document
+    def install(self, document: Document, video, modified: bool = False) -> None:
+        """Show ``document`` (with its opened ``video`` or None) in place of the current one."""
+        self.workflow.forget_jobs()
+        self.playback.pause()
+        if self.document is not document:
+            autosave.remove_autosave(self.autosave_file())
+        self.document = document
+        self.undo.document = document
+        self.undo_stack.clear()
+        if modified:
+            self.undo_stack.resetClean()
+        self.video_pane.set_document(document)
+        self.sketch_pane.set_document(document)
+        self.set_video(video)
+        self.cursor.set(0, force=True)
+        self.update_title()
+        self._update_actions()
+        self.document_installed.emit()
+
+    def set_video(self, video) -> None:
+        old = self.video
+        self.video = video
+        self.runner.set_video(video)
+        self.video_pane.set_video(video)
+        if video is None:
+            self.cursor.set_range(0, 24.0)
+        else:
+            self.cursor.set_range(video.n_frames, video.fps)
+        if old is not None and old is not video:
+            # The worker may still be reading it: close only when it is idle.
+            self._close_when_idle(old)
+        self._update_actions()
+
+    def _close_when_idle(self, video) -> None:
+        if self.runner.busy():
+            QTimer.singleShot(200, lambda: self._close_when_idle(video))
+        else:
+            video.close()
+
+    def is_modified(self) -> bool:
+        return not self.undo_stack.isClean()
+
+    def document_name(self) -> str:
+        return self.document.path.name if self.document.path is not None else "Untitled"
+
+    def update_title(self, *_args) -> None:
+        self.setWindowTitle(f"{self.document_name()}[*] — {APP_NAME}")
+        self.setWindowModified(self.is_modified())
+
+    def autosave_file(self) -> Path:
+        return autosave.autosave_path(self.document.path, self.autosave_dir)
+
+    def last_folder(self) -> str:
+        return str(self.settings.value("last_folder", str(Path.home())))
+
+    # -------------------------------------------------------------- feedback
+    def status(self, message: str, ms: int = 8000) -> None:
+        self.statusBar().showMessage(message, ms)
+
+    def error(self, title: str, message: str) -> None:
+        """Tell the user what went wrong, in their words; the work stays open."""
+        self.dialogs.error(self, title, message)
+
+    def begin_busy(self, text: str) -> None:
+        self._busy_count += 1
+        self.busy_label.setText(text)
+
+    def end_busy(self) -> None:
+        self._busy_count = max(0, self._busy_count - 1)
+        if self._busy_count == 0:
+            self.busy_label.setText("")
+
+    def track_task(self, task: BackgroundTask) -> None:
+        self._tasks = [t for t in self._tasks if t._thread.is_alive()] + [task]
+
+    def wait_for_tasks(self, timeout: float = 30.0) -> None:
+        """Block until background opens and saves end (shutdown, tests)."""
+        for t in list(self._tasks):
+            t.wait(timeout)
+
+    # -------------------------------------------------------------- actions
+    def _update_actions(self, *_args) -> None:
+        tracking = self.workflow.track_job is not None
+        has_video = self.video is not None
+        has_points = bool(self.document.project.motions
+                          and self.document.project.motions[0].points)
+        selected = self.video_pane.selected is not None
+        self.track_all_action.setEnabled(has_video and has_points and not tracking)
+        self.track_one_action.setEnabled(has_video and selected and not tracking)
+        self.cancel_track_action.setEnabled(tracking)
+        self.delete_action.setEnabled(selected and not tracking)
+        self.rename_action.setEnabled(selected)
+        # Undo during a run would take back edits the running job was given.
+        stack = self.undo_stack
+        self.undo_action.setEnabled(not tracking and stack.canUndo())
+        self.redo_action.setEnabled(not tracking and stack.canRedo())
+        for action, verb, text in ((self.undo_action, "Undo", stack.undoText()),
+                                   (self.redo_action, "Redo", stack.redoText())):
+            action.setToolTip(f"{verb} {text}" if text else verb)
+            action.setStatusTip(action.toolTip())
+        self.new_action.setEnabled(not tracking)
+        self.open_action.setEnabled(not tracking)
+        self.locate_video_action.setEnabled(bool(self.document.project.motions))
+
+    def _rename_selected(self) -> None:
+        if self.video_pane.selected is not None:
+            self.workflow.rename_point(self.video_pane.selected)
+
+    def _track_selected(self) -> None:
+        if self.video_pane.selected is not None:
+            self.workflow.track([self.video_pane.selected])
+
+    def _tracking_started(self, text: str) -> None:
+        self.progress.setValue(0)
+        self.progress.setFormat(f"{text}: %p%")
+        self.progress.show()
+        self.cancel_button.show()
+        self.status(f"{text}… you can scrub and zoom meanwhile.", 0)
+        self._update_actions()
+
+    def _tracking_finished(self, message: str) -> None:
+        self.progress.hide()
+        self.cancel_button.hide()
+        self.status(message)
+        self._update_actions()
+
+    def escape(self) -> None:
+        """Escape: cancel the drag in progress, else stop tracking, else deselect."""
+        if self.video_pane.tool.drag is not None:
+            self.video_pane.tool.cancel()
+        elif self.workflow.track_job is not None:
+            self.workflow.cancel_tracking()
+        else:
+            self.video_pane.select(None)
+
+    def _fit_panes(self) -> None:
+        self.video_pane.fit()
+        self.sketch_pane.fit()
+
+    def maximise_pane(self, index: int | None) -> None:
+        """Give one pane the whole width (None: both side by side)."""
+        total = max(2, sum(self.splitter.sizes()))
+        if index is None:
+            self.splitter.setSizes([total // 2, total - total // 2])
+        else:
+            sizes = [0, 0]
+            sizes[index] = total
+            self.splitter.setSizes(sizes)
+
+    def rebuild_recent_menu(self) -> None:
+        self.recent_menu.clear()
+        files = self.projects.recent()
+        for path in files:
+            self.recent_menu.addAction(Path(path).name,
+                                       lambda p=path: self.projects.open_project(p)
+                                       ).setToolTip(path)
+        self.recent_menu.setEnabled(bool(files))
+
+    # -------------------------------------------------------------- layout memory
+    def restore_layout(self) -> None:
+        s = self.settings
+        geometry = s.value("window/geometry")
+        if geometry is not None:
+            self.restoreGeometry(geometry)
+        else:
+            self.resize(1280, 760)
+        state = s.value("window/state")
+        if state is not None:
+            self.restoreState(state)
+        splitter = s.value("window/splitter")
+        if splitter is not None:
+            self.splitter.restoreState(splitter)
+
+    def save_layout(self) -> None:
+        s = self.settings
+        s.setValue("window/geometry", self.saveGeometry())
+        s.setValue("window/state", self.saveState())
+        s.setValue("window/splitter", self.splitter.saveState())
+        s.setValue("last_project", str(self.document.path) if self.document.path else "")
+        s.sync()
+
+    # -------------------------------------------------------------- drops and closing
+    def dragEnterEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        if event.mimeData().hasUrls() and any(u.isLocalFile() for u in event.mimeData().urls()):
+            event.acceptProposedAction()
+
+    def dropEvent(self, event) -> None:  # noqa: N802
+        paths = [u.toLocalFile() for u in event.mimeData().urls() if u.isLocalFile()]
+        if paths:
+            event.acceptProposedAction()
+            # After the drop returns: a dialog inside a drop handler freezes some platforms.
+            QTimer.singleShot(0, lambda: self.projects.open_any(paths[0]))
+
+    def closeEvent(self, event) -> None:  # noqa: N802
+        if self.workflow.track_job is not None:
+            self.workflow.cancel_tracking()
+        if not self.projects.maybe_save_changes():
+            event.ignore()
+            return
+        self.save_layout()
+        self.autosave_timer.stop()
+        self.wait_for_tasks(10.0)
+        autosave.remove_autosave(self.autosave_file())
+        self.runner.shutdown()
+        if self.video is not None:
+            self.video.close()
+        event.accept()
+
+
+def excepthook(window_ref):
+    """Show an unexpected error as a dialog (a bug must not kill unsaved work silently)."""
+
+    def hook(kind, value, tb) -> None:
+        sys.__excepthook__(kind, value, tb)  # the details go to the terminal for a report
+        window = window_ref()
+        if window is not None:
+            window.error("Something went wrong",
+                         f"An unexpected error happened ({kind.__name__}: {value}). Your "
+                         "work is still open: save it, and please report the problem.")
+
+    return hook

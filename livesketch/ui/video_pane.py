@@ -1,0 +1,234 @@
+"""The video-tracking pane: the current frame, the control points and their trails.
+
+It shows the model and never changes it: pointer input goes to the
+:class:`~livesketch.ui.point_tool.ControlPointTool`, which asks the window for edits.
+It redraws on the document's change events and on the shared frame cursor.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from PySide6.QtCore import QPointF, QRectF, Qt, Signal
+from PySide6.QtGui import QBrush, QColor, QFont, QImage, QPainter, QPen
+
+from livesketch.core.document import Document
+from livesketch.core.errors import VideoError
+from livesketch.core.model import ControlPoint, Motion, Track
+from livesketch.ui.canvas import Canvas
+from livesketch.ui.point_display import (
+    KEYFRAME,
+    OCCLUDED,
+    UNTRACKED,
+    ShownPoint,
+    shown_position,
+)
+from livesketch.ui.point_tool import ControlPointTool, PointEditor
+from livesketch.ui.pointer import PointerEvent
+from livesketch.ui.timeline import FrameCursor
+from livesketch.ui.trails import draw_trail
+
+#: Radius of a drawn point in screen pixels (big enough to see under a finger's edge).
+POINT_RADIUS = 9.0
+
+
+def frame_to_qimage(frame: np.ndarray) -> QImage:
+    """An (H, W, 3) uint8 RGB array as a QImage that owns its pixels."""
+    frame = np.ascontiguousarray(frame)
+    h, w = frame.shape[:2]
+    return QImage(frame.data, w, h, frame.strides[0], QImage.Format.Format_RGB888).copy()
+
+
+class VideoPane(Canvas):
+    """Frame display with zoom and pan, the control points and their trails."""
+
+    selection_changed = Signal(object)  # point id or None
+    frame_painted = Signal(int)
+
+    def __init__(self, document: Document, cursor: FrameCursor, editor: PointEditor,
+                 parent=None) -> None:
+        super().__init__(parent)
+        self.document = document
+        self.cursor = cursor
+        self.tool = ControlPointTool(self, editor)
+        self.video = None
+        self.empty_text = "No video yet.\nChoose File ▸ New Project… or drop a video here."
+        self.selected: int | None = None
+        self.hovered: int | None = None
+        self.preview_tracks: dict[int, Track] = {}
+        self._image: QImage | None = None
+        self._image_frame = -1
+        self._unsubscribe = None
+        cursor.changed.connect(self._frame_changed)
+        self.set_document(document)
+
+    # -------------------------------------------------------------- model wiring
+    def set_document(self, document: Document) -> None:
+        if self._unsubscribe is not None:
+            self._unsubscribe()
+        self.document = document
+        self.selected = None
+        self.preview_tracks = {}
+        self._unsubscribe = document.events.subscribe(
+            self._model_changed, ("project", "motions", "points", "keyframes", "tracks"))
+        self.update()
+
+    def _model_changed(self, event) -> None:
+        motion = self.motion()
+        if self.selected is not None and (
+                motion is None or all(p.id != self.selected for p in motion.points)):
+            self.select(None)
+        self.update()
+
+    def motion(self) -> Motion | None:
+        motions = self.document.project.motions
+        return motions[0] if motions else None
+
+    def set_video(self, video) -> None:
+        """Show ``video`` (a VideoSource) or nothing (None)."""
+        self.video = video
+        self._image = None
+        self._image_frame = -1
+        if video is None:
+            self.set_scene_size(0, 0)
+        else:
+            self.set_scene_size(video.width, video.height)
+        self.update()
+
+    @property
+    def frame(self) -> int:
+        return self.cursor.frame
+
+    def has_frame(self) -> bool:
+        return self.video is not None
+
+    def _frame_changed(self, frame: int) -> None:
+        self.update()
+
+    def _current_image(self) -> QImage | None:
+        if self.video is None:
+            return None
+        frame = self.cursor.frame
+        if frame != self._image_frame:
+            try:
+                self._image = frame_to_qimage(self.video.frame(frame))
+            except (VideoError, IndexError) as exc:
+                self._image = None
+                self.empty_text = f"This frame could not be shown:\n{exc}"
+            self._image_frame = frame
+        return self._image
+
+    # -------------------------------------------------------------- geometry helpers
+    def inside_frame(self, x: float, y: float) -> bool:
+        r = self.scene_rect()
+        return self.has_scene() and r.left() <= x <= r.right() and r.top() <= y <= r.bottom()
+
+    def clamp_to_frame(self, x: float, y: float) -> tuple[float, float]:
+        if not self.has_scene():
+            return x, y
+        r = self.scene_rect()
+        return (min(max(x, 0.0), r.right() - 0.5), min(max(y, 0.0), r.bottom() - 0.5))
+
+    def _points(self) -> list[ControlPoint]:
+        motion = self.motion()
+        return [] if motion is None else motion.points
+
+    def shown_point(self, point_id: int) -> ShownPoint:
+        point = next(p for p in self._points() if p.id == point_id)
+        return shown_position(point, self.cursor.frame, self.preview_tracks.get(point_id))
+
+    def point_at(self, pos: QPointF, radius: float) -> int | None:
+        """The point nearest ``pos`` (widget px) within ``radius`` screen px, or None."""
+        best, best_d = None, radius + POINT_RADIUS
+        for p in self._points():
+            shown = self.shown_point(p.id)
+            w = self.to_widget(shown.x, shown.y)
+            d = math.hypot(w.x() - pos.x(), w.y() - pos.y())
+            if d <= best_d:
+                best, best_d = p.id, d
+        return best
+
+    def select(self, point_id: int | None) -> None:
+        if point_id != self.selected:
+            self.selected = point_id
+            self.selection_changed.emit(point_id)
+            self.update()
+
+    def hover(self, pos: QPointF, radius: float) -> None:
+        hit = self.point_at(pos, radius) if self.has_frame() else None
+        if hit != self.hovered:
+            self.hovered = hit
+            self.setCursor(Qt.CursorShape.PointingHandCursor if hit is not None
+                           else Qt.CursorShape.CrossCursor)
+            self.update()
+
+    def pointer_event(self, event: PointerEvent) -> None:
+        self.tool.handle(event)
+
+    # -------------------------------------------------------------- painting
+    def paintEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        super().paintEvent(event)
+        self.frame_painted.emit(self._image_frame)
+
+    def paint_scene(self, painter: QPainter) -> None:
+        image = self._current_image()
+        if image is not None:
+            painter.setRenderHint(QPainter.RenderHint.SmoothPixmapTransform, self.zoom < 2)
+            painter.drawImage(self.scene_rect(), image)
+        frame = self.cursor.frame
+        for p in self._points():
+            track = self.preview_tracks.get(p.id, p.track)
+            if track is not None:
+                draw_trail(painter, track.positions, track.visible, frame, QColor(p.color),
+                           self.zoom)
+
+    def paint_overlay(self, painter: QPainter) -> None:
+        if self.video is None or self._image is None:
+            painter.setPen(QColor("#d0d0d0"))
+            painter.setFont(QFont(painter.font().family(), 13))
+            painter.drawText(self.rect(), Qt.AlignmentFlag.AlignCenter, self.empty_text)
+            if self.video is None:
+                return
+        drag = self.tool.drag
+        font = QFont(painter.font())
+        font.setBold(True)
+        font.setPointSizeF(9.5)
+        painter.setFont(font)
+        for p in self._points():
+            shown = self.shown_point(p.id)
+            x, y = shown.x, shown.y
+            if drag is not None and drag.point_id == p.id and drag.moved:
+                x, y = drag.x, drag.y
+            self._draw_point(painter, p, self.to_widget(x, y), shown.state)
+        if drag is not None and drag.point_id is None:
+            ghost = ControlPoint(self.motion().next_point_id()) if self.motion() else None
+            if ghost is not None:
+                self._draw_point(painter, ghost, self.to_widget(drag.x, drag.y), KEYFRAME)
+
+    def _draw_point(self, painter: QPainter, point: ControlPoint, at: QPointF,
+                    state: str) -> None:
+        color = QColor(point.color)
+        r = POINT_RADIUS
+        if point.id in (self.selected, self.hovered):
+            halo = QColor("#ffffff")
+            halo.setAlphaF(0.85 if point.id == self.selected else 0.45)
+            painter.setPen(QPen(halo, 3.0))
+            painter.setBrush(Qt.BrushStyle.NoBrush)
+            painter.drawEllipse(at, r + 5, r + 5)
+        outline = QPen(QColor("#000000"), 1.5)
+        if state in (OCCLUDED, UNTRACKED):
+            outline = QPen(color, 2.0, Qt.PenStyle.DashLine)
+            painter.setBrush(QBrush(QColor(0, 0, 0, 110)))
+        else:
+            painter.setBrush(QBrush(color))
+        painter.setPen(outline)
+        if state == KEYFRAME:
+            # Keyframes are diamonds: the user pinned the point on this frame.
+            painter.drawPolygon([at + QPointF(0, -r - 2), at + QPointF(r + 2, 0),
+                                 at + QPointF(0, r + 2), at + QPointF(-r - 2, 0)])
+        else:
+            painter.drawEllipse(at, r, r)
+        painter.setPen(QColor("#ffffff") if state != UNTRACKED else color)
+        painter.drawText(QRectF(at.x() - r, at.y() - r, 2 * r, 2 * r),
+                         Qt.AlignmentFlag.AlignCenter, point.label)

@@ -1,0 +1,270 @@
+"""The motion-extraction workflow: point edits from the video pane, and tracking runs.
+
+:class:`PointWorkflow` is the video pane's :class:`~livesketch.ui.point_tool.PointEditor`:
+it turns the tool's requests into core commands on the undo stack and hands tracking to
+the :class:`~livesketch.ui.tracking_runner.TrackingRunner`, then applies the tracks that
+come back (only when the point's keyframes still match the ones tracked).
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import QObject, QPointF, Signal
+from PySide6.QtWidgets import QMenu
+
+from livesketch.core.commands import (
+    AddPoint,
+    Command,
+    DeletePoint,
+    RemoveKeyframe,
+    RenamePoint,
+    SetKeyframe,
+    SetTrack,
+)
+from livesketch.core.model import Motion
+from livesketch.ui.tracker_adapter import Keyframes
+from livesketch.ui.tracking_runner import PREVIEW, RESOLVE, TRACK, TrackingRunner
+
+
+def keyframe_snapshot(motion: Motion) -> Keyframes:
+    """``{point_id: {frame: (x, y)}}`` of every point: what the tracker is given."""
+    return {p.id: {k.frame: (k.x, k.y) for k in p.keyframes.values()} for p in motion.points}
+
+
+class PointWorkflow(QObject):
+    """Point edits and tracking for the window's current document.
+
+    Signals
+    -------
+    tracking_started(text)
+        A Track run began (the window shows a progress bar with Cancel, locks editing).
+    tracking_progress(fraction)
+    tracking_finished(message)
+        The run ended; ``message`` is for the status bar.
+    """
+
+    tracking_started = Signal(str)
+    tracking_progress = Signal(float)
+    tracking_finished = Signal(str)
+
+    def __init__(self, window, runner: TrackingRunner) -> None:
+        super().__init__()
+        self.window = window
+        self.runner = runner
+        self.track_job: int | None = None
+        self.track_text = ""
+        self.applied: list[Command] = []
+        self.resolve_jobs: dict[int, int] = {}  # job id -> point id
+        self.preview_job: int | None = None
+        self.preview_point: int | None = None
+        runner.progress.connect(self._progress)
+        runner.tracks_ready.connect(self._tracks_ready)
+        runner.job_finished.connect(self._job_finished)
+
+    # -------------------------------------------------------------- shortcuts to the window
+    @property
+    def document(self):
+        return self.window.document
+
+    @property
+    def pane(self):
+        return self.window.video_pane
+
+    def motion(self) -> Motion | None:
+        motions = self.document.project.motions
+        return motions[0] if motions else None
+
+    def push(self, *commands: Command, **kwargs) -> bool:
+        return self.window.undo.push(*commands, **kwargs)
+
+    # -------------------------------------------------------------- PointEditor
+    def editing_locked(self) -> bool:
+        return self.track_job is not None or self.motion() is None
+
+    def add_point(self, frame: int, x: float, y: float) -> None:
+        motion = self.motion()
+        if motion is None or self.editing_locked():
+            return
+        command = AddPoint(frame, x, y, motion_id=motion.id)
+        if self.push(command):
+            self.pane.select(command.point_id)
+            self.window.status(f"Added point {command.point_id + 1} on frame {frame + 1}. "
+                               "Add more, then Track.")
+
+    def move_point(self, point_id: int, frame: int, x: float, y: float) -> None:
+        motion = self.motion()
+        self.end_preview()
+        if motion is None or self.editing_locked():
+            return
+        tracked = motion.point(point_id).track is not None
+        command = SetKeyframe(point_id, frame, x, y, motion_id=motion.id)
+        if self.push(command, text=f"Move point {point_id + 1}",
+                     awaiting_track_of=point_id if tracked else None, motion_id=motion.id):
+            if tracked:
+                self.resolve(point_id)
+
+    def preview_move(self, point_id: int, frame: int, x: float, y: float) -> None:
+        """While dragging a tracked point: solve its trail with the drag as a keyframe."""
+        motion = self.motion()
+        if motion is None or self.window.video is None:
+            return
+        if motion.point(point_id).track is None:
+            return
+        keys = keyframe_snapshot(motion)
+        keys[point_id] = {**keys[point_id], frame: (float(x), float(y))}
+        self.preview_point = point_id
+        self.preview_job = self.runner.submit(PREVIEW, keys, [point_id])
+
+    def end_preview(self) -> None:
+        if self.preview_job is not None:
+            self.runner.cancel(self.preview_job)
+        self.preview_job = None
+        self.preview_point = None
+        if self.pane.preview_tracks:
+            self.pane.preview_tracks = {}
+            self.pane.update()
+
+    def rename_point(self, point_id: int) -> None:
+        motion = self.motion()
+        if motion is None:
+            return
+        point = motion.point(point_id)
+        name = self.window.dialogs.text(self.window, "Rename point",
+                                        f"Name of point {point.label}:", point.name)
+        if name is not None and name.strip() and name.strip() != point.name:
+            self.push(RenamePoint(point_id, name.strip(), motion_id=motion.id))
+
+    def delete_point(self, point_id: int | None = None) -> None:
+        motion = self.motion()
+        point_id = self.pane.selected if point_id is None else point_id
+        if motion is None or point_id is None or self.editing_locked():
+            return
+        self.push(DeletePoint(point_id, motion_id=motion.id),
+                  text=f"Delete point {point_id + 1}")
+
+    def remove_keyframe_here(self, point_id: int) -> None:
+        motion = self.motion()
+        if motion is None or self.editing_locked():
+            return
+        frame = self.window.cursor.frame
+        tracked = motion.point(point_id).track is not None
+        if self.push(RemoveKeyframe(point_id, frame, motion_id=motion.id),
+                     awaiting_track_of=point_id if tracked else None, motion_id=motion.id):
+            if tracked:
+                self.resolve(point_id)
+
+    def point_menu(self, point_id: int | None, pos: QPointF) -> None:
+        if point_id is None:
+            return
+        motion = self.motion()
+        menu = QMenu(self.pane)
+        menu.addAction("Rename…", lambda: self.rename_point(point_id))
+        track = menu.addAction("Track this point", lambda: self.track([point_id]))
+        remove = menu.addAction("Remove keyframe on this frame",
+                                lambda: self.remove_keyframe_here(point_id))
+        point = motion.point(point_id)
+        remove.setEnabled(self.window.cursor.frame in point.keyframes
+                          and len(point.keyframes) > 1 and not self.editing_locked())
+        track.setEnabled(not self.editing_locked() and self.window.video is not None)
+        menu.addSeparator()
+        delete = menu.addAction("Delete point", lambda: self.delete_point(point_id))
+        delete.setEnabled(not self.editing_locked())
+        menu.popup(self.pane.mapToGlobal(pos.toPoint()))
+
+    # -------------------------------------------------------------- tracking
+    def track(self, point_ids: list[int] | None = None) -> None:
+        """Track ``point_ids`` (all points when None) in the background."""
+        motion = self.motion()
+        if motion is None or self.window.video is None or self.track_job is not None:
+            return
+        ids = [p.id for p in motion.points] if point_ids is None else list(point_ids)
+        if not ids:
+            self.window.status("Add control points on the video first (click on it), "
+                               "then Track.")
+            return
+        self.end_preview()
+        self.applied = []
+        self.track_text = (f"Track {len(ids)} points" if len(ids) > 1
+                           else f"Track point {ids[0] + 1}")
+        self.track_job = self.runner.submit(TRACK, keyframe_snapshot(motion), ids)
+        self.tracking_started.emit(self.track_text)
+
+    def cancel_tracking(self) -> None:
+        if self.track_job is not None:
+            self.runner.cancel(self.track_job)
+
+    def resolve(self, point_id: int) -> None:
+        motion = self.motion()
+        if motion is None or self.window.video is None:
+            return
+        job = self.runner.submit(RESOLVE, keyframe_snapshot(motion), [point_id])
+        self.resolve_jobs[job] = point_id
+        self.window.status(f"Re-tracking point {point_id + 1}…")
+
+    def forget_jobs(self) -> None:
+        """A new document: results of earlier jobs no longer apply."""
+        self.runner.cancel_all()
+        if self.track_job is not None:
+            self.track_job = None
+            self.tracking_finished.emit("Tracking stopped.")
+        self.applied = []
+        self.resolve_jobs.clear()
+        self.preview_job = None
+        self.preview_point = None
+
+    def _still_current(self, point_id: int, keyframes: Keyframes) -> bool:
+        motion = self.motion()
+        if motion is None or all(p.id != point_id for p in motion.points):
+            return False
+        now = keyframe_snapshot(motion).get(point_id)
+        return now == keyframes.get(point_id)
+
+    def _progress(self, job_id: int, done: int, total: int) -> None:
+        if job_id == self.track_job and total > 0:
+            self.tracking_progress.emit(done / total)
+
+    def _tracks_ready(self, kind: str, job_id: int, tracks: dict, keyframes: Keyframes) -> None:
+        motion = self.motion()
+        if motion is None:
+            return
+        if kind == PREVIEW:
+            # Solved with the drag as a keyframe the model does not hold yet: show as is.
+            if job_id == self.preview_job and self.pane.tool.drag is not None:
+                ids = {p.id for p in motion.points}
+                self.pane.preview_tracks = {p: t for p, t in tracks.items() if p in ids}
+                self.pane.update()
+            return
+        fresh = {pid: t for pid, t in tracks.items() if self._still_current(pid, keyframes)}
+        if not fresh:
+            return
+        commands = [SetTrack(pid, t, motion_id=motion.id) for pid, t in sorted(fresh.items())]
+        if kind == TRACK and job_id == self.track_job:
+            for command in commands:
+                command.do(self.document)  # shown at once; one undo step when the run ends
+            self.applied.extend(commands)
+        elif kind == RESOLVE and job_id in self.resolve_jobs:
+            self.window.undo.push_resolve(commands)
+
+    def _job_finished(self, kind: str, job_id: int, status: str, message: str) -> None:
+        if kind == TRACK and job_id == self.track_job:
+            self.track_job = None
+            applied, self.applied = self.applied, []
+            if applied:
+                n = len({c.point_id for c in applied})
+                text = self.track_text if status == "done" else f"{self.track_text} ({n} done)"
+                self.window.undo.push_applied(applied, text)
+            if status == "done":
+                note = "Tracking finished. Scrub the timeline; drag a point that drifts."
+            elif status == "cancelled":
+                note = f"Tracking cancelled; {len(applied)} finished tracks kept."
+            else:
+                note = "Tracking failed."
+                self.window.error("Tracking failed", message)
+            self.tracking_finished.emit(note)
+        elif kind == RESOLVE and job_id in self.resolve_jobs:
+            point_id = self.resolve_jobs.pop(job_id)
+            if status == "failed":
+                self.window.error("Re-tracking failed", message)
+            elif status == "done":
+                self.window.status(f"Point {point_id + 1} re-tracked.")
+        elif kind == PREVIEW and job_id == self.preview_job:
+            self.preview_job = None
