@@ -1,8 +1,9 @@
 """From stroke and handle arrays to the per-frame geometry every export reads.
 
 One call meshes each layer, places the joints, factors the rig and solves every frame.
-The strokes are output with their own points (not the solver's samples): with stroke
-preservation each point rides on its nearest sample segment's frame (see
+The strokes are output with their own points plus their evenly spaced samples inserted
+along them (so a long straight segment bends with the drawing and corners stay): with
+stroke preservation each point rides on its nearest sample segment's frame (see
 :mod:`livesketch.deform.strokes`); in plain ARAP it keeps its barycentric coordinates in
 the mesh triangle under it. Decoration strokes are not meshed and stay at rest on every
 frame.
@@ -21,7 +22,12 @@ from livesketch.deform.layers import GAMMA_LINK, GAMMA_SKETCH, LayeredRig, Layer
 from livesketch.deform.locate import nearest_in_mesh
 from livesketch.deform.mesh import build_mesh
 from livesketch.deform.rig import mean_edge_length
-from livesketch.deform.strokes import apply_segment_frames, resample_stroke, segment_frames
+from livesketch.deform.strokes import (
+    apply_segment_frames,
+    merge_with_samples,
+    resample_stroke,
+    segment_frames,
+)
 
 ROLES = ("normal", "decoration")
 
@@ -49,8 +55,10 @@ def build_rig(
     rig : LayeredRig
     info : dict
         ``layer_ids`` (layer id of each rig layer, in z-order), ``deform`` (indices of
-        the deformable strokes), ``mapping`` (per deformable stroke: how its own points
-        follow the solve), ``joints`` (the joints used, ``(a, b, point)``).
+        the deformable strokes), ``mapping`` (per deformable stroke: how its drawn
+        points follow the solve, and those points at rest: the stroke's own points with
+        its samples inserted, see :func:`merge_with_samples`), ``joints`` (the joints
+        used, ``(a, b, point)``).
     """
     n = len(strokes)
     if n == 0:
@@ -94,13 +102,15 @@ def build_rig(
         h = mean_edge_length(V, F)
         samples = []
         for s in members:
+            smp = resample_stroke(pts[s], h, bool(cl[s]))
+            drawn = merge_with_samples(pts[s], smp, bool(cl[s]))
             if preserve_strokes:
-                smp = resample_stroke(pts[s], h, bool(cl[s]))
                 samples.append(smp)
-                mapping[s] = ("segments", len(meshes), segment_frames(pts[s], smp, bool(cl[s])))
+                frames = segment_frames(drawn, smp, bool(cl[s]))
+                mapping[s] = ("segments", len(meshes), frames, drawn)
             else:
-                t, b, _ = nearest_in_mesh(V, F, pts[s])
-                mapping[s] = ("mesh", len(meshes), (F[t], b))
+                t, b, _ = nearest_in_mesh(V, F, drawn)
+                mapping[s] = ("mesh", len(meshes), (F[t], b), drawn)
         meshes.append(LayerMesh(V, F, samples, members if preserve_strokes else [],
                                 [bool(cl[s]) for s in members] if preserve_strokes else []))
     # Sample offsets inside each layer's unknowns, for the "segments" mapping.
@@ -110,9 +120,9 @@ def build_rig(
         for s, smp in zip(L.stroke_ids, L.samples, strict=True):
             starts[s] = off
             off += len(smp)
-    for s, (kind, li, data) in list(mapping.items()):
+    for s, (kind, li, data, drawn) in list(mapping.items()):
         if kind == "segments":
-            mapping[s] = (kind, li, (data[0] + starts[s], data[1]))
+            mapping[s] = (kind, li, (data[0] + starts[s], data[1]), drawn)
 
     if isinstance(joints, str):
         if joints != "auto":
@@ -151,7 +161,7 @@ def _user_joints(joints, meshes):
 
 def stroke_points(rig: LayeredRig, info: dict, U: list[np.ndarray], s: int) -> np.ndarray:
     """Deformed points (n, 2) of deformable stroke ``s`` from a solve result ``U``."""
-    kind, li, data = info["mapping"][s]
+    kind, li, data, _drawn = info["mapping"][s]
     if kind == "segments":
         return apply_segment_frames(U[li], data[0], data[1])
     verts, bary = data
@@ -221,7 +231,10 @@ def deform_animation(
     Returns
     -------
     AnimationGeometry
-        Strokes in z-order (by layer z, then input order). ``handle_vertices`` and
+        Strokes in z-order (by layer z, then input order). A deformable stroke's points
+        are its own points with its solver samples inserted along it (the same polyline
+        at rest), so it is drawn through its deformed samples; decoration strokes keep
+        exactly their points. ``handle_vertices`` and
         ``handle_targets`` list the control points and then the pins.
     """
     rest = np.asarray(handle_rest, dtype=np.float64).reshape(-1, 2)
@@ -248,6 +261,8 @@ def deform_animation(
     )
     n = len(strokes)
     pts = [np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in strokes]
+    for s, entry in info["mapping"].items():
+        pts[s] = entry[3]
     layer_of = np.zeros(n, dtype=np.int64) if layers is None else np.asarray(layers, np.int64)
     z = layer_z or {}
     order = sorted(range(n), key=lambda s: (z.get(int(layer_of[s]), int(layer_of[s])), s))

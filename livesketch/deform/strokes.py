@@ -156,3 +156,42 @@ def apply_segment_frames(
     out = sa + coords[:, :1] * e + coords[:, 1:] * np.column_stack([-e[:, 1], e[:, 0]])
     out[single] = sa[single] + coords[single]
     return out
+
+
+def merge_with_samples(points: np.ndarray, samples: np.ndarray, closed: bool = False) -> np.ndarray:
+    """The stroke's own points with its samples inserted in order along it.
+
+    A polyline stroke with long straight segments (two points per segment, as SVG
+    import gives) would otherwise be drawn as straight chords between its corners even
+    where the mesh bends it; with the samples inserted it is drawn through its own
+    deformed samples, and its corners are kept.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 2)
+    samples : ndarray, shape (k, 2)
+        From :func:`resample_stroke` with the same ``closed``.
+    closed : bool
+
+    Returns
+    -------
+    merged : ndarray, shape (n', 2)
+        At rest the same polyline as ``points`` (samples lie on it), ``n' <= n + k``.
+    """
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    k = len(samples)
+    if k < 2 or len(p) < 2:
+        return p.copy()
+    ring = np.vstack([p, p[:1]]) if closed else p
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(ring, axis=0), axis=1))])
+    length = s[-1]
+    t = np.arange(k) * (length / (k if closed else k - 1))
+    param = np.concatenate([s[: len(p)], t])
+    pts = np.vstack([p, samples])
+    is_sample = np.concatenate([np.zeros(len(p), bool), np.ones(k, bool)])
+    order = np.lexsort((is_sample, param))
+    param, pts, is_sample = param[order], pts[order], is_sample[order]
+    # drop a sample that lands on one of the stroke's own points
+    dup = np.zeros(len(param), dtype=bool)
+    dup[1:] = (np.diff(param) <= 1e-9 * max(length, 1e-300)) & is_sample[1:]
+    return pts[~dup]
