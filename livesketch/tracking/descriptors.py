@@ -14,7 +14,8 @@ candidate for sub-pixel refinement, from a small crop of the blurred frame in a 
 operations. ``tests/test_tracking_descriptors.py`` checks the result against
 ``cv2.SIFT.compute``.
 
-At whole pixels the result is OpenCV's; between pixels see :func:`descriptors_at`. Gradients come from the frame blurred with sigma ``sqrt(1.6^2 - 0.5^2)``
+At whole pixels the result is OpenCV's; between pixels see :func:`descriptors_at`.
+Gradients come from the frame blurred with sigma ``sqrt(1.6^2 - 0.5^2)``
 and pixels on the frame's outermost rows and columns contribute nothing. We return the
 descriptor unit-normalised after OpenCV's clipping at 0.2 (OpenCV then scales by 512 and
 rounds to bytes), so squared distances between descriptors lie in [0, 2].

@@ -1,0 +1,136 @@
+"""Synthetic clips with exact ground truth, for the tracker's tests and benchmark.
+
+A scene is a real photo background (bundled with scikit-image), a textured object that
+moves and deforms non-rigidly, optionally an occluder sweeping over it, and optionally
+two look-alike discs that cross each other (one passes in front of the other).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+
+@dataclass
+class Scene:
+    """frames (T, H, W, 3) uint8; tracks (T, P, 2) ground truth; visible (T, P) bool;
+    queries (P, 2) positions on frame 0; lookalike: indices of the two crossing points."""
+
+    frames: np.ndarray
+    tracks: np.ndarray
+    visible: np.ndarray
+    lookalike: tuple[int, int] | None = None
+
+
+def _photo(name: str, width: int, height: int) -> np.ndarray:
+    from skimage import data
+
+    img = getattr(data, name)()
+    if img.ndim == 2:
+        img = np.stack([img] * 3, axis=-1)
+    return cv2.resize(img[..., :3], (width, height), interpolation=cv2.INTER_AREA)
+
+
+def _inverse_warp(t: int, n_frames: int, center0, velocity, amp: float, wave: float):
+    """dst -> src map of the object at frame t (translation + a travelling sine wave)."""
+    phase = 2 * np.pi * t / max(n_frames, 1)
+    offset = np.asarray(center0) + np.asarray(velocity) * t
+
+    def inv(x, y):
+        u = x - offset[0]
+        v = y - offset[1]
+        su = u - amp * np.sin(wave * v + phase)
+        sv = v - amp * np.sin(wave * u + 0.5 * phase)
+        return su, sv  # object coordinates
+
+    return inv
+
+
+def object_clip(width: int = 192, height: int = 144, n_frames: int = 36, n_points: int = 8,
+                occluder: bool = True, lookalikes: bool = True, seed: int = 0) -> Scene:
+    """A deforming textured object over a photo, with an occluder and crossing look-alikes.
+
+    The occluder (a flat gray bar) sweeps across the object's upper half and hides the
+    points under it for several frames. The look-alikes are two discs with the same
+    texture (one slightly marked) on crossing straight paths; the second passes in front.
+    """
+    rng = np.random.default_rng(seed)
+    background = _photo("coffee", width, height).astype(np.float32)
+    texture = _photo("chelsea", 256, 256).astype(np.float32)
+    obj_r = 0.28 * min(width, height)
+    center0 = np.array([0.35 * width, 0.5 * height])
+    velocity = np.array([0.25 * width / n_frames, 0.0])
+    amp, wave = 0.04 * obj_r, 2 * np.pi / obj_r
+    # Query points spread over the object (object coordinates, then their frame-0 image).
+    ang = rng.uniform(0, 2 * np.pi, n_points)
+    rad = obj_r * np.sqrt(rng.uniform(0.05, 0.6, n_points))
+    obj_pts = np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
+    ys, xs = np.mgrid[0:height, 0:width].astype(np.float32)
+    frames, tracks, visible = [], [], []
+    la_tex = texture[40:40 + 32, 150:150 + 32]
+    la_r = 8.0
+    la_start = np.array([[0.55 * width, 0.2 * height], [0.9 * width, 0.2 * height]])
+    la_end = np.array([[0.9 * width, 0.2 * height], [0.55 * width, 0.2 * height]])
+    bar_w = 0.09 * width
+    for t in range(n_frames):
+        inv = _inverse_warp(t, n_frames, center0, velocity, amp, wave)
+        su, sv = inv(xs, ys)
+        inside = su**2 + sv**2 < obj_r**2
+        mapx = (su + 128).astype(np.float32)
+        mapy = (sv + 128).astype(np.float32)
+        obj = cv2.remap(texture, mapx, mapy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+        img = np.where(inside[..., None], obj, background)
+        # Ground truth: forward-map the object points by fixed-point iteration on inv.
+        pts = obj_pts + center0 + velocity * t
+        for _ in range(30):
+            su_p, sv_p = inv(pts[:, 0], pts[:, 1])
+            pts = pts + (obj_pts - np.column_stack([su_p, sv_p]))
+        vis = np.ones(len(pts), bool)
+        if occluder:
+            # A bar moving left to right over the object's upper half during the middle.
+            bx = (t - 0.3 * n_frames) / (0.4 * n_frames) * width
+            top, bottom = 0.0, center0[1]
+            cover = (xs > bx) & (xs < bx + bar_w) & (ys > top) & (ys < bottom)
+            img = np.where(cover[..., None], 90.0, img)
+            vis &= ~((pts[:, 0] > bx - 4) & (pts[:, 0] < bx + bar_w + 4) & (pts[:, 1] < bottom))
+        all_pts = [pts]
+        all_vis = [vis]
+        if lookalikes:
+            s = t / max(n_frames - 1, 1)
+            cs = la_start + (la_end - la_start) * s
+            for k in range(2):
+                u = xs - cs[k, 0]
+                v = ys - cs[k, 1]
+                disc = u**2 + v**2 < la_r**2
+                patch = cv2.remap(la_tex, (u + 16).astype(np.float32),
+                                  (v + 16).astype(np.float32), cv2.INTER_LINEAR,
+                                  borderMode=cv2.BORDER_REFLECT)
+                if k == 1:
+                    patch = patch.copy()
+                    patch[..., 0] = np.clip(patch[..., 0] + 60, 0, 255)  # a reddish tint
+                img = np.where(disc[..., None], patch, img)
+            la_vis = np.array([np.linalg.norm(cs[0] - cs[1]) > 2 * la_r - 4, True])
+            all_pts.append(cs)
+            all_vis.append(la_vis)
+        frames.append(np.clip(img, 0, 255).astype(np.uint8))
+        tracks.append(np.concatenate(all_pts))
+        visible.append(np.concatenate(all_vis))
+    look = (n_points, n_points + 1) if lookalikes else None
+    return Scene(np.array(frames), np.array(tracks), np.array(visible), look)
+
+
+def translation_clip(width: int = 160, height: int = 120, n_frames: int = 20,
+                     velocity=(1.5, 0.75)) -> tuple[np.ndarray, np.ndarray]:
+    """A photo translated by ``velocity`` px per frame (bilinear resampling).
+
+    Returns frames (T, H, W, 3) uint8 and the displacement per frame (T, 2).
+    """
+    photo = _photo("astronaut", 2 * width, 2 * height)
+    shift = np.arange(n_frames)[:, None] * np.asarray(velocity, dtype=np.float64)[None, :]
+    frames = []
+    for dx, dy in shift:
+        m = np.float32([[1, 0, dx - width / 2], [0, 1, dy - height / 2]])
+        frames.append(cv2.warpAffine(photo, m, (width, height), flags=cv2.INTER_LINEAR))
+    return np.array(frames), shift
