@@ -28,6 +28,20 @@ def _decode_relative_path(d: str, step: float) -> np.ndarray:
     return np.cumsum(nums, axis=0) * step
 
 
+def _assert_faithful(decoded: np.ndarray, original: np.ndarray, step: float) -> None:
+    """Decoded points are rounded original points (ends kept), every original point is
+    within half a step (simplification) plus the rounding of the decoded line."""
+    rounded = np.round(original / step) * step
+    np.testing.assert_allclose(decoded[[0, -1]], rounded[[0, -1]], atol=1e-9)
+    matches = np.abs(decoded[:, None, :] - rounded[None, :, :]).max(axis=2) < 1e-9
+    assert matches.any(axis=1).all()
+    a, b = decoded[:-1], decoded[1:]
+    ab = b - a
+    t = np.clip(((original[:, None] - a) * ab).sum(-1) / np.maximum((ab**2).sum(-1), 1e-12), 0, 1)
+    gap = np.linalg.norm(a + t[..., None] * ab - original[:, None], axis=-1).min(axis=1)
+    assert gap.max() <= 0.5 * step + step * np.sqrt(0.5) + 1e-9
+
+
 # -- frame plan ---------------------------------------------------------------------------
 
 def test_plan_fps_override_keeps_duration_and_speed_scales_playback():
@@ -65,9 +79,7 @@ def test_svg_paths_animate_every_frame_with_rounded_coordinates(tmp_path):
         assert len(values) == 8
         assert path.get("d") == values[0]  # the still picture without SMIL is frame 0
         for k, d in enumerate(values):
-            want = np.round(g.stroke(s, k) / 0.1) * 0.1
-            np.testing.assert_allclose(_decode_relative_path(d.rstrip("z"), 0.1), want,
-                                       atol=1e-9)
+            _assert_faithful(_decode_relative_path(d.rstrip("z"), 0.1), g.stroke(s, k), 0.1)
 
 
 def test_svg_precision_loop_and_background_options(tmp_path):
@@ -79,8 +91,21 @@ def test_svg_precision_loop_and_background_options(tmp_path):
     path = root.find(f"{SVG_NS}g").find(f"{SVG_NS}path")
     anim = path.find(f"{SVG_NS}animate")
     assert anim.get("repeatCount") == "3" and anim.get("fill") == "freeze"
-    np.testing.assert_allclose(_decode_relative_path(path.get("d"), 0.5),
-                               np.round(g.stroke(0, 0) / 0.5) * 0.5, atol=1e-9)
+    _assert_faithful(_decode_relative_path(path.get("d"), 0.5), g.stroke(0, 0), 0.5)
+
+
+def test_svg_leaves_out_only_points_on_the_line():
+    from livesketch.io.writers.svg import redundant_points
+
+    # Five points on a straight line and a corner: 1 and 3 are candidates (odd), 1 lies on
+    # the chord 0-2 and goes; 3 sticks out of the chord 2-4 by 1.0 and stays.
+    pts = np.array([[0, 0], [1, 0], [2, 0], [3, 1], [4, 0], [5, 0.0]])
+    assert redundant_points(pts, np.array([0, 6]), 0.05).tolist() == [
+        False, True, False, False, False, False]
+    # Two strokes: local indices restart, and the last point of a stroke is never dropped.
+    line = np.stack([np.arange(4.0), np.zeros(4)], 1)
+    both = redundant_points(np.concatenate([line, line]), np.array([0, 4, 8]), 0.05)
+    assert both.tolist() == [False, True, False, False, False, True, False, False]
 
 
 def test_svg_still_strokes_are_not_animated(tmp_path):

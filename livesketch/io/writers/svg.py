@@ -2,7 +2,8 @@
 
 Coordinates are written as whole multiples of the precision step inside a
 ``transform="scale(step)"`` group, the first point absolute and the rest relative
-(``M x y l dx dy ...``): that keeps 100 frames of a 50-stroke drawing under 1 MB at 0.1 px.
+(``M x y l dx dy ...``), and points within half a step of their neighbours' chord are
+left out: that keeps 100 frames of a 50-stroke drawing under 1 MB at 0.1 px.
 The path's own ``d`` is the first frame, so viewers without SMIL show a still picture.
 """
 
@@ -21,20 +22,61 @@ from livesketch.io.writers.options import ExportOptions, plan_frames
 from livesketch.render.colors import parse_color
 
 
-def _path_data(ints: np.ndarray, offsets: np.ndarray, closed: np.ndarray) -> list[str]:
+def redundant_points(points: np.ndarray, offsets: np.ndarray, tolerance: float) -> np.ndarray:
+    """Points that can be left out because they lie within ``tolerance`` of their chord.
+
+    Only every other interior point of a stroke is a candidate and its neighbours are
+    always kept, so the drawn line moves by at most ``tolerance`` (half the precision
+    step: below what the rounding itself allows). Densely sampled strokes lose up to half
+    their points, which is what keeps large drawings within the SVG size budget.
+
+    Parameters
+    ----------
+    points : ndarray, shape (N, 2)
+    offsets : ndarray of int, shape (S + 1,)
+    tolerance : float
+
+    Returns
+    -------
+    ndarray of bool, shape (N,)
+        True where the point may be dropped.
+    """
+    n = len(points)
+    local = np.arange(n) - np.repeat(offsets[:-1], np.diff(offsets))
+    length = np.repeat(np.diff(offsets), np.diff(offsets))
+    candidate = (local % 2 == 1) & (local <= length - 2)
+    i = np.nonzero(candidate)[0]
+    a, b, p = points[i - 1], points[i + 1], points[i]
+    ab = b - a
+    denom = np.maximum((ab**2).sum(axis=1), 1e-300)
+    t = np.clip(((p - a) * ab).sum(axis=1) / denom, 0.0, 1.0)
+    dist = np.hypot(*(a + t[:, None] * ab - p).T)
+    drop = np.zeros(n, dtype=bool)
+    drop[i[dist <= tolerance]] = True
+    return drop
+
+
+def _path_data(
+    points: np.ndarray, offsets: np.ndarray, closed: np.ndarray, step: float
+) -> list[str]:
     """Path data per stroke for one frame.
 
     Parameters
     ----------
-    ints : ndarray of int64, shape (N, 2)
-        Points of all strokes on the precision grid.
+    points : ndarray, shape (N, 2)
+        Points of all strokes, in sketch units.
     offsets : ndarray of int, shape (S + 1,)
     closed : ndarray of bool, shape (S,)
+    step : float
+        Precision: coordinates become whole multiples of it.
 
     Returns
     -------
     list of str, length S
     """
+    keep = ~redundant_points(points, offsets, 0.5 * step)
+    offsets = np.concatenate([[0], np.cumsum(np.add.reduceat(keep, offsets[:-1]))])
+    ints = grid_integers(points[keep], step)
     rel = ints.copy()
     rel[1:] -= ints[:-1]
     starts = offsets[:-1]
@@ -92,7 +134,8 @@ def write_svg(
     per_frame: list[list[str]] = []
     for k, src in enumerate(plan.indices):
         check_cancel(cancel)
-        per_frame.append(_path_data(grid_integers(geometry.frames[src], step), offsets, closed))
+        per_frame.append(_path_data(np.asarray(geometry.frames[src], dtype=np.float64),
+                                    offsets, closed, step))
         report(progress, k + 1, total)
 
     W, H = float(geometry.width), float(geometry.height)
