@@ -53,7 +53,10 @@ def _default_out(args) -> Path:
 
 def run_headless(args) -> int:
     """Render the example (or the project) to a file and print its path."""
-    from livesketch import pipeline
+    from livesketch.commands.progress import ProgressBar
+    from livesketch.io.writers import write_animation
+    from livesketch.pipeline import animation_from_project
+    from livesketch.project_builder import example_project
 
     out = _default_out(args)
     if args.project:
@@ -62,10 +65,11 @@ def run_headless(args) -> int:
         project = load_project(args.project)
         print(f"Rendering {args.project} ...", file=sys.stderr)
     else:
-        project = pipeline.example_project()
+        project = example_project()
         print("Rendering the bundled example (a swimming fish) ...", file=sys.stderr)
-    written = pipeline.render_project(project, out)
-    print(written)
+    geometry = animation_from_project(project, progress=ProgressBar("animating"))
+    written = write_animation(geometry, out, progress=ProgressBar("writing"))
+    print(Path(written if written is not None else out).resolve())
     return 0
 
 
