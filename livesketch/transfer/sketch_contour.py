@@ -1,0 +1,135 @@
+"""The outer outline of a drawing: its strokes rasterised, thickened, closed and filled.
+
+Chosen over the paper's alternative, an active contour (scikit-image snake) shrunk onto
+the strokes, by measurement on the OpenMoji and Quick, Draw! sketches
+(``benchmarks/bench_transfer.py``): against the OpenMoji silhouettes the raster outline
+had the higher IoU on 8 of 9 drawings, it needs no initial curve or tuning per drawing,
+and it takes tens of milliseconds where the snake takes about a second.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from livesketch.core.errors import TransferError
+
+#: Long side of the raster the outline is traced on, pixels.
+RESOLUTION = 512
+
+
+def sketch_contour(
+    strokes: list[np.ndarray],
+    widths: np.ndarray | list[float] | None = None,
+    size: tuple[float, float] | None = None,
+    closed: list[bool] | None = None,
+    dilate: float = 0.01,
+    close: float = 0.04,
+    min_enclosed: float = 0.15,
+) -> np.ndarray:
+    """Outer outline of the union of a drawing's strokes.
+
+    Parameters
+    ----------
+    strokes : list of ndarray, each shape (n_s, 2)
+        Polylines in sketch coordinates.
+    widths : array_like, shape (S,), optional
+        Line widths in sketch units (default 2).
+    size : (float, float), optional
+        Canvas width and height; gaps are bridged relative to its diagonal (default: the
+        strokes' bounding box).
+    closed : list of bool, optional
+        Whether each stroke joins its last point to its first.
+    dilate : float
+        Strokes are thickened by this fraction of the diagonal, so the outline wraps the
+        ink rather than cutting through it.
+    close : float
+        Gaps up to about this fraction of the diagonal between strokes are bridged
+        (morphological closing), so a loosely drawn outline still encloses its inside.
+    min_enclosed : float
+        The outline must enclose more than this fraction of its area beyond the ink
+        itself; a drawing that encloses nothing (a line, a zig-zag) has no outline.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        Closed outline in sketch coordinates.
+
+    Raises
+    ------
+    TransferError
+        When there are no strokes or they enclose no region.
+    """
+    polylines = [np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes]
+    polylines = [p for p in polylines if len(p) > 0 and np.all(np.isfinite(p))]
+    if not polylines:
+        raise TransferError("the sketch has no strokes to take an outline from")
+    n = len(polylines)
+    widths = np.full(n, 2.0) if widths is None else np.asarray(widths, dtype=np.float64)
+    closed = [False] * n if closed is None else list(closed)
+    allpts = np.vstack(polylines)
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    if size is not None:
+        diag = float(np.hypot(*size))
+    else:
+        diag = float(np.hypot(*(hi - lo)))
+    diag = max(diag, 1e-6)
+    extent = max(float(np.max(hi - lo)), 1e-6)
+
+    px = (RESOLUTION - 1) / extent  # raster pixels per sketch unit
+    grow_px = max(1, int(round(dilate * diag * px)))
+    close_px = max(1, int(round(close * diag * px)))
+    pad = grow_px + 4 * close_px + int(np.ceil(widths.max() * px)) + 2
+    shape = (
+        int(np.ceil((hi[1] - lo[1]) * px)) + 2 * pad + 1,
+        int(np.ceil((hi[0] - lo[0]) * px)) + 2 * pad + 1,
+    )
+    origin = lo - pad / px
+
+    ink = np.zeros(shape, np.uint8)
+    for p, w, c in zip(polylines, widths, closed, strict=False):
+        q = np.round((p - origin) * px).astype(np.int32)[:, None, :]
+        cv2.polylines(ink, [q], bool(c), 1, max(1, int(round(w * px))), cv2.LINE_8)
+    grown = cv2.dilate(ink, _disc(grow_px))
+    region = None
+    # A loosely drawn figure (a bird whose tail does not meet its belly) encloses its inside
+    # only once wider gaps are bridged: widen the closing until something is enclosed.
+    for factor in (1, 2, 4):
+        region = _enclosing_region(grown, _disc(factor * close_px), min_enclosed)
+        if region is not None:
+            break
+    if region is None:
+        raise TransferError(
+            "the sketch has no closed outline: its strokes enclose no region, so control "
+            "points cannot be placed on it automatically; draw the sketch's outline or "
+            "place the points by hand"
+        )
+    contours, _ = cv2.findContours(region, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    outline = max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
+    return outline / px + origin
+
+
+def _enclosing_region(grown: np.ndarray, kernel: np.ndarray, min_enclosed: float):
+    """Largest filled region after closing ``grown`` with ``kernel``, or None when it
+    encloses no more than ``min_enclosed`` of its area beyond the thickened ink."""
+    filled = _fill_holes(cv2.morphologyEx(grown, cv2.MORPH_CLOSE, kernel))
+    n_parts, labels, stats, _ = cv2.connectedComponentsWithStats(filled, connectivity=8)
+    if n_parts <= 1:
+        return None
+    biggest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    region = (labels == biggest).astype(np.uint8)
+    enclosed = int(np.count_nonzero(region & (1 - grown)))
+    return region if enclosed > min_enclosed * int(np.count_nonzero(region)) else None
+
+
+def _disc(radius: int) -> np.ndarray:
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+
+
+def _fill_holes(mask: np.ndarray) -> np.ndarray:
+    """Fill every region of ``mask`` (uint8 0/1) not reachable from the border."""
+    flood = mask.copy()
+    h, w = mask.shape
+    scratch = np.zeros((h + 2, w + 2), np.uint8)
+    cv2.floodFill(flood, scratch, (0, 0), 2)  # the pad guarantees (0, 0) is outside
+    return (flood != 2).astype(np.uint8)

@@ -1,0 +1,121 @@
+"""Video object outline (GrabCut), drawn outlines and the sketch outline."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from livesketch.core.errors import TransferError
+from livesketch.transfer.sketch_contour import sketch_contour
+from livesketch.transfer.video_contour import (
+    drawn_contour,
+    polygon_mask,
+    video_object_contour,
+)
+
+
+def scene(h: int = 120, w: int = 160) -> tuple[np.ndarray, np.ndarray]:
+    """A textured orange ellipse on a textured blue-green background, and its mask."""
+    rng = np.random.default_rng(7)
+    img = np.empty((h, w, 3), np.uint8)
+    img[:] = (40, 110, 150)
+    obj = np.zeros((h, w), np.uint8)
+    cv2.ellipse(obj, (80, 62), (45, 28), 20, 0, 360, 1, -1)
+    img[obj > 0] = (230, 140, 40)
+    noisy = img.astype(int) + rng.integers(-20, 21, img.shape)
+    return np.clip(noisy, 0, 255).astype(np.uint8), obj.astype(bool)
+
+
+def iou(a: np.ndarray, b: np.ndarray) -> float:
+    return float((a & b).sum() / (a | b).sum())
+
+
+POINTS = np.array([[46.0, 50.0], [114.0, 74.0], [80.0, 62.0], [74.0, 44.0], [86.0, 80.0]])
+
+
+def test_grabcut_finds_the_object_around_the_points():
+    frame, truth = scene()
+    result = video_object_contour(frame, POINTS)
+    assert not result.fallback
+    assert iou(result.mask, truth) > 0.9
+    assert result.contour.shape[1] == 2
+    assert polygon_mask(result.contour, 160, 120)[62, 80]
+
+
+def test_grabcut_on_a_flat_frame_falls_back_to_the_grown_hull_and_says_so():
+    frame = np.full((120, 160, 3), 128, np.uint8)
+    result = video_object_contour(frame, POINTS)
+    assert result.fallback
+    assert "no object" in result.message and "outline" in result.message
+    # Every point is inside the fallback outline, with room around it.
+    for x, y in POINTS:
+        assert cv2.pointPolygonTest(result.contour.astype(np.float32), (x, y), True) >= 9.0
+
+
+def test_single_point_fallback_is_a_proper_region():
+    frame = np.full((120, 160, 3), 128, np.uint8)
+    result = video_object_contour(frame, [[80.0, 60.0]])
+    assert result.fallback
+    assert result.mask.sum() > 250  # a disc of radius ~10 px
+
+
+@pytest.mark.parametrize("bad", [[[170.0, 50.0]], [[10.0, -3.0]], [[np.nan, 4.0]]])
+def test_points_outside_the_frame_are_refused_by_number(bad):
+    frame, _ = scene()
+    pts = np.vstack([POINTS[:2], bad])
+    with pytest.raises(TransferError, match="control point 3"):
+        video_object_contour(frame, pts)
+
+
+def test_no_points_and_bad_frame_are_refused():
+    frame, _ = scene()
+    with pytest.raises(TransferError, match="no control points"):
+        video_object_contour(frame, np.zeros((0, 2)))
+    with pytest.raises(TransferError, match="RGB image"):
+        video_object_contour(frame[..., 0], POINTS)
+
+
+def test_drawn_outline_replaces_segmentation():
+    outline = [[10, 10], [60, 10], [60, 40], [10, 40]]
+    result = drawn_contour(outline, 160, 120)
+    assert not result.fallback
+    assert result.mask.sum() == 51 * 31
+    with pytest.raises(TransferError, match="drawn outline"):
+        drawn_contour([[1, 1], [2, 2]], 160, 120)
+
+
+def circle(cx, cy, r, n=80):
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.column_stack([cx + r * np.cos(t), cy + r * np.sin(t)])
+
+
+def test_sketch_outline_wraps_a_closed_stroke():
+    outline = sketch_contour([circle(50, 50, 30)], [2.0], (100, 100), [True])
+    radii = np.hypot(outline[:, 0] - 50, outline[:, 1] - 50)
+    # Outside the ink (r = 30 + half width) by about the 1% dilation, never inside it.
+    assert radii.min() > 30.5
+    assert radii.max() < 33.5
+
+
+def test_sketch_outline_bridges_a_small_gap_and_ignores_inner_strokes():
+    arc = circle(50, 50, 30)[:76]  # a circle with a gap of ~7 units
+    eye = circle(45, 45, 3)
+    outline = sketch_contour([arc, eye], [2.0, 1.0], (100, 100), [False, True])
+    area = 0.5 * abs(np.dot(outline[:, 0], np.roll(outline[:, 1], -1))
+                     - np.dot(np.roll(outline[:, 0], -1), outline[:, 1]))
+    assert np.pi * 30**2 < area < np.pi * 34**2
+
+
+@pytest.mark.parametrize(
+    "strokes",
+    [[np.array([[0.0, 0.0], [100.0, 0.0]])], [np.array([[0.0, 0.0], [50.0, 40.0], [100, 0]])]],
+)
+def test_sketch_without_a_closed_outline_is_refused(strokes):
+    with pytest.raises(TransferError, match="no closed outline"):
+        sketch_contour(strokes, [2.0] * len(strokes), (100, 100))
+
+
+def test_sketch_without_strokes_is_refused():
+    with pytest.raises(TransferError, match="no strokes"):
+        sketch_contour([], [], (100, 100))
