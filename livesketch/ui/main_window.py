@@ -350,6 +350,10 @@ class MainWindow(QMainWindow):
     def track_task(self, task: BackgroundTask) -> None:
         self._tasks = [t for t in self._tasks if t._thread.is_alive()] + [task]
 
+    def tasks_running(self) -> bool:
+        """True while a video opens, a save or an autosave is being written."""
+        return any(t._thread.is_alive() for t in self._tasks)
+
     def wait_for_tasks(self, timeout: float = 30.0) -> None:
         """Block until background opens and saves end (shutdown, tests)."""
         for t in list(self._tasks):

@@ -165,7 +165,7 @@ class ProjectActions:
         ref = project.motions[0].video
         video_path = Path(ref.path)
         relocated: VideoRef | None = None
-        if not video_path.is_file():
+        if not video_path.exists():
             choice = self.dialogs.choose(
                 w, "Video not found",
                 f"The project's video was not found at\n{video_path}\nIt may have been "
