@@ -307,3 +307,13 @@ def test_quickdraw_svgs_equal_their_ndjson_records():
         for sa, sb in zip(a.strokes, b.strokes, strict=True):
             assert np.array_equal(sa.points + 5, sb.points), svg.name  # viewBox starts at -5
             assert sa.closed == sb.closed
+
+
+def test_bundled_example_sketch():
+    from conftest import EXAMPLES
+
+    sk = load_svg(EXAMPLES / "fish" / "sketch.svg")
+    assert (sk.width, sk.height) == (270, 150)
+    assert len(sk.strokes) == 14  # body, tail, 3 fins, gill, eye, pupil, mouth, 3 scales, 2 bubbles
+    assert sum(s.closed for s in sk.strokes) == 4  # eye, pupil, bubbles
+    assert {s.color for s in sk.strokes} == {"#1d2b3a", "#3a6e9a"}

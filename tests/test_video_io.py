@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import json
 import random
 import shutil
 import subprocess
@@ -327,3 +328,43 @@ def test_real_video_copied_under_another_supported_name(tmp_path):
     shutil.copy(path, copy)
     with open_video(copy) as src:
         assert src.n_frames == 87
+
+
+# -- the bundled example -------------------------------------------------------------------------
+
+def _example_script():
+    import importlib.util
+
+    from conftest import EXAMPLES
+
+    spec = importlib.util.spec_from_file_location("make_example", EXAMPLES / "make_example.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_example_video_follows_its_ground_truth(tmp_path):
+    from conftest import EXAMPLES
+
+    make_example = _example_script()
+    gt_path = tmp_path / "gt.json"
+    assert make_example.main(["--out", str(tmp_path), "--no-video",
+                              "--ground-truth", str(gt_path)]) == 0
+    # the committed points are what the script makes
+    committed = (EXAMPLES / "fish" / "points.json").read_text()
+    assert (tmp_path / "points.json").read_text() == committed
+    assert (tmp_path / "sketch.svg").read_text() == (EXAMPLES / "fish" / "sketch.svg").read_text()
+    gt = json.loads(gt_path.read_text())
+    points = json.loads(committed)["points"]
+    tracks = np.array([p["track"] for p in gt["points"]])  # (P, T, 2)
+    assert tracks.shape == (8, 72, 2)
+    assert np.allclose(tracks[:, 0], [[p["x"], p["y"]] for p in points], atol=0.01)
+    with open_video(EXAMPLES / "fish" / "video.mp4") as src:
+        assert (src.n_frames, src.width, src.height, src.fps) == (72, 480, 320, 24.0)
+        eye = [p["name"] for p in gt["points"]].index("eye")
+        for k, frame in enumerate(src):
+            x, y = np.round(tracks[eye, k]).astype(int)
+            assert frame[y, x].max() < 90, k  # the black pupil sits at the true eye position
+        # the fish moves non-rigidly: the tail tip swings relative to the head
+        rel = tracks[6] - tracks[1]
+        assert np.ptp(rel[:, 1]) > 20
