@@ -126,6 +126,21 @@ def test_small_mp4_random_equals_sequential_and_content_matches(small_mp4):
         assert np.array_equal(nearest, np.arange(40))
 
 
+@pytest.mark.parametrize("suffix, codec", [
+    (".mkv", ["-c", "copy"]), (".mov", ["-c", "copy"]), (".avi", ["-c:v", "mjpeg", "-q:v", "3"]),
+    (".webm", ["-c:v", "libvpx", "-b:v", "1M", "-g", "8"]),
+])
+def test_other_containers(tmp_path, small_mp4, suffix, codec):
+    path = tmp_path / f"clip{suffix}"
+    subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-y", "-i", str(small_mp4),
+                    *codec, str(path)], check=True)
+    with open_video(path, cache_bytes=0) as src:
+        assert (src.n_frames, src.width, src.height) == (40, 64, 48)
+        seq = [f.copy() for f in src]
+        for k in [33, 5, 16, 39, 0, 20]:
+            assert np.array_equal(src.frame(k), seq[k]), k
+
+
 def test_unreliable_seeking_falls_back_to_decoding_from_the_start(small_mp4):
     with open_video(small_mp4, cache_bytes=0) as src:
         seq = [f.copy() for f in src]

@@ -285,7 +285,13 @@ class _ContainerVideo(VideoSource):
     def _open_capture(self) -> cv2.VideoCapture:
         # Naming the backend keeps OpenCV from treating "%d" in a file name as an image
         # sequence pattern.
-        cap = cv2.VideoCapture(str(self.path), cv2.CAP_FFMPEG)
+        # OpenCV warns on stderr when FFmpeg refuses a file; the user gets our message.
+        level = cv2.utils.logging.getLogLevel()
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)
+        try:
+            cap = cv2.VideoCapture(str(self.path), cv2.CAP_FFMPEG)
+        finally:
+            cv2.utils.logging.setLogLevel(level)
         if not cap.isOpened():
             cap.release()
             raise _not_a_video(
