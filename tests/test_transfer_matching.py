@@ -139,3 +139,20 @@ def test_transfer_refuses_unusable_outlines():
         transfer_points([[0, 0], [1, 1], [2, 2]], blob(), [[100, 90]])
     with pytest.raises(TransferError, match="no control points"):
         transfer_points(blob(), blob(), np.zeros((0, 2)))
+
+
+def test_pixel_outline_from_another_start_maps_points_to_their_images():
+    import cv2
+
+    mask = np.zeros((160, 200), np.uint8)
+    cv2.ellipse(mask, (100, 80), (70, 40), 15, 0, 360, 1, -1)
+    cv2.circle(mask, (150, 50), 22, 1, -1)  # a lump, so the outline has a clear start
+    contour = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)[0][0][:, 0, :]
+    contour = contour.astype(np.float64)
+    lin, shift = similarity(0.5, 0.2, (7.0, 3.0))
+    pts = np.array([[100.0, 80.0], [60.0, 70.0], [150.0, 50.0], [130.0, 100.0]])
+    for start in (0, 17, 211):
+        sketch = densify(np.roll(contour, -start, axis=0), 3) @ lin.T + shift
+        mapped = transfer_points(contour, sketch, pts).sketch_points
+        # Within a thousandth of a video pixel (errors measured back at video scale).
+        assert np.abs(mapped - (pts @ lin.T + shift)).max() / 0.2 < 1e-3

@@ -77,10 +77,16 @@ def resample_closed(polygon: np.ndarray, n: int) -> np.ndarray:
         Sample ``k`` sits at arc length ``k * L / n`` from vertex 0 (L the perimeter), so a
         similarity transform of the polygon resamples to the transformed samples.
     """
+    return points_at(polygon, np.arange(n) / n)
+
+
+def points_at(polygon: np.ndarray, fractions: np.ndarray) -> np.ndarray:
+    """Points of a closed polygon (m, 2) at arc-length ``fractions`` (k,) of its perimeter,
+    measured from vertex 0 (taken modulo 1), shape (k, 2)."""
     closed = np.vstack([polygon, polygon[:1]])
     seg = np.linalg.norm(np.diff(closed, axis=0), axis=1)
     cum = np.concatenate([[0.0], np.cumsum(seg)])
-    s = np.arange(n) * (cum[-1] / n)
+    s = np.mod(np.asarray(fractions, dtype=np.float64), 1.0) * cum[-1]
     x = np.interp(s, cum, closed[:, 0])
     y = np.interp(s, cum, closed[:, 1])
     return np.column_stack([x, y])

@@ -5,9 +5,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from livesketch.core.errors import TransferError
-from livesketch.transfer.contour_sampling import as_closed_contour, orient, resample_closed
+from livesketch.transfer.contour_sampling import (
+    as_closed_contour,
+    orient,
+    points_at,
+    resample_closed,
+)
 from livesketch.transfer.mean_value import mean_value_coordinates
 from livesketch.transfer.shape_context import Correspondence, match_contours
 from livesketch.transfer.similarity import Similarity, fit_similarity
@@ -85,11 +91,10 @@ def transfer_points(
     if not np.all(np.isfinite(pts)):
         raise TransferError("a control point has a non-numeric or infinite position")
     video = resample_closed(orient(as_closed_contour(video_contour, "video outline")), n_samples)
-    sketch = resample_closed(
-        orient(as_closed_contour(sketch_contour, "sketch outline")), n_samples
-    )
+    sketch_outline = orient(as_closed_contour(sketch_contour, "sketch outline"))
+    sketch = resample_closed(sketch_outline, n_samples)
     match = match_contours(video, sketch, rotation_invariant=rotation_invariant)
-    matched = sketch[match.index]
+    matched = _refine_matches(video, sketch_outline, match.index, n_samples)
     weights = mean_value_coordinates(video, pts)
     return PointTransfer(
         sketch_points=weights @ matched,
@@ -99,3 +104,65 @@ def transfer_points(
         correspondence=match,
         similarity=fit_similarity(video, matched),
     )
+
+
+def _refine_matches(
+    video: np.ndarray, outline: np.ndarray, index: np.ndarray, n: int, iterations: int = 100
+) -> np.ndarray:
+    """The matched sketch points, each slid along the outline to where the similarity
+    fit puts its video sample (at most 1.5 sample spacings from its match), in order.
+
+    The evenly spaced samples of two outlines start at unrelated places and the
+    descriptors of pixel outlines are noisy, so a correct match is still off by up to a
+    sample spacing along the contour. One common slide (absorbing the start offset) and
+    then alternating a similarity fit with this projection (a banded ICP) removes that:
+    for a sketch outline that is a similarity image of the video outline the matched
+    points converge to the exact images of the video samples; for dissimilar outlines
+    the band keeps the shape-context match in charge.
+
+    Returns
+    -------
+    ndarray, shape (N, 2)
+    """
+    closed = np.vstack([outline, outline[:1]])
+    a, edge = closed[:-1], np.diff(closed, axis=0)
+    seg = np.hypot(edge[:, 0], edge[:, 1])
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    length = cum[-1]
+    band = 1.5 * length / n
+    # Unwrapped, non-decreasing arc positions of the matches.
+    steps = np.diff(np.concatenate([index, index[:1] + n])) % n
+    arc = (index[0] + np.concatenate([[0], np.cumsum(steps[:-1])])) * (length / n)
+
+    # First one common slide (the start offset), which the fit then locks onto quickly.
+    def residual(delta: float) -> float:
+        matched = points_at(outline, arc / length + delta / n)
+        return float(np.sum((fit_similarity(video, matched).apply(video) - matched) ** 2))
+
+    best = minimize_scalar(residual, bounds=(-0.5, 0.5), method="bounded",
+                           options={"xatol": 1e-9})
+    if residual(float(best.x)) < residual(0.0):
+        arc = arc + float(best.x) * length / n
+    m = len(seg)
+    for _ in range(iterations):
+        target = fit_similarity(video, points_at(outline, arc / length)).apply(video)
+        # The edges within the band of each match (cyclically), padded to one width.
+        lo = np.searchsorted(cum, (arc - band) % length, side="right") - 1
+        hi = np.searchsorted(cum, (arc + band) % length, side="right") - 1
+        count = (hi - lo) % m + 1
+        e = (lo[:, None] + np.arange(int(count.max()))[None, :]) % m  # (N, K)
+        valid = np.arange(e.shape[1])[None, :] < count[:, None]
+        rel = target[:, None, :] - a[e]
+        t = np.clip(np.sum(rel * edge[e], axis=2) / np.maximum(seg[e] ** 2, 1e-300), 0.0, 1.0)
+        dist = np.sum((rel - t[..., None] * edge[e]) ** 2, axis=2)
+        along = cum[e] + t * seg[e]  # arc position of each edge's closest point
+        shift = (along - arc[:, None] + length / 2) % length - length / 2
+        dist = np.where(valid & (np.abs(shift) <= band), dist, np.inf)
+        best = np.argmin(dist, axis=1)
+        new = arc + shift[np.arange(n), best]
+        new = np.maximum.accumulate(new)  # keep the cyclic order
+        moved = float(np.abs(new - arc).max())
+        arc = new
+        if moved < 1e-10 * length:
+            break
+    return points_at(outline, arc / length)
