@@ -181,6 +181,37 @@ def test_filled_shapes_without_stroke_become_outlines(tmp_path):
     assert np.array_equal(path_outline.points, [[0, 0], [10, 0], [10, 10]])
 
 
+def test_use_instances_defs_and_symbols(tmp_path):
+    path = _svg(tmp_path, """
+      <defs><path id="tick" d="M0 0 L4 0"/></defs>
+      <symbol id="pair"><line x1="0" y1="0" x2="0" y2="3"/><use href="#tick" y="1"/></symbol>
+      <g stroke="green">
+        <use href="#tick" x="10" y="20"/>
+        <use xmlns:xlink="http://www.w3.org/1999/xlink" xlink:href="#pair" x="50"
+             transform="scale(2)"/>
+        <use href="#missing"/>
+      </g>""")
+    a, b, c = load_svg(path).strokes
+    assert np.array_equal(a.points, [[10, 20], [14, 20]]) and a.color == "#008000"
+    # scale(2) then translate(50, 0): the symbol's line and its nested use of the tick
+    assert np.array_equal(b.points, [[100, 0], [100, 6]])
+    assert np.array_equal(c.points, [[100, 2], [108, 2]])
+
+
+def test_use_cycles_bombs_and_deep_nesting_are_refused(tmp_path):
+    cycle = _svg(tmp_path, '<g id="a" stroke="black"><line x2="1"/><use href="#a"/></g>',
+                 name="cycle.svg")
+    _assert_sketch_error(cycle, "refers to #a from inside itself")
+    levels = ['<g id="u0"><line x2="1" stroke="black"/></g>'] + [
+        f'<g id="u{i}">' + f'<use href="#u{i - 1}"/>' * 10 + "</g>" for i in range(1, 9)]
+    bomb = _svg(tmp_path, "<defs>" + "".join(levels) + '</defs><use href="#u8"/>',
+                name="bomb.svg")
+    _assert_sketch_error(bomb, "<use> copies")
+    deep = _svg(tmp_path, "<g>" * 500 + '<line x2="1" stroke="black"/>' + "</g>" * 500,
+                name="deep.svg")
+    _assert_sketch_error(deep, "nested")
+
+
 # -- bad files --------------------------------------------------------------------------------
 
 def _assert_sketch_error(path, *needles, **kwargs):

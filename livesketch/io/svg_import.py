@@ -1,9 +1,9 @@
 """SVG import: the drawable elements of an SVG file as polyline strokes.
 
-The XML is walked with :mod:`xml.etree` (groups, transforms, inherited styles, a simple
-``<style>`` sheet); path data is parsed by svgpathtools. Curves become polylines whose
-distance from the true curve stays within ``tolerance`` sketch units; a straight segment
-costs two points, a gentle curve a few.
+The XML is walked with :mod:`xml.etree` (groups, ``<use>`` copies, transforms, inherited
+styles, a simple ``<style>`` sheet); path data is parsed by svgpathtools. Curves become
+polylines whose distance from the true curve stays within ``tolerance`` sketch units; a
+straight segment costs two points, a gentle curve a few.
 
 Sketch coordinates are the root's user units shifted so the viewBox's top-left corner is
 the origin; ``Sketch.width/height`` is the viewBox size (or the ``width``/``height``
@@ -33,6 +33,11 @@ MAX_FILE_BYTES = 50 * 2**20
 MAX_ELEMENTS = 100_000
 MAX_SEGMENTS = 250_000
 MAX_POINTS = 2_000_000
+#: Elements that <use> copies may add (a nested <use> can multiply exponentially).
+MAX_USE_COPIES = 20_000
+MAX_STROKES = 50_000
+#: Deeper nesting than this is not a drawing (and would exhaust Python's stack).
+MAX_DEPTH = 200
 #: Width, in sketch units, of the outline strokes made from fill-only shapes.
 OUTLINE_WIDTH = 1.0
 
@@ -44,7 +49,7 @@ _SKIPPED = {
     "style", "script", "text", "image", "linearGradient", "radialGradient", "filter",
     "foreignObject",
 }
-_GROUPS = {"svg", "g", "a", "switch"}
+_GROUPS = {"svg", "g", "a", "switch"}  # and <symbol> when a <use> instances it
 _SHAPES = {"path", "line", "polyline", "polygon", "rect", "circle", "ellipse"}
 _INHERITED = ("stroke", "fill", "stroke-width", "stroke-opacity", "fill-opacity", "color",
               "visibility")
@@ -472,20 +477,54 @@ def load_svg(path: str | os.PathLike[str], tolerance: float = 0.25) -> Sketch:
     strokes: list[Stroke] = []
     budget = [MAX_POINTS]
 
-    def visit(el: ET.Element, ctx: _Context) -> None:
+    by_id = {el.get("id"): el for el in root.iter() if el.get("id")}
+    instanced = [0]
+    active: list[str] = []  # ids being instanced by <use>, to catch a reference cycle
+    parsed: dict[str, list] = {}
+
+    def visit(el: ET.Element, ctx: _Context, depth: int = 0, via_use: bool = False) -> None:
         tag = _local(el.tag)
-        if tag in _SKIPPED or (tag not in _GROUPS and tag not in _SHAPES):
+        if depth > MAX_DEPTH:
+            raise _fail(p, f"its elements are nested more than {MAX_DEPTH} levels deep")
+        if tag == "use":
+            visit_use(el, ctx, depth)
+            return
+        is_group = tag in _GROUPS or (tag == "symbol" and via_use)
+        if not is_group and (tag in _SKIPPED or tag not in _SHAPES):
             return
         sub = _child_context(ctx, el, rules, p, nested=el is not root)
         if sub is None:
             return
-        if tag in _GROUPS:
+        if is_group:
             for child in el:
-                visit(child, sub)
+                visit(child, sub, depth + 1)
             return
         if sub.style.get("visibility", "visible").lower() in ("hidden", "collapse"):
             return
         _add_shape(el, tag, sub)
+
+    def visit_use(el: ET.Element, ctx: _Context, depth: int) -> None:
+        """A ``<use>``: the referenced element, moved by x, y, styled from the use."""
+        href = el.get("href") or el.get("{http://www.w3.org/1999/xlink}href") or ""
+        target = by_id.get(href[1:]) if href.startswith("#") else None
+        if target is None:
+            return  # a reference to another file or to nothing draws nothing
+        if href in active:
+            raise _fail(p, f"a <use> refers to {href} from inside itself")
+        instanced[0] += sum(1 for _ in target.iter())
+        if instanced[0] > MAX_USE_COPIES:
+            raise _fail(p, f"its <use> copies make more than {MAX_USE_COPIES} elements")
+        sub = _child_context(ctx, el, rules, p, nested=False)
+        if sub is None:
+            return
+        shift = np.eye(3)
+        shift[0, 2], shift[1, 2] = _length(el.get("x")), _length(el.get("y"))
+        sub.matrix = sub.matrix @ shift
+        active.append(href)
+        try:
+            visit(target, sub, depth + 1, via_use=True)
+        finally:
+            active.pop()
 
     def _add_shape(el: ET.Element, tag: str, ctx: _Context) -> None:
         shape = _shape_path_data(el, tag)
@@ -512,7 +551,9 @@ def load_svg(path: str | os.PathLike[str], tolerance: float = 0.25) -> Sketch:
         if alpha <= 0:
             return
         try:
-            subpaths = _parse_subpaths(d)
+            subpaths = parsed.get(d)
+            if subpaths is None:  # <use> copies share their element's parse
+                subpaths = parsed[d] = _parse_subpaths(d)
         except (ValueError, IndexError) as exc:
             ident = f" id={el.get('id')!r}" if el.get("id") else ""
             raise _fail(p, f"a <{tag}>{ident} has unreadable path data ({exc})") from None
@@ -526,6 +567,8 @@ def load_svg(path: str | os.PathLike[str], tolerance: float = 0.25) -> Sketch:
             if not np.all(np.isfinite(pts)):
                 raise _fail(p, "it has coordinates too large to represent")
             pts, closed = _clean(pts, closed or outline, scale)
+            if len(strokes) >= MAX_STROKES:
+                raise _fail(p, f"it has more than {MAX_STROKES} strokes; not a sketch")
             budget[0] -= len(pts)
             strokes.append(Stroke(len(strokes), pts, color=_hex(rgb, alpha), width=width,
                                   closed=closed))
