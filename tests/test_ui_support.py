@@ -11,6 +11,7 @@ from PySide6.QtTest import QTest
 
 from livesketch.ui.app import build_main_window
 from livesketch.ui.scripted_dialogs import ScriptedDialogs
+from livesketch.ui.tracking_runner import TrackingRunner
 
 SVG = """<svg xmlns="http://www.w3.org/2000/svg" width="100" height="80" viewBox="0 0 100 80">
 <path d="M 10 10 L 90 10 L 90 70" fill="none" stroke="#000000" stroke-width="2"/>
@@ -40,11 +41,16 @@ def write_svg(path: Path) -> Path:
 
 
 def make_window(qtbot, tmp_path: Path, document=None, video=None):
-    """A main window with temporary settings and autosave folder and scripted dialogs."""
+    """A main window with temporary settings and autosave folder and scripted dialogs.
+
+    Its tracking helper process starts on the first Track, not when a video opens, so
+    tests that never track never pay for it.
+    """
     dialogs = ScriptedDialogs()
     settings = QSettings(str(tmp_path / "settings.ini"), QSettings.Format.IniFormat)
     window = build_main_window(document, video, settings=settings, dialogs=dialogs,
-                               autosave_dir=tmp_path / "autosave")
+                               autosave_dir=tmp_path / "autosave",
+                               runner=TrackingRunner(prewarm=False))
     qtbot.addWidget(window, before_close_func=_discard)
     window.resize(1000, 640)
     window.show()

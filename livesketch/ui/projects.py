@@ -16,7 +16,7 @@ from livesketch.core.document import Document
 from livesketch.core.errors import LiveSketchError, SketchError
 from livesketch.core.model import Motion, Project, Sketch, VideoRef
 from livesketch.core.project_file import load_project, save_project
-from livesketch.ui import autosave
+from livesketch.ui import autosave, save_worker
 from livesketch.ui.dialogs import PROJECT_FILTER, SKETCH_FILTER, VIDEO_FILTER
 from livesketch.ui.tasks import run_in_background
 from livesketch.ui.ui_commands import RelocateVideo, ReplaceSketch
@@ -298,7 +298,7 @@ class ProjectActions:
         if self.saving:
             return
         self.saving = True
-        snapshot = copy.deepcopy(w.document.project)
+        payload = save_worker.snapshot(w.document.project, path)
         document = w.document
         index = w.undo_stack.index()
         w.begin_busy(f"Saving {path.name}…")
@@ -326,8 +326,8 @@ class ProjectActions:
             w.error("Could not save the project",
                     f"{message}\n\nYour work is still open; try another folder.")
 
-        w.track_task(run_in_background(lambda: save_project(snapshot, path), done, failed,
-                                       f"saving {path.name}"))
+        w.track_task(run_in_background(lambda: save_worker.write_in_helper(payload), done,
+                                       failed, f"saving {path.name}"))
 
     def save_now(self) -> bool:
         """Save on the UI thread (closing the window: nothing else happens meanwhile)."""
@@ -361,13 +361,19 @@ class ProjectActions:
         if not w.is_modified() or self.saving:
             return
         side = w.autosave_file()
-        text = autosave.autosave_text(w.document.project, w.document.path)
+        payload = save_worker.snapshot(w.document.project, side, autosave_of=w.document.path)
 
         def failed(message: str) -> None:
             w.status(f"Autosave failed: {message}")
 
-        w.track_task(run_in_background(lambda: autosave.write_autosave(text, side),
-                                       lambda _r: w.status("Autosaved."), failed, "autosave"))
+        def written(_result) -> None:
+            if not w.is_modified() or w.autosave_file() != side:
+                autosave.remove_autosave(side)  # saved meanwhile: the side file is stale
+            else:
+                w.status("Autosaved.")
+
+        w.track_task(run_in_background(lambda: save_worker.write_in_helper(payload),
+                                       written, failed, "autosave"))
 
     def offer_unsaved_restore(self) -> None:
         """On start: an unsaved project a crash left behind is offered back."""

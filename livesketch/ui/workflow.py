@@ -21,7 +21,7 @@ from livesketch.core.commands import (
     SetTrack,
 )
 from livesketch.core.model import Motion
-from livesketch.ui.tracker_adapter import Keyframes
+from livesketch.ui.tracking_jobs import Keyframes
 from livesketch.ui.tracking_runner import PREVIEW, RESOLVE, TRACK, TrackingRunner
 
 
