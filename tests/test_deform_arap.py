@@ -138,3 +138,29 @@ def test_rigidity_reweight_equals_a_fresh_precompute(drawing):
     assert np.allclose(rig.solve(T)[0], fresh.solve(T)[0], atol=1e-9)
     plain = precompute(V, F, H, strokes=strokes)
     assert not np.allclose(plain.solve(T)[0], fresh.solve(T)[0], atol=1e-3)
+
+
+def test_slider_drag_low_rank_updates_match_full_refactors(drawing):
+    strokes, V, F, H = drawing
+    T = H + np.array([[0, 0], [10, -30], [-15, 20], [5, 5.0]])
+    rig = precompute(V, F, H, strokes=strokes)
+    for value in (2.0, 5.0, 10.0, 3.0):
+        rig.set_rigidity([value, 1.0])  # low-rank path: only stroke 0's unknowns change
+        assert rig.tiers[0].system._update is not None
+        fresh = precompute(V, F, H, strokes=strokes, rigidity=[value, 1.0])
+        assert np.allclose(rig.solve(T)[0], fresh.solve(T)[0], atol=1e-8)
+        R = rot(0.4)
+        U = rig.solve(H @ R.T + [2.0, 3.0])[0]
+        assert np.abs(U - (rig._X[0] @ R.T + [2.0, 3.0])).max() <= 1e-6 * size(V)
+    rig.refactor()
+    assert rig.tiers[0].system._update is None
+    assert np.allclose(rig.solve(T)[0], fresh.solve(T)[0], atol=1e-8)
+
+
+def test_collinear_sketch_triangles_are_kept_coincident_ones_dropped():
+    from livesketch.deform.arap import _degenerate
+
+    P = np.array([[[0.0, 0], [1, 0], [2, 0]],  # three samples on a straight segment: kept
+                  [[0.0, 0], [0, 0], [2, 0]],  # a repeated sample: no rest coordinates
+                  [[0.0, 0], [1, 0], [0, 1]]])
+    assert _degenerate(P).tolist() == [False, True, False]

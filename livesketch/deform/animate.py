@@ -23,6 +23,7 @@ from livesketch.deform.locate import nearest_in_mesh
 from livesketch.deform.mesh import build_mesh
 from livesketch.deform.rig import mean_edge_length
 from livesketch.deform.strokes import (
+    SAMPLE_SPACING_EDGES,
     apply_segment_frames,
     merge_with_samples,
     resample_stroke,
@@ -99,7 +100,7 @@ def build_rig(
         budget = max(60, int(vertex_budget * share))
         V, F = build_mesh([pts[s] for s in members], wid[members], budget, radius=radius,
                           fill_points=fill)
-        h = mean_edge_length(V, F)
+        h = SAMPLE_SPACING_EDGES * mean_edge_length(V, F)
         samples = []
         for s in members:
             smp = resample_stroke(pts[s], h, bool(cl[s]))

@@ -31,19 +31,34 @@ _EDGES = ((0, 1), (1, 2), (2, 0))
 
 
 class _WeightedPattern:
-    """Sparse matrix ``sum_g w_g M_g`` on a fixed pattern, re-summed in one bincount."""
+    """Sparse matrix ``sum_g w_g M_g`` on a fixed pattern, re-summed in one bincount.
+
+    Each group's entries are summed once (scipy's COO to CSC conversion), then placed in
+    the union pattern, so a re-weighting is one ``bincount`` over the reduced entries.
+    """
 
     def __init__(self, n: int, rows, cols, vals, groups, n_groups: int) -> None:
-        key = cols.astype(np.int64) * n + rows  # column-major order = CSC order
-        pattern, pidx = np.unique(key, return_inverse=True)
-        red_key = pidx.astype(np.int64) * n_groups + groups
-        red, inv = np.unique(red_key, return_inverse=True)
-        self.red_val = np.bincount(inv, weights=vals, minlength=red.size)
-        self.red_pos = red // n_groups
-        self.red_grp = red % n_groups
+        small = groups.astype(np.int16) if n_groups < 2**15 else groups
+        order = np.argsort(small, kind="stable")  # radix sort for small integers
+        bounds = np.searchsorted(small[order], np.arange(n_groups + 1))
+        keys, vals_g, grp = [], [], []
+        for g in range(n_groups):
+            sel = order[bounds[g] : bounds[g + 1]]
+            if sel.size == 0:
+                continue
+            m = sp.csc_matrix((vals[sel], (rows[sel], cols[sel])), shape=(n, n))
+            m.sum_duplicates()
+            col_of = np.repeat(np.arange(n, dtype=np.int64), np.diff(m.indptr))
+            keys.append(col_of * n + m.indices)
+            vals_g.append(m.data)
+            grp.append(np.full(m.data.size, g, dtype=np.int64))
+        keys_all = np.concatenate(keys) if keys else np.zeros(0, dtype=np.int64)
+        pattern = np.unique(keys_all)  # column-major order = CSC order
+        self.red_pos = np.searchsorted(pattern, keys_all)
+        self.red_val = np.concatenate(vals_g) if vals_g else np.zeros(0)
+        self.red_grp = np.concatenate(grp) if grp else np.zeros(0, dtype=np.int64)
         self.indices = (pattern % n).astype(np.int32)
-        pcols = pattern // n
-        self.indptr = np.searchsorted(pcols, np.arange(n + 1)).astype(np.int32)
+        self.indptr = np.searchsorted(pattern // n, np.arange(n + 1)).astype(np.int32)
         self.n, self.nnz = n, pattern.size
 
     def matrix(self, weights: np.ndarray) -> sp.csc_matrix:
@@ -53,11 +68,17 @@ class _WeightedPattern:
 
 
 def _degenerate(P: np.ndarray, tol: float = 1e-6) -> np.ndarray:
-    """Triangles (m, 3, 2) whose area is negligible against their longest edge squared."""
-    e1, e2 = P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]
-    cross = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
-    longest = np.max(np.linalg.norm(P - np.roll(P, 1, axis=1), axis=2), axis=1) ** 2
-    return ~(cross > tol * np.maximum(longest, 1e-300))
+    """Triangles (m, 3, 2) with two (nearly) coincident corners.
+
+    Such a triangle has no rest coordinates ``(x, y)`` in Igarashi's step 1. A triangle
+    whose corners are distinct but collinear (three samples on a straight segment, a
+    sample on a mesh edge) is kept: its coordinates are well defined (``y = 0``) and it
+    is what keeps a straight part of a stroke straight. The paper drops those "on line
+    segments"; with polyline strokes that leaves every straight run without any stroke
+    term, so a rigidity multiplier would change nothing there.
+    """
+    lengths = np.linalg.norm(P - np.roll(P, 1, axis=1), axis=2)
+    return ~(lengths.min(axis=1) > tol * np.maximum(lengths.max(axis=1), 1e-300))
 
 
 class ArapSystem:
@@ -99,18 +120,36 @@ class ArapSystem:
         self.names = list(names) if names is not None else [str(i) for i in range(self.c)]
         self.n_groups = int(len(weights))
         P = X[self.tris]
-        self._rest_centred = P - P.mean(axis=1, keepdims=True)
-        self._rest_edges = np.stack([P[:, j] - P[:, i] for i, j in _EDGES], axis=1)
+        centred = P - P.mean(axis=1, keepdims=True)
+        self._rest_centred_xy = (centred[:, :, 0].copy(), centred[:, :, 1].copy())
+        edges = np.stack([P[:, j] - P[:, i] for i, j in _EDGES], axis=1)
+        self._rest_edges_xy = (edges[:, :, 0].copy(), edges[:, :, 1].copy())
         self._build_patterns()
         e = np.array(_EDGES)
         ei, ej = self.tris[:, e[:, 0]].ravel(), self.tris[:, e[:, 1]].ravel()
         m3 = ei.size
+        m = len(self.tris)
         # Step 2b right-hand side: B^T (w_e * fitted edge), B the (edge x vertex) incidence.
         self._Bt = sp.csr_matrix(
             (np.concatenate([-np.ones(m3), np.ones(m3)]),
              (np.concatenate([ei, ej]), np.concatenate([np.arange(m3)] * 2))),
             shape=(self.N, m3),
         )
+        # Per frame, everything after step 1 is linear in each triangle's (cos, sin):
+        # the Procrustes sums c = sum(p . q), s = sum(p x q) are linear in U1 because the
+        # rest triangle is centred, and the fitted edges R e enter the right-hand side
+        # linearly. So a frame is two sparse products around a normalisation.
+        px, py = self._rest_centred_xy
+        rows = np.repeat(np.arange(m), 3)
+        cols = self.tris.ravel()
+        Mx = sp.csr_matrix((px.ravel(), (rows, cols)), shape=(m, self.N))
+        My = sp.csr_matrix((py.ravel(), (rows, cols)), shape=(m, self.N))
+        self._CS = sp.bmat([[Mx, My], [-My, Mx]], format="csr")  # [c; s] = CS @ [Ux; Uy]
+        ex, ey = self._rest_edges_xy
+        to_edges = sp.csr_matrix((np.ones(m3), (np.arange(m3), np.repeat(np.arange(m), 3))),
+                                 shape=(m3, m))
+        self._E0x = (self._Bt @ sp.diags(ex.ravel()) @ to_edges).tocsc()
+        self._E0y = (self._Bt @ sp.diags(ey.ravel()) @ to_edges).tocsc()
         self.set_weights(weights)
 
     # -- precompute -------------------------------------------------------------------
@@ -163,8 +202,22 @@ class ArapSystem:
             np.concatenate(grp2 + [np.full(CtC.row.size, G)]), G + 1,
         )
 
-    def set_weights(self, weights) -> None:
-        """Re-weight the groups and re-factor (the rigidity slider path)."""
+    def set_weights(self, weights, low_rank: bool = True) -> None:
+        """Re-weight the triangle groups (the rigidity slider path).
+
+        Parameters
+        ----------
+        weights : ndarray, shape (G,)
+            Positive weight of each group.
+        low_rank : bool
+            When only a few small groups changed since the last full factorisation
+            (one stroke's rigidity), apply the change as an exact low-rank (Woodbury)
+            update of the cached factors instead of re-factoring: the matrices change
+            only on that stroke's sample unknowns. The first change of a stroke pays
+            one solve per sample unknown; later values of the same slider are small
+            dense updates. False, or a change touching more than ``LOW_RANK_MAX``
+            unknowns, re-factors from scratch.
+        """
         w = np.asarray(weights, dtype=np.float64).reshape(-1)
         if w.size != self.n_groups or not np.all(np.isfinite(w)) or np.any(w <= 0):
             raise DeformError("triangle group weights must be positive numbers")
@@ -172,25 +225,93 @@ class ArapSystem:
         self._edge_w = np.repeat(w[self.groups], 3)[:, None]
         if self.c < 2:
             return
+        if low_rank and getattr(self, "_base_w", None) is not None:
+            changed = np.nonzero(w != self._base_w)[0]
+            if changed.size == 0:
+                self._update = None
+                self._finish(self._Z1b, self._Z2b)
+                return
+            if self._low_rank(w, changed):
+                return
+        self._refactor(w)
+
+    LOW_RANK_MAX = 800
+
+    def _refactor(self, w: np.ndarray) -> None:
         wg = np.append(w, 1.0)
-        Ct = self.C.T.tocsc()
-        C1t = sp.block_diag([Ct, Ct]).toarray()
+        if not hasattr(self, "_C1t"):
+            Ct = self.C.T.tocsc()
+            self._C1t = sp.block_diag([Ct, Ct]).toarray()
+            self._Ctd = Ct.toarray()
+            self._C1 = sp.block_diag([self.C, self.C]).tocsr()
+            self._Ct = self.C.T.tocsr()
         try:
-            K1 = SparseCholesky(self._K1.matrix(wg))
-            Z1 = K1.solve(C1t)
+            self._K1f = SparseCholesky(self._K1.matrix(wg))
+            self._Z1b = self._K1f.solve(self._C1t)
             self._K2f = SparseCholesky(self._K2.matrix(wg))
-            self._Z2 = self._K2f.solve(Ct.toarray())
+            self._Z2b = self._K2f.solve(self._Ctd)
         except (RuntimeError, ValueError) as exc:
             raise DeformError(
                 "the mesh cannot be factored with these control points; "
                 "check that every part of the drawing is connected"
             ) from exc
-        S1 = sp.block_diag([self.C, self.C]) @ Z1
-        S2 = self.C @ self._Z2
-        self._M1 = Z1 @ self._inverse(S1)
-        self._S2inv = self._inverse(S2)
+        self._base_w = w.copy()
+        self._update = None
+        self._lr_cache = None
+        self._finish(self._Z1b, self._Z2b)
+
+    def _low_rank(self, w: np.ndarray, changed: np.ndarray) -> bool:
+        key = tuple(changed.tolist())
+        if self._lr_cache is None or self._lr_cache[0] != key:
+            unit = np.zeros(self.n_groups + 1)
+            unit[changed] = 1.0
+            touched = self._K2.matrix(unit).tocoo()
+            I2 = np.unique(touched.row[touched.data != 0])
+            if I2.size == 0 or I2.size > self.LOW_RANK_MAX:
+                return False
+            I1 = np.concatenate([I2, I2 + self.N])
+            # Y = K^-1 P^T for the touched unknowns: the cost of the first drag of a slider
+            E1 = np.zeros((2 * self.N, I1.size))
+            E1[I1, np.arange(I1.size)] = 1.0
+            E2 = np.zeros((self.N, I2.size))
+            E2[I2, np.arange(I2.size)] = 1.0
+            self._lr_cache = (key, I1, I2, self._K1f.solve(E1), self._K2f.solve(E2))
+        _key, I1, I2, Y1, Y2 = self._lr_cache
+        dw = np.zeros(self.n_groups + 1)
+        dw[changed] = w[changed] - self._base_w[changed]
+        D1 = self._K1.matrix(dw)[I1][:, I1].toarray()
+        D2 = self._K2.matrix(dw)[I2][:, I2].toarray()
+        # (K + P^T D P)^-1 = K^-1 - Y (I + D P Y)^-1 D Y^T, with P Y = Y[I]
+        W1 = np.linalg.solve(np.eye(I1.size) + D1 @ Y1[I1], D1)
+        W2 = np.linalg.solve(np.eye(I2.size) + D2 @ Y2[I2], D2)
+        Z1 = self._Z1b - Y1 @ (W1 @ self._Z1b[I1])
+        Z2 = self._Z2b - Y2 @ (W2 @ self._Z2b[I2])
+        self._update = (I2, Y2, W2)
+        self._finish(Z1, Z2)
+        return True
+
+    def _finish(self, Z1: np.ndarray, Z2: np.ndarray) -> None:
+        """Per-frame maps from the constraint solves ``Z = K^-1 C^T`` of both steps."""
+        self._Z2 = Z2
+        self._M1 = Z1 @ self._inverse(self._C1 @ Z1)
+        self._S2inv = self._inverse(self.C @ Z2)
         if not (np.all(np.isfinite(self._M1)) and np.all(np.isfinite(self._Z2))):
             raise DeformError("the mesh cannot be factored with these control points")
+        self._G1 = self._CS @ self._M1  # (2m, 2c): targets -> Procrustes sums
+        if not hasattr(self, "_RHS0"):
+            self._RHS0 = sp.bmat([[self._E0x, -self._E0y], [self._E0y, self._E0x]],
+                                 format="csr")  # [cos; sin] -> [bx; by] at unit weights
+            self._RHS = self._RHS0.copy()
+        wt = np.tile(self.weights[self.groups], 2)
+        self._RHS.data = self._RHS0.data * wt[self._RHS0.indices]
+
+    def _solve2(self, b: np.ndarray) -> np.ndarray:
+        """``K2^-1 b`` with the current weights (factor plus any low-rank update)."""
+        x = self._K2f.solve(b)
+        if self._update is not None:
+            I2, Y2, W2 = self._update
+            x -= Y2 @ (W2 @ x[I2])
+        return x
 
     def _inverse(self, S: np.ndarray) -> np.ndarray:
         S = 0.5 * (S + S.T)
@@ -240,30 +361,35 @@ class ArapSystem:
         few = self._few(D)
         if few is not None:
             return few
-        U1 = self.step1(D)
-        fitted = self._fit(U1)
-        b = self._Bt @ (self._edge_w * fitted) + self.C.T @ D
-        y = self._K2f.solve(b)
+        cs = self._G1 @ np.concatenate([D[:, 0], D[:, 1]])
+        m = cs.size // 2
+        r = np.hypot(cs[:m], cs[m:])
+        flat = r < 1e-300  # a triangle collapsed to a point in step 1 keeps its rest turn
+        r[flat] = 1.0
+        cs[:m] /= r
+        cs[m:] /= r
+        cs[:m][flat], cs[m:][flat] = 1.0, 0.0
+        b = (self._RHS @ cs).reshape(2, self.N).T + self._Ct @ D
+        y = self._solve2(b)
         lam = self._S2inv @ (self.C @ y - D)
         return y - self._Z2 @ lam
 
     def _fit(self, U1: np.ndarray) -> np.ndarray:
         """Step 2a: each rest triangle rotated onto the step-1 result; its edges (3m, 2)."""
-        Q = U1[self.tris]
-        Q = Q - Q.mean(axis=1, keepdims=True)
-        P = self._rest_centred
-        c = np.einsum("tkd,tkd->t", P, Q)
-        s = np.einsum("tk,tk->t", P[:, :, 0], Q[:, :, 1]) - np.einsum(
-            "tk,tk->t", P[:, :, 1], Q[:, :, 0]
-        )
+        qx, qy = U1[:, 0][self.tris], U1[:, 1][self.tris]
+        qx = qx - qx.mean(axis=1, keepdims=True)
+        qy = qy - qy.mean(axis=1, keepdims=True)
+        px, py = self._rest_centred_xy
+        # best rotation of the centred rest triangle onto the centred result (2-D Procrustes)
+        c = (px * qx + py * qy).sum(axis=1)
+        s = (px * qy - py * qx).sum(axis=1)
         r = np.hypot(c, s)
         flat = r < 1e-300
-        c = np.where(flat, 1.0, c / np.where(flat, 1.0, r))
-        s = np.where(flat, 0.0, s / np.where(flat, 1.0, r))
-        E = self._rest_edges
-        fx = c[:, None] * E[:, :, 0] - s[:, None] * E[:, :, 1]
-        fy = s[:, None] * E[:, :, 0] + c[:, None] * E[:, :, 1]
-        return np.stack([fx.ravel(), fy.ravel()], axis=1)
+        r[flat] = 1.0
+        c = np.where(flat, 1.0, c / r)[:, None]
+        s = np.where(flat, 0.0, s / r)[:, None]
+        ex, ey = self._rest_edges_xy
+        return np.column_stack([(c * ex - s * ey).ravel(), (s * ex + c * ey).ravel()])
 
     def energy(self, U: np.ndarray) -> float:
         """Step-2 energy ``sum_t w_t sum_edges |(u_j - u_i) - R_t (x_j - x_i)|^2`` of ``U``.

@@ -275,11 +275,22 @@ class LayeredRig:
 
     # -- per frame -----------------------------------------------------------------
     def set_rigidity(self, rigidity) -> None:
-        """Change stroke rigidity multipliers (>= 1): re-weight and re-factor each tier."""
+        """Change stroke rigidity multipliers (>= 1): a fast exact update of each tier.
+
+        A change of one stroke (a slider drag) is applied as a low-rank update of the
+        cached factors (see :meth:`ArapSystem.set_weights`); call :meth:`refactor`
+        afterwards to return to the fastest per-frame solve.
+        """
         self.rigidity = self._check_rigidity(rigidity, len(self.rigidity))
         for tier in self.tiers:
             if tier.system is not None:
                 tier.system.set_weights(self._weights())
+
+    def refactor(self) -> None:
+        """Fold low-rank rigidity updates into fresh factors (e.g. when a slider is released)."""
+        for tier in self.tiers:
+            if tier.system is not None:
+                tier.system.set_weights(self._weights(), low_rank=False)
 
     def solve(self, targets: np.ndarray, step1_only: bool = False) -> list[np.ndarray]:
         """Deform every layer for one frame of handle targets.

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from livesketch.deform.layers import GAMMA_LINK, GAMMA_SKETCH, LayeredRig, LayerMesh
-from livesketch.deform.strokes import resample_stroke
+from livesketch.deform.strokes import SAMPLE_SPACING_EDGES, resample_stroke
 
 
 def mean_edge_length(V: np.ndarray, F: np.ndarray) -> float:
@@ -44,7 +44,7 @@ def precompute(
     rigidity : ndarray, shape (S,), optional
         Per-stroke rigidity multiplier (>= 1).
     sample_spacing : float, optional
-        Stroke sample spacing; default the mesh's mean edge length.
+        Stroke sample spacing; default ``SAMPLE_SPACING_EDGES`` mean mesh edge lengths.
 
     Returns
     -------
@@ -54,7 +54,7 @@ def precompute(
     F = np.asarray(F, dtype=np.int64)
     samples, ids, cl = [], [], []
     if strokes:
-        h = sample_spacing or mean_edge_length(V, F)
+        h = sample_spacing or SAMPLE_SPACING_EDGES * mean_edge_length(V, F)
         closed = closed or [False] * len(strokes)
         for s, (p, c) in enumerate(zip(strokes, closed, strict=True)):
             samples.append(resample_stroke(p, h, c))

@@ -16,6 +16,14 @@ from __future__ import annotations
 
 import numpy as np
 
+#: Default stroke sample spacing, in mean mesh edge lengths. A sketch triangle only sees
+#: the turn between two consecutive sample segments, so a long stroke sampled much finer
+#: than this is a soft chain that bends freely under the link triangles and a rigidity
+#: multiplier barely changes it; much coarser loses the detail of the motion. At 4 edges
+#: rigidity x10 cut the stroke residual to 0.01-0.78 of plain ARAP on the benchmark
+#: sketches (0.2-0.94 at 1 edge).
+SAMPLE_SPACING_EDGES = 4.0
+
 
 def resample_stroke(points: np.ndarray, spacing: float, closed: bool = False) -> np.ndarray:
     """Evenly spaced samples along a polyline, end points included.
