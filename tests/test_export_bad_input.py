@@ -13,6 +13,14 @@ from livesketch.core.animation import AnimationGeometry
 from livesketch.core.errors import Cancelled, ExportError
 from livesketch.io.writers import SUPPORTED_ENDINGS, ExportOptions, common, write_animation
 
+
+@pytest.fixture(autouse=True)
+def _full_qt_app(qapp):
+    """Render inside pytest-qt's QApplication: a bare QGuiApplication made by the renderer
+    would stay for the whole session and break the widget tests that run later."""
+    return qapp
+
+
 ENDINGS = [".svg", ".json", ".gif", ".mp4", "_%02d.png"]
 
 

@@ -15,6 +15,14 @@ from browser.synthetic import two_strokes
 from livesketch.io.writers import ExportOptions, write_animation
 from livesketch.render import render_frame_array
 
+
+@pytest.fixture(autouse=True)
+def _full_qt_app(qapp):
+    """Render inside pytest-qt's QApplication: a bare QGuiApplication made by the renderer
+    would stay for the whole session and break the widget tests that run later."""
+    return qapp
+
+
 pytestmark = pytest.mark.skipif(
     harness.chromium_path() is None,
     reason="chromium is not installed (run .ci/setup-browser.sh as root to install it)",

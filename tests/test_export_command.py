@@ -15,6 +15,13 @@ from livesketch.commands.export import load_animation_input
 from livesketch.core.errors import ExportError
 
 
+@pytest.fixture(autouse=True)
+def _full_qt_app(qapp):
+    """Render inside pytest-qt's QApplication: a bare QGuiApplication made by the renderer
+    would stay for the whole session and break the widget tests that run later."""
+    return qapp
+
+
 @pytest.fixture
 def geometry_file(tmp_path):
     from livesketch.io.geometry_npz import save_npz

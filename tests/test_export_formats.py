@@ -15,6 +15,14 @@ from livesketch.io.writers import ExportOptions, plan_frames, write_animation
 from livesketch.io.writers.gif import gif_durations_ms
 from livesketch.render import render_frame_array
 
+
+@pytest.fixture(autouse=True)
+def _full_qt_app(qapp):
+    """Render inside pytest-qt's QApplication: a bare QGuiApplication made by the renderer
+    would stay for the whole session and break the widget tests that run later."""
+    return qapp
+
+
 SVG_NS = "{http://www.w3.org/2000/svg}"
 
 

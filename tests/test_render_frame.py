@@ -13,6 +13,13 @@ from browser.synthetic import horizontal_line, two_strokes
 from livesketch.render import image_to_array, parse_color, render_frame, render_frame_array
 
 
+@pytest.fixture(autouse=True)
+def _full_qt_app(qapp):
+    """Render inside pytest-qt's QApplication: a bare QGuiApplication made by the renderer
+    would stay for the whole session and break the widget tests that run later."""
+    return qapp
+
+
 def test_parse_color_keeps_css_alpha_order():
     assert parse_color("#ff000080") == (255, 0, 0, 128)  # Qt would read this as #aarrggbb
     assert parse_color("#0f0") == (0, 255, 0, 255)
