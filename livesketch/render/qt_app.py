@@ -14,6 +14,8 @@ def ensure_gui_app() -> QGuiApplication:
 
     Batch exports run where there is no display; Qt aborts the whole process when it
     cannot open its platform plugin, so without a display we ask for ``offscreen`` first.
+    A process that will also show widgets must create its QApplication before the first
+    render: Qt allows one application object, and a QGuiApplication cannot host widgets.
     """
     global _app
     app = QGuiApplication.instance()
