@@ -17,7 +17,7 @@ def _non_qt_modules() -> list[str]:
     names = []
     for path in sorted((REPO / "livesketch").rglob("*.py")):
         rel = path.relative_to(REPO).as_posix()
-        if rel.startswith(QT_ALLOWED):
+        if rel.startswith(QT_ALLOWED) or path.name == "__main__.py":  # running it is the app
             continue
         module = rel[:-3].replace("/", ".")
         names.append(module.removesuffix(".__init__"))
