@@ -13,8 +13,10 @@ Cholesky. With ``Z = K^-1 C^T`` and ``S = C Z`` precomputed, a frame costs one
 back-substitution (step 2) plus small dense products: step 1 has no right-hand side but
 the constraints, so its whole solve is one precomputed dense map ``U1 = Z S^-1 D``.
 
-Changing group weights (a rigidity slider) re-sums cached per-group matrix entries and
-re-factors; nothing is rebuilt from the geometry.
+Changing group weights (a rigidity slider) never rebuilds anything from the geometry:
+the per-group matrix entries are cached, and a change confined to one stroke's sketch
+triangles is an exact low-rank (Woodbury) update of the cached factors on that stroke's
+sample unknowns; other changes re-sum the entries and re-factor.
 """
 
 from __future__ import annotations

@@ -1,9 +1,10 @@
 """Stroke samples, sketch triangles and link triangles for stroke-preserving ARAP (Fig. 8).
 
-Each deformable stroke is resampled evenly by arc length. Every three consecutive samples
-make a sketch triangle; each sample is linked to the three vertices of the mesh triangle
-it falls in by three link triangles. Degenerate triangles (samples on a straight
-segment, a sample on a mesh edge) are dropped by the solver, as the paper says.
+Each deformable stroke is resampled evenly by arc length (``SAMPLE_SPACING_EDGES`` mean
+mesh edges apart by default). Every three consecutive samples make a sketch triangle;
+each sample is linked to the three vertices of the mesh triangle it falls in by three
+link triangles. The solver drops triangles with coincident corners; collinear ones are
+kept (see :func:`livesketch.deform.arap._degenerate` for why this departs from the paper).
 
 The output stroke keeps the user's own points: each original point is written in the
 frame of its nearest sample segment, ``p = s_a + alpha * e + beta * R90 e`` with
