@@ -337,6 +337,13 @@ def test_broken_gif(tmp_path):
     _assert_clear_video_error(path, "GIF")
 
 
+def test_truncated_gif(tmp_path):
+    data = shared_data_or_skip("videos", "newtonscradle.gif").read_bytes()
+    path = tmp_path / "cut.gif"
+    path.write_bytes(data[: int(len(data) * 0.5)])
+    _assert_clear_video_error(path, "truncated", "does not decode")
+
+
 def test_real_video_copied_under_another_supported_name(tmp_path):
     path = shared_data_or_skip("videos", "cat.mp4")
     copy = tmp_path / "cat.mov"

@@ -415,14 +415,22 @@ class _GifVideo(VideoSource):
             self._image = Image.open(path)
             self._image.load()
             n = int(getattr(self._image, "n_frames", 1))
-            durations = []
+        except (UnidentifiedImageError, OSError, ValueError, EOFError) as exc:
+            raise _not_a_video(path, f"it is not a readable GIF ({exc})") from None
+        durations = []
+        try:  # decode every frame once, so a damaged file fails now rather than mid-way
             for k in range(n):
                 self._image.seek(k)
+                self._image.load()
                 durations.append(float(self._image.info.get("duration") or 0.0))
             self._image.seek(0)
             first = np.asarray(self._image.convert("RGB"))
-        except (UnidentifiedImageError, OSError, ValueError, EOFError) as exc:
-            raise _not_a_video(path, f"it is not a readable GIF ({exc})") from None
+        except (OSError, ValueError, EOFError) as exc:
+            self._image.close()
+            raise _not_a_video(
+                path, f"it seems truncated or damaged: frame {len(durations)} of {n} does not "
+                f"decode ({exc})"
+            ) from None
         self.n_frames = n
         self.height, self.width = (int(s) for s in first.shape[:2])
         # A GIF gives each frame its own duration; the mean rate keeps the clip's length.
