@@ -70,6 +70,12 @@ def _fit_palette(frames: list[np.ndarray], keys: list[tuple[int, ...]], colors: 
     sample = np.concatenate([frames[int(i)] for i in pick], axis=0).reshape(-1, 4)
     sample = sample[sample[:, 3] >= 128, :3]  # only colours that will be shown
     keys = keys[: colors - 1]
+    if keys:
+        # The key colours are in the palette already; most pixels are background, and
+        # leaving them out makes the median cut ~10x cheaper and spends it on the edges.
+        packed = sample.astype(np.int32) @ np.array([1, 256, 65536], dtype=np.int32)
+        key_ids = np.array([k[0] + 256 * k[1] + 65536 * k[2] for k in keys], dtype=np.int32)
+        sample = sample[~np.isin(packed, key_ids)]
     fitted: list[int] = []
     if len(sample):
         mc = Image.fromarray(np.ascontiguousarray(sample[None])).quantize(
@@ -101,15 +107,15 @@ class _PaletteMapper:
         self.palette = palette
         self.table = np.full(1 << 24, -1, dtype=np.int16)
 
-    def __call__(self, rgb: np.ndarray) -> np.ndarray:
-        """Map an (H, W, 3) uint8 frame to (H, W) uint8 palette indices."""
-        c = rgb.astype(np.int32)
-        keys = (c[..., 0] << 16) | (c[..., 1] << 8) | c[..., 2]
+    def __call__(self, rgba: np.ndarray) -> np.ndarray:
+        """Map an (H, W, 4) uint8 RGBA frame's colours to (H, W) uint8 palette indices."""
+        # One 32-bit view per pixel is the colour key (R in the low byte); alpha masked off.
+        keys = np.ascontiguousarray(rgba).view(np.uint32)[..., 0] & np.uint32(0xFFFFFF)
         idx = self.table[keys]
         missing = idx < 0
         if missing.any():
-            new = np.unique(keys[missing])
-            cols = np.stack([new >> 16, (new >> 8) & 255, new & 255], axis=1)
+            new = np.unique(keys[missing]).astype(np.int64)
+            cols = np.stack([new & 255, (new >> 8) & 255, new >> 16], axis=1)
             for a in range(0, len(cols), 4096):  # bounded memory: 4096 x K distances
                 d = ((cols[a : a + 4096, None, :] - self.palette[None]) ** 2).sum(axis=2)
                 self.table[new[a : a + 4096]] = np.argmin(d, axis=1)
@@ -154,7 +160,7 @@ def write_gif(
     images = []
     for rgba in frames:
         check_cancel(cancel)
-        idx = to_index(rgba[..., :3])
+        idx = to_index(rgba)
         if transparent:
             idx[rgba[..., 3] < 128] = TRANSPARENT_INDEX
         p = Image.fromarray(idx, mode="P")
