@@ -10,8 +10,9 @@ drive:
 - ``plain``: our two-step ARAP on the mesh alone;
 - ``strokes``: our stroke-preserving ARAP (Eq. 3-4, gamma_l 0.01, gamma_s 1);
 - ``rigid x10``: the same with the longest stroke's rigidity x10 (``pre ms`` is then
-  a later event of the slider drag 1 -> 2 -> 5 -> 10: the low-rank update; the first
-  event, the refactor on release and frames during the drag are printed below);
+  the last event of the slider drag 1 -> 2 -> 5 -> 10: a low-rank update; the
+  preparation when the stroke is picked, an unprepared first event, the refactor on
+  release and frames during the drag are printed below the table);
 - ``layers``: strokes split into two layers at the drawing's middle, auto joints.
 
 Columns: precompute and per-frame solve time (ms) and libigl's time over ours; handle
@@ -196,6 +197,10 @@ def main() -> int:
                                   [[stroke_points(rig_s, info, U, s) for s in range(len(strokes))]
                                    for U in Us], rig_s)
             rr = np.ones(len(strokes))
+            t0 = time.perf_counter()
+            rig_s.prepare_rigidity([rigid_s])  # the stroke is picked before the drag
+            prepare = time.perf_counter() - t0
+            rig_s.tiers[0].system._lr_cache = None  # measure a first event without it too
             drag = []
             for value in (2.0, 5.0, 10.0):  # a slider drag: first event, then later ones
                 rr[rigid_s] = value
@@ -210,8 +215,9 @@ def main() -> int:
             results["rigid x10"] = (drag[-1], frame, [U[0][: len(V)] for U in Us],
                                     [[stroke_points(rig_s, info, U, s)
                                       for s in range(len(strokes))] for U in Us], rig_s)
-            bars["reweight_ms"].append((len(V), 1000 * drag[0], 1000 * max(drag[1:]),
-                                        1000 * release, 1000 * frame_drag))
+            bars["reweight_ms"].append((len(V), 1000 * prepare, 1000 * drag[0],
+                                        1000 * max(drag[1:]), 1000 * release,
+                                        1000 * frame_drag))
             igl_pre, igl_frame = results["libigl"][0], results["libigl"][1]
             rig_res = {}
             for method, (pre, frame, Umesh, sframes, _rig) in results.items():
@@ -262,10 +268,10 @@ def main() -> int:
           f"median {np.median(sp):.1f}x")
     fm = bars["frame_ms_2500"]
     print("plain frame ms by mesh size: " + ", ".join(f"{v}v {t:.3f}" for v, t in fm))
-    print("rigidity re-precompute ms (verts: first drag event / later events / refactor "
-          "on release / frame ms during drag): "
-          + ", ".join(f"{v}v {a:.1f}/{b:.1f}/{c:.1f}/{d:.2f}"
-                      for v, a, b, c, d in bars["reweight_ms"]))
+    print("rigidity re-precompute ms (verts: prepare on stroke pick / first drag event "
+          "unprepared / later events / refactor on release / frame ms during drag): "
+          + ", ".join(f"{v}v {p:.1f}/{a:.1f}/{b:.1f}/{c:.1f}/{d:.2f}"
+                      for v, p, a, b, c, d in bars["reweight_ms"]))
     print(f"rigid x10 / plain residual of that stroke: max {max(bars['rigid_ratio']):.3f}, "
           f"all {[round(r, 3) for r in bars['rigid_ratio']]}")
     print(f"handle error max {max(bars['handle_err']):.1e}; "

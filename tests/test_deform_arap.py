@@ -164,3 +164,16 @@ def test_collinear_sketch_triangles_are_kept_coincident_ones_dropped():
                   [[0.0, 0], [0, 0], [2, 0]],  # a repeated sample: no rest coordinates
                   [[0.0, 0], [1, 0], [0, 1]]])
     assert _degenerate(P).tolist() == [False, True, False]
+
+
+def test_prepared_rigidity_slider_is_a_low_rank_update(drawing):
+    strokes, V, F, H = drawing
+    T = H + np.array([[0, 0], [10, -30], [-15, 20], [5, 5.0]])
+    rig = precompute(V, F, H, strokes=strokes)
+    rig.prepare_rigidity([1])
+    cache = rig.tiers[0].system._lr_cache
+    assert cache is not None and cache[0] == (3,)
+    rig.set_rigidity([1.0, 7.0])
+    assert rig.tiers[0].system._lr_cache is cache  # nothing recomputed for the drag
+    fresh = precompute(V, F, H, strokes=strokes, rigidity=[1.0, 7.0])
+    assert np.allclose(rig.solve(T)[0], fresh.solve(T)[0], atol=1e-8)

@@ -262,22 +262,37 @@ class ArapSystem:
         self._lr_cache = None
         self._finish(self._Z1b, self._Z2b)
 
-    def _low_rank(self, w: np.ndarray, changed: np.ndarray) -> bool:
+    def prepare_groups(self, groups) -> bool:
+        """Get ready for a fast change of these groups' weights (a slider about to move).
+
+        Computes ``K^-1 P^T`` on the unknowns the groups touch, the part of a low-rank
+        update that does not depend on the new weights, so every later
+        :meth:`set_weights` changing only these groups is small dense work. Returns
+        False when the groups touch too many unknowns (changes will re-factor).
+        """
+        if self.c < 2 or getattr(self, "_base_w", None) is None:
+            return False
+        changed = np.unique(np.asarray(groups, dtype=np.int64))
         key = tuple(changed.tolist())
-        if self._lr_cache is None or self._lr_cache[0] != key:
-            unit = np.zeros(self.n_groups + 1)
-            unit[changed] = 1.0
-            touched = self._K2.matrix(unit).tocoo()
-            I2 = np.unique(touched.row[touched.data != 0])
-            if I2.size == 0 or I2.size > self.LOW_RANK_MAX:
-                return False
-            I1 = np.concatenate([I2, I2 + self.N])
-            # Y = K^-1 P^T for the touched unknowns: the cost of the first drag of a slider
-            E1 = np.zeros((2 * self.N, I1.size))
-            E1[I1, np.arange(I1.size)] = 1.0
-            E2 = np.zeros((self.N, I2.size))
-            E2[I2, np.arange(I2.size)] = 1.0
-            self._lr_cache = (key, I1, I2, self._K1f.solve(E1), self._K2f.solve(E2))
+        if self._lr_cache is not None and self._lr_cache[0] == key:
+            return True
+        unit = np.zeros(self.n_groups + 1)
+        unit[changed] = 1.0
+        touched = self._K2.matrix(unit).tocoo()
+        I2 = np.unique(touched.row[touched.data != 0])
+        if I2.size == 0 or I2.size > self.LOW_RANK_MAX:
+            return False
+        I1 = np.concatenate([I2, I2 + self.N])
+        E1 = np.zeros((2 * self.N, I1.size))
+        E1[I1, np.arange(I1.size)] = 1.0
+        E2 = np.zeros((self.N, I2.size))
+        E2[I2, np.arange(I2.size)] = 1.0
+        self._lr_cache = (key, I1, I2, self._K1f.solve(E1), self._K2f.solve(E2))
+        return True
+
+    def _low_rank(self, w: np.ndarray, changed: np.ndarray) -> bool:
+        if not self.prepare_groups(changed):
+            return False
         _key, I1, I2, Y1, Y2 = self._lr_cache
         dw = np.zeros(self.n_groups + 1)
         dw[changed] = w[changed] - self._base_w[changed]

@@ -286,6 +286,17 @@ class LayeredRig:
             if tier.system is not None:
                 tier.system.set_weights(self._weights())
 
+    def prepare_rigidity(self, strokes) -> None:
+        """Warm the fast path for a rigidity slider on ``strokes`` (global indices).
+
+        Call it when the user picks the strokes, before the drag: every following
+        :meth:`set_rigidity` that changes only them is then a small dense update.
+        """
+        groups = [2 + int(s) for s in np.atleast_1d(strokes)]
+        for tier in self.tiers:
+            if tier.system is not None:
+                tier.system.prepare_groups(groups)
+
     def refactor(self) -> None:
         """Fold low-rank rigidity updates into fresh factors (e.g. when a slider is released)."""
         for tier in self.tiers:
