@@ -59,8 +59,8 @@ CONTROL_POINTS = [
     ("pectoral fin", (14.0, 24.0)),
     ("body spot", (-12.0, -14.0)),
     ("tail base", (-90.0, 0.0)),
-    ("upper tail tip", (-141.0, -51.0)),
-    ("lower tail tip", (-143.0, 49.0)),
+    ("upper tail lobe", (-132.0, -36.0)),
+    ("lower tail lobe", (-133.0, 35.0)),
 ]
 
 
@@ -180,6 +180,11 @@ def paint_atlas(rng: np.random.Generator) -> np.ndarray:
     line(tail, (0.45, 0.12, 0.04), 1.6)
     line(dorsal, (0.45, 0.12, 0.04), 1.6)
     line(anal, (0.45, 0.12, 0.04), 1.6)
+    # an eyespot on each tail lobe: a distinct feature where the ray pattern repeats
+    for u, v in ((-132.0, -36.0), (-133.0, 35.0)):
+        c = _px([(u, v)])[0]
+        for r, colour in ((4.5, (0.98, 0.85, 0.55)), (3.0, (0.2, 0.05, 0.02))):
+            cv2.circle(rgb, (int(c[0]), int(c[1])), int(r * s * 16), colour, -1, aa, sh)
 
     body = fill(_body_polygon(), (1, 1, 1))
     # gradient: deep orange back to a pale yellow belly
