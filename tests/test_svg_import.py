@@ -157,6 +157,7 @@ def test_inherited_styles(tmp_path):
         <line x1="0" y1="0" x2="1" y2="0" class="thin"/>
         <line x1="0" y1="0" x2="1" y2="0" id="special" stroke="red"/>
         <g stroke="rgb(255, 0, 0)" opacity="0.5"><line x1="0" y1="0" x2="1" y2="0"/></g>
+        <line x1="0" y1="0" x2="1" y2="0" stroke="rgba(0, 0, 255, 0.5)" stroke-opacity="50%"/>
         <line x1="0" y1="0" x2="1" y2="0" stroke="none"/>
         <line x1="0" y1="0" x2="1" y2="0" display="none"/>
         <line x1="0" y1="0" x2="1" y2="0" style="color: green" stroke="currentColor"/>
@@ -165,7 +166,7 @@ def test_inherited_styles(tmp_path):
     got = [(s.color, s.width) for s in load_svg(path).strokes]
     assert got == [
         ("#0000ff", 4.0), ("#0000ff", 4.0), ("#aabbcc", 4.0), ("#0000ff", 0.5),
-        ("#ffa500", 4.0), ("#ff000080", 4.0), ("#008000", 4.0),
+        ("#ffa500", 4.0), ("#ff000080", 4.0), ("#0000ff40", 4.0), ("#008000", 4.0),
     ]
 
 

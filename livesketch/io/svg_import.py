@@ -116,8 +116,8 @@ def _hex(rgb: tuple[int, int, int], alpha: float) -> str:
 
 
 def _opacity(text: str | None) -> float:
-    value = _length(text, 1.0) if text is not None and not text.strip().endswith("%") else (
-        _length(text, 100.0, 1.0) if text is not None else 1.0)
+    """An opacity, ``0.5`` or ``50%``, clamped to [0, 1]; 1 when absent or unreadable."""
+    value = _length(text, 1.0, reference=1.0)  # "%" is relative to 1
     return min(max(value, 0.0), 1.0)
 
 
