@@ -106,10 +106,17 @@ def naive_mp4(g, path):
     iio.mimsave(path, rendered_frames(g), fps=g.fps)
 
 
+REPEATS = 3  # the machine is shared: report the median of a few runs
+
+
 def timed(fn) -> float:
-    t0 = time.perf_counter()
-    fn()
-    return time.perf_counter() - t0
+    """Median wall time of ``REPEATS`` calls of ``fn``."""
+    times = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
 
 
 def gif_error(g, path) -> float:
@@ -148,7 +155,8 @@ def main() -> int:
             bar_txt = f"<= {bar:g} s" + (" and <= 1 MB" if ext == "svg" else "")
             rows.append((ext, t_ours, s_ours, t_alt, s_alt, bar_txt, met, note))
     print(f"export: {g.n_frames} frames, {g.n_strokes} strokes x {args.points} points, "
-          f"{int(g.width)} px, {os.cpu_count()} cores")
+          f"{int(g.width)} px, {os.cpu_count()} cores, median of {REPEATS} runs, "
+          f"load average {os.getloadavg()[0]:.1f}")
     head = (f"{'format':<7}{'ours s':>8}{'ours KB':>10}{'alt s':>8}{'alt KB':>10}"
             f"{'time x':>8}{'size x':>8}  {'bar':<20}{'met':<7}note")
     print(head)

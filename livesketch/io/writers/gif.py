@@ -16,7 +16,7 @@ from livesketch.core.animation import AnimationGeometry
 from livesketch.core.atomic import atomic_path
 from livesketch.io.writers import common
 from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
-from livesketch.io.writers.options import ExportOptions, plan_frames
+from livesketch.io.writers.options import ExportOptions, FramePlan, plan_frames
 from livesketch.io.writers.raster import iter_rgba_frames
 from livesketch.render.colors import parse_color
 
@@ -61,13 +61,12 @@ def _key_colors(geometry: AnimationGeometry, options: ExportOptions) -> list[tup
 
 
 def _fit_palette(frames: list[np.ndarray], keys: list[tuple[int, ...]], colors: int) -> Image.Image:
-    """A P-mode palette image: the exact ``keys`` plus median-cut colours of a frame sample.
+    """A P-mode palette image: the exact ``keys`` plus median-cut colours of sample frames.
 
     Median cut alone averages each box, so even the background would come out a shade
     off (254, 252, 252 for white); the key colours are therefore put in as they are.
     """
-    pick = np.unique(np.linspace(0, len(frames) - 1, min(_PALETTE_SAMPLES, len(frames))).round())
-    sample = np.concatenate([frames[int(i)] for i in pick], axis=0).reshape(-1, 4)
+    sample = np.concatenate(frames, axis=0).reshape(-1, 4)
     sample = sample[sample[:, 3] >= 128, :3]  # only colours that will be shown
     keys = keys[: colors - 1]
     if keys:
@@ -149,17 +148,21 @@ def write_gif(
     plan = plan_frames(geometry, options)
     n_out = len(plan.indices)
     total = n_out + 1
-    frames = list(iter_rgba_frames(geometry, plan, options, progress=progress,
-                                   cancel=cancel, total=total))
-    check_cancel(cancel)
     transparent = options.transparent
     usable = 255 if transparent else 256
-    palette_img = _fit_palette(frames, _key_colors(geometry, options), usable)
+    # The palette sample is rendered on its own so that only 1-byte indexed frames, never
+    # all the RGBA frames, are held for the encoder: long or large exports fit in memory.
+    picks = np.unique(np.linspace(0, n_out - 1, min(_PALETTE_SAMPLES, n_out)).round())
+    sample_plan = FramePlan(indices=plan.indices[picks.astype(np.int64)],
+                            playback_fps=plan.playback_fps)
+    sample = list(iter_rgba_frames(geometry, sample_plan, options, cancel=cancel))
+    palette_img = _fit_palette(sample, _key_colors(geometry, options), usable)
+    del sample
     palette = palette_img.getpalette()[: 3 * 256]
     to_index = _PaletteMapper(np.asarray(palette, dtype=np.int64).reshape(-1, 3)[:usable])
     images = []
-    for rgba in frames:
-        check_cancel(cancel)
+    for rgba in iter_rgba_frames(geometry, plan, options, progress=progress, cancel=cancel,
+                                 total=total):
         idx = to_index(rgba)
         if transparent:
             idx[rgba[..., 3] < 128] = TRANSPARENT_INDEX
