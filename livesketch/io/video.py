@@ -284,8 +284,8 @@ class _ContainerVideo(VideoSource):
 
     def _open_capture(self) -> cv2.VideoCapture:
         # Naming the backend keeps OpenCV from treating "%d" in a file name as an image
-        # sequence pattern.
-        # OpenCV warns on stderr when FFmpeg refuses a file; the user gets our message.
+        # sequence pattern. OpenCV warns on stderr when FFmpeg refuses a file; the user
+        # gets our message instead.
         level = cv2.utils.logging.getLogLevel()
         cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)
         try:
