@@ -13,10 +13,12 @@ Rows:
   Bar: <= 1 px.
 - Sketch outline on the OpenMoji drawings: IoU with the filled line art, raster outline
   vs an active contour (scikit-image snake shrunk from the bounding ellipse); time.
-- Temporal smoothness (``--pipeline``): mean second difference of the deformed stroke
-  points over that of the targets, on real tracks retargeted onto a sketch. Bar: <= 1.0.
+- End to end (``--pipeline OUT_DIR``): the bundled fish, the OpenMoji heart on pillow.mp4
+  and the swan on blackswan.mp4: seconds per stage, a GIF and a contact sheet of 6 frames
+  each in OUT_DIR, and the temporal smoothness: mean second difference of the deformed
+  stroke points over that of the handle targets (bar: <= 1.0).
 
-Run: ``python benchmarks/bench_transfer.py`` (add ``--quick`` for two clips only).
+Run: ``python benchmarks/bench_transfer.py`` (``--quick`` for two clips only).
 """
 
 from __future__ import annotations
@@ -214,6 +216,100 @@ def sketch_rows() -> list[tuple]:
     ]
 
 
+PILLOW_POINTS = [(150, 140), (270, 210), (40, 210), (185, 420), (160, 280), (80, 340),
+                 (250, 320), (110, 170)]
+
+
+def _pairs(work: Path) -> list[tuple[str, Path, Path, Path]]:
+    """(name, video, sketch, points) for the end-to-end runs; points files go in ``work``."""
+    import json
+
+    fish = REPO / "examples" / "fish"
+    pairs = [("fish (example)", fish / "video.mp4", fish / "sketch.svg", fish / "points.json")]
+    pillow = work / "pillow_points.json"
+    pillow.write_text(json.dumps({"points": [
+        {"id": i, "frame": 0, "x": float(x), "y": float(y)}
+        for i, (x, y) in enumerate(PILLOW_POINTS)]}))
+    pairs.append(("heart on pillow", DATA / "videos" / "pillow.mp4",
+                  DATA / "sketches" / "openmoji" / "2764_heart.svg", pillow))
+    truth = cv2.imread(str(DATA / "masks" / "blackswan" / "00000.png"), cv2.IMREAD_GRAYSCALE) > 0
+    swan = work / "blackswan_points.json"
+    swan.write_text(json.dumps({"points": [
+        {"id": i, "frame": 0, "x": float(x), "y": float(y)}
+        for i, (x, y) in enumerate(clicked_points(truth))]}))
+    pairs.append(("swan on blackswan", DATA / "videos" / "blackswan.mp4",
+                  DATA / "sketches" / "openmoji" / "1F9A2_swan.svg", swan))
+    return pairs
+
+
+def _second_difference(x: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(x, 2, axis=0), axis=-1).mean())
+
+
+def contact_sheet(gif: Path, video: Path, out: Path) -> None:
+    """Six frames, each the video frame beside the animation frame, as one PNG."""
+    import imageio.v3 as iio
+
+    anim = iio.imread(gif, index=None)
+    cap = cv2.VideoCapture(str(video))
+    frames = []
+    while True:
+        ok, f = cap.read()
+        if not ok:
+            break
+        frames.append(f[..., ::-1])
+    cap.release()
+    tiles = []
+    for i in np.linspace(0, len(anim) - 1, 6).round().astype(int):
+        a = _fit_height(anim[i][..., :3], 220)
+        v = _fit_height(frames[min(i, len(frames) - 1)], 220)
+        cv2.putText(a, f"frame {i}", (6, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.6, (200, 0, 0), 2)
+        tiles.append(np.hstack([v, a]))
+    w = max(t.shape[1] for t in tiles)
+    tiles = [np.pad(t, ((0, 4), (0, w - t.shape[1] + 4), (0, 0)), constant_values=255)
+             for t in tiles]
+    iio.imwrite(out, np.vstack([np.hstack(tiles[k:k + 2]) for k in (0, 2, 4)]))
+
+
+def _fit_height(im: np.ndarray, h: int) -> np.ndarray:
+    s = h / im.shape[0]
+    return cv2.resize(np.ascontiguousarray(im), (max(1, int(im.shape[1] * s)), h))
+
+
+def pipeline_rows(out_dir: Path) -> list[tuple]:
+    from livesketch.io.writers import write_animation
+    from livesketch.pipeline import run_pipeline
+    from livesketch.project_builder import project_from_files
+
+    rows = []
+    for name, video, sketch, points in _pairs(out_dir):
+        t0 = time.perf_counter()
+        project = project_from_files(video, sketch, points)
+        t_load = time.perf_counter() - t0
+        result = run_pipeline(project)
+        stem = name.split()[0]
+        gif = out_dir / f"{stem}.gif"
+        t0 = time.perf_counter()
+        write_animation(result.geometry, gif)
+        t_write = time.perf_counter() - t0
+        sheet = out_dir / f"{stem}_sheet.png"
+        contact_sheet(gif, video, sheet)
+        sec = result.seconds
+        geo = result.geometry
+        ratio = _second_difference(geo.frames) / _second_difference(geo.handle_targets)
+        rows.append((
+            f"e2e {name}: load/track/transfer/deform/write s",
+            f"{t_load:.1f}/{sec['tracking']:.1f}/{sec['transfer']:.1f}/"
+            f"{sec['deforming']:.1f}/{t_write:.1f}", "", "",
+            f"{geo.n_frames} frames, sheet {sheet}",
+        ))
+        rows.append((f"smoothness ratio {name} (bar <= 1.0)", f"{ratio:.3f}", "", "",
+                     "met" if ratio <= 1.0 else "MISSED"))
+        for note in result.notes:
+            print(f"note ({name}): {note}", file=sys.stderr)
+    return rows
+
+
 def _ratio(a: float, b: float) -> str:
     return f"{a / b:.2f}" if b else "-"
 
@@ -221,6 +317,9 @@ def _ratio(a: float, b: float) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="two clips only")
+    parser.add_argument("--pipeline", metavar="OUT_DIR", type=Path,
+                        help="also run the whole pipeline on three pairs; GIFs and contact "
+                             "sheets go to OUT_DIR")
     args = parser.parse_args()
     if not DATA.exists():
         raise SystemExit(f"the real test material is absent: {DATA}")
@@ -228,6 +327,9 @@ def main() -> None:
     rows, outlines = grabcut_rows(clips)
     rows += mapping_rows(outlines)
     rows += sketch_rows()
+    if args.pipeline:
+        args.pipeline.mkdir(parents=True, exist_ok=True)
+        rows += pipeline_rows(args.pipeline)
     header = ("measure", "ours", "alternative", "ratio", "note")
     widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(5)]
     print("alternative: plain GrabCut (rect) / bounding-box mapping / active contour")

@@ -20,6 +20,9 @@ from livesketch.transfer.similarity import Similarity, fit_similarity
 
 #: Samples per contour: enough to follow a limb, few enough that matching takes ~0.1 s.
 DEFAULT_SAMPLES = 100
+#: A mirrored match must cost less than this fraction of the direct one to be used, so a
+#: symmetric drawing (a heart) keeps its left on the video's left.
+MIRROR_GAIN = 0.85
 
 
 @dataclass
@@ -57,6 +60,7 @@ def transfer_points(
     video_points: np.ndarray,
     n_samples: int = DEFAULT_SAMPLES,
     rotation_invariant: bool = True,
+    allow_mirror: bool = True,
 ) -> PointTransfer:
     """Place control points on the sketch by matching the two outlines.
 
@@ -73,6 +77,10 @@ def transfer_points(
     rotation_invariant : bool
         Shape contexts measured from the contour tangent (see
         :func:`livesketch.transfer.shape_context.shape_context`).
+    allow_mirror : bool
+        Also match the drawing's mirror image and use it when it matches clearly better
+        (mean cost below ``MIRROR_GAIN`` times the direct one): a drawing facing the other
+        way than the filmed creature. The similarity then includes the mirror.
 
     Returns
     -------
@@ -91,10 +99,20 @@ def transfer_points(
     if not np.all(np.isfinite(pts)):
         raise TransferError("a control point has a non-numeric or infinite position")
     video = resample_closed(orient(as_closed_contour(video_contour, "video outline")), n_samples)
-    sketch_outline = orient(as_closed_contour(sketch_contour, "sketch outline"))
-    sketch = resample_closed(sketch_outline, n_samples)
-    match = match_contours(video, sketch, rotation_invariant=rotation_invariant)
-    matched = _refine_matches(video, sketch_outline, match.index, n_samples)
+    outline = as_closed_contour(sketch_contour, "sketch outline")
+    flips = [np.array([1.0, 1.0])] + ([np.array([-1.0, 1.0])] if allow_mirror else [])
+    tries = []
+    for flip in flips:
+        # Mirroring x turns a drawing that faces the other way into one that faces the
+        # video's way; its matches are mirrored back afterwards.
+        flipped = orient(outline * flip)
+        match = match_contours(video, resample_closed(flipped, n_samples),
+                               rotation_invariant=rotation_invariant)
+        tries.append((match, flipped, flip))
+    match, flipped, flip = tries[0]
+    if len(tries) > 1 and tries[1][0].cost < MIRROR_GAIN * match.cost:
+        match, flipped, flip = tries[1]
+    matched = _refine_matches(video, flipped, match.index, n_samples) * flip
     weights = mean_value_coordinates(video, pts)
     return PointTransfer(
         sketch_points=weights @ matched,
@@ -102,7 +120,7 @@ def transfer_points(
         video_samples=video,
         sketch_samples=matched,
         correspondence=match,
-        similarity=fit_similarity(video, matched),
+        similarity=fit_similarity(video, matched, allow_mirror=bool(flip[0] < 0)),
     )
 
 

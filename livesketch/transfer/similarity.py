@@ -15,7 +15,8 @@ class Similarity:
     ----------
     scale : float
     rotation : ndarray, shape (2, 2)
-        Proper rotation (determinant +1).
+        Orthogonal: a rotation (determinant +1), or a rotation after a mirror
+        (determinant -1) when the fit was allowed to mirror.
     translation : ndarray, shape (2,)
     """
 
@@ -27,6 +28,11 @@ class Similarity:
     def linear(self) -> np.ndarray:
         """The linear part ``scale * rotation``, shape (2, 2): what displacements see."""
         return self.scale * self.rotation
+
+    @property
+    def mirrored(self) -> bool:
+        """True when the transform flips orientation (determinant -1)."""
+        return bool(np.linalg.det(self.rotation) < 0)
 
     @property
     def angle(self) -> float:
@@ -42,19 +48,21 @@ class Similarity:
         return cls(1.0, np.eye(2), np.zeros(2))
 
 
-def fit_similarity(src: np.ndarray, dst: np.ndarray) -> Similarity:
+def fit_similarity(src: np.ndarray, dst: np.ndarray, allow_mirror: bool = False) -> Similarity:
     """The rotation, uniform scale and translation that best take ``src`` onto ``dst``.
 
     Parameters
     ----------
     src, dst : ndarray, shape (N, 2)
         Matched points, N >= 2 and ``src`` not all at one spot.
+    allow_mirror : bool
+        Let R be any orthogonal matrix (a drawing facing the other way than the video's
+        object); by default R is a proper rotation.
 
     Returns
     -------
     Similarity
-        Minimiser of ``sum ||dst_i - (s R src_i + t)||^2`` with R a proper rotation
-        (no mirroring: both contours are traversed in the same orientation).
+        Minimiser of ``sum ||dst_i - (s R src_i + t)||^2``.
     """
     x = np.asarray(src, dtype=np.float64)
     y = np.asarray(dst, dtype=np.float64)
@@ -65,7 +73,8 @@ def fit_similarity(src: np.ndarray, dst: np.ndarray) -> Similarity:
         raise ValueError("the source points all lie at one spot; no similarity is defined")
     cov = yc.T @ xc / len(x)
     u, sig, vt = np.linalg.svd(cov)
-    flip = np.diag([1.0, np.sign(np.linalg.det(u) * np.linalg.det(vt)) or 1.0])
+    det = np.sign(np.linalg.det(u) * np.linalg.det(vt)) or 1.0
+    flip = np.diag([1.0, 1.0 if allow_mirror else det])
     rot = u @ flip @ vt
     scale = float(np.sum(sig * np.diag(flip))) / var_x
     return Similarity(scale, rot, my - scale * rot @ mx)

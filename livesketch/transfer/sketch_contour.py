@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from scipy.ndimage import distance_transform_edt
 
 from livesketch.core.errors import TransferError
 
@@ -80,16 +81,7 @@ def sketch_contour(
     grow_px = max(1, int(round(dilate * diag * px)))
     close_px = max(1, int(round(close * diag * px)))
     pad = grow_px + 4 * close_px + int(np.ceil(widths.max() * px)) + 2
-    shape = (
-        int(np.ceil((hi[1] - lo[1]) * px)) + 2 * pad + 1,
-        int(np.ceil((hi[0] - lo[0]) * px)) + 2 * pad + 1,
-    )
-    origin = lo - pad / px
-
-    ink = np.zeros(shape, np.uint8)
-    for p, w, c in zip(polylines, widths, closed, strict=False):
-        q = np.round((p - origin) * px).astype(np.int32)[:, None, :]
-        cv2.polylines(ink, [q], bool(c), 1, max(1, int(round(w * px))), cv2.LINE_8)
+    ink, origin = rasterise_strokes(polylines, widths, closed, px, pad)
     grown = cv2.dilate(ink, _disc(grow_px))
     region = None
     # A loosely drawn figure (a bird whose tail does not meet its belly) encloses its inside
@@ -107,6 +99,92 @@ def sketch_contour(
     contours, _ = cv2.findContours(region, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     outline = max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
     return outline / px + origin
+
+
+def rasterise_strokes(
+    polylines: list[np.ndarray], widths: np.ndarray, closed: list[bool], px: float, pad: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Draw polylines at ``px`` raster pixels per sketch unit with ``pad`` pixels around.
+
+    Returns
+    -------
+    ink : ndarray of uint8, shape (H, W)
+        1 on the strokes.
+    origin : ndarray, shape (2,)
+        Sketch position of pixel (0, 0): sketch = pixel / px + origin.
+    """
+    allpts = np.vstack(polylines)
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    shape = (
+        int(np.ceil((hi[1] - lo[1]) * px)) + 2 * pad + 1,
+        int(np.ceil((hi[0] - lo[0]) * px)) + 2 * pad + 1,
+    )
+    origin = lo - pad / px
+    ink = np.zeros(shape, np.uint8)
+    for p, w, c in zip(polylines, widths, closed, strict=False):
+        q = np.round((p - origin) * px).astype(np.int32)[:, None, :]
+        cv2.polylines(ink, [q], bool(c), 1, max(1, int(round(w * px))), cv2.LINE_8)
+    return ink, origin
+
+
+def keep_on_drawing(
+    points: np.ndarray,
+    strokes: list[np.ndarray],
+    widths: np.ndarray | list[float] | None = None,
+    closed: list[bool] | None = None,
+    reach: float = 0.01,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Move points that fell off the drawing onto its nearest part.
+
+    The mean-value map of a non-convex outline can throw a point into a notch the outline
+    bridges (the cleft of a heart), where there is no drawing to move; the deformation
+    mesh only covers the strokes, grown a little, and what they enclose.
+
+    Parameters
+    ----------
+    points : ndarray, shape (P, 2)
+        Sketch positions.
+    strokes, widths, closed
+        The drawing, as for :func:`sketch_contour`.
+    reach : float
+        The drawing's region is its ink grown by this fraction of its diagonal, with the
+        areas it encloses; smaller than the mesh's own margin, so a point kept here is on
+        the mesh.
+
+    Returns
+    -------
+    points : ndarray, shape (P, 2)
+        Unchanged where already on the region, else the nearest region pixel's centre.
+    moved : ndarray of bool, shape (P,)
+    """
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    polylines = [np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes]
+    polylines = [p for p in polylines if len(p) > 0 and np.all(np.isfinite(p))]
+    if not polylines or len(pts) == 0:
+        return pts.copy(), np.zeros(len(pts), dtype=bool)
+    n = len(polylines)
+    widths = np.full(n, 2.0) if widths is None else np.asarray(widths, dtype=np.float64)
+    closed = [False] * n if closed is None else list(closed)
+    allpts = np.vstack(polylines)
+    extent = max(float(np.max(np.ptp(allpts, axis=0))), 1e-6)
+    px = (RESOLUTION - 1) / extent
+    grow_px = max(1, int(round(reach * float(np.hypot(*np.ptp(allpts, axis=0))) * px)))
+    # The region must reach every point, so pad the raster to hold them too.
+    reach_out = np.max(np.concatenate([allpts.min(0) - pts.min(0), pts.max(0) - allpts.max(0)]))
+    pad = grow_px + int(np.ceil(widths.max() * px)) + 2 + int(np.ceil(max(reach_out, 0) * px))
+    ink, origin = rasterise_strokes(polylines, widths, closed, px, pad)
+    region = _fill_holes(cv2.dilate(ink, _disc(grow_px)))
+    ij = np.round((pts - origin) * px).astype(int)
+    ij[:, 0] = np.clip(ij[:, 0], 0, region.shape[1] - 1)
+    ij[:, 1] = np.clip(ij[:, 1], 0, region.shape[0] - 1)
+    moved = region[ij[:, 1], ij[:, 0]] == 0
+    if not moved.any():
+        return pts.copy(), moved
+    _, (rows, cols) = distance_transform_edt(region == 0, return_indices=True)
+    out = pts.copy()
+    r, c = rows[ij[moved, 1], ij[moved, 0]], cols[ij[moved, 1], ij[moved, 0]]
+    out[moved] = np.column_stack([c, r]) / px + origin
+    return out, moved
 
 
 def _enclosing_region(grown: np.ndarray, kernel: np.ndarray, min_enclosed: float):

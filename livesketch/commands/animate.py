@@ -1,0 +1,150 @@
+"""``livesketch animate``: the whole job, video + drawing + clicked points -> animation."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from livesketch.core.errors import ExportError, PointsError, TransferError
+
+NAME = "animate"
+HELP = "track the points, carry them onto the drawing, deform it and write the animation"
+ORDER = 40
+DESCRIPTION = """\
+Run the whole pipeline: track the control points of POINTS.json through VIDEO (unless
+--motion gives the tracks already), find the moving object's outline on the first frame
+(GrabCut from the points, or --outline), match it to the drawing's outline, place the
+points on the drawing, retarget their motion and deform the drawing on every frame.
+OUT ending in .npz gets the raw geometry; .gif, .svg, .mp4, .json (Lottie) and PNG
+frames go to the export writers. --project also saves the project it built, which the
+app opens (tracks and point placements included).
+
+--outline OUTLINE.json replaces the automatic object outline: {"outline": [[x, y], ...]}
+in video pixels on the first frame (or a bare list of [x, y]).
+"""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--video", required=True, metavar="VIDEO", help="the video")
+    parser.add_argument("--sketch", required=True, metavar="SKETCH.svg",
+                        help="the drawing (.svg or Quick, Draw! .ndjson)")
+    parser.add_argument("--points", required=True, metavar="POINTS.json",
+                        help="the control points clicked on the video")
+    parser.add_argument("--motion", metavar="MOTION.json",
+                        help="tracks from 'livesketch track' (skips tracking)")
+    parser.add_argument("--outline", metavar="OUTLINE.json",
+                        help="the object's outline on the first frame, instead of GrabCut")
+    parser.add_argument("--out", required=True, metavar="OUT", help="output animation file")
+    parser.add_argument("--project", metavar="OUT.livesketch",
+                        help="also save the project it built")
+
+
+def _check_out(out: str) -> None:
+    folder = Path(out).parent
+    if str(folder) and not folder.is_dir():
+        raise ExportError(f"cannot write {out}: the folder {folder} does not exist")
+    from livesketch.io.writers import writer_for
+
+    writer_for(out)  # an unknown ending is refused before any work
+
+
+def read_outline(path: str) -> np.ndarray:
+    """Read OUTLINE.json: ``{"outline": [[x, y], ...]}`` or a bare list, shape (n, 2)."""
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise PointsError(f"outline file {path}: no such file") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise PointsError(f"outline file {path}: cannot read it as JSON ({exc})") from None
+    pts = doc.get("outline") if isinstance(doc, dict) else doc
+    try:
+        arr = np.asarray(pts, dtype=np.float64)
+    except (TypeError, ValueError):
+        arr = np.zeros((0,))
+    if arr.ndim != 2 or arr.shape[1] != 2 or len(arr) < 3 or not np.all(np.isfinite(arr)):
+        raise PointsError(f"outline file {path}: expected a list of at least 3 [x, y] points")
+    return arr
+
+
+def apply_motion_file(project, motion_path: str) -> None:
+    """Give the project's points the tracks of MOTION.json, after checking it fits.
+
+    Raises
+    ------
+    TransferError
+        The motion was tracked on a video of another size or length, or lacks a point.
+    """
+    from livesketch.core.model import ControlPoint, Keyframe, Track
+    from livesketch.io.motion_file import read_motion
+
+    motion_file = read_motion(motion_path)
+    ref = project.motions[0].video
+    v = motion_file.video
+    if (int(v["width"]), int(v["height"])) != (ref.width, ref.height):
+        raise TransferError(
+            f"the motion file {motion_path} was tracked on a {int(v['width'])} x "
+            f"{int(v['height'])} video, but {Path(ref.path).name} is {ref.width} x "
+            f"{ref.height}: it belongs to another video"
+        )
+    if int(v["frames"]) != ref.frames:
+        raise TransferError(
+            f"the motion file {motion_path} has {int(v['frames'])} frames, but "
+            f"{Path(ref.path).name} has {ref.frames}: it belongs to another video"
+        )
+    by_id = {t.id: t for t in motion_file.points}
+    motion = project.motions[0]
+    if not motion.points:
+        motion.points = [
+            ControlPoint(t.id, name=t.name or "",
+                         keyframes={f: Keyframe(f, x, y) for f, (x, y) in t.keyframes.items()})
+            for t in motion_file.points
+        ]
+    for p in motion.points:
+        if p.id not in by_id:
+            raise TransferError(
+                f"control point {p.id} of the points file has no track in {motion_path}"
+            )
+        t = by_id[p.id]
+        p.track = Track(t.positions, t.visible, t.cost)
+
+
+def run(args: argparse.Namespace) -> int:
+    from livesketch.commands.progress import ProgressBar
+    from livesketch.io.writers import write_animation
+    from livesketch.pipeline import run_pipeline
+    from livesketch.project_builder import project_from_files
+
+    _check_out(args.out)
+    if args.project:
+        if not args.project.endswith(".livesketch"):
+            raise ExportError(f"the project file {args.project} must end in .livesketch")
+        folder = Path(args.project).parent
+        if str(folder) and not folder.is_dir():
+            raise ExportError(f"cannot write {args.project}: the folder {folder} does not exist")
+    outline = read_outline(args.outline) if args.outline else None
+    project = project_from_files(args.video, args.sketch, args.points)
+    if args.motion:
+        apply_motion_file(project, args.motion)
+    bars: dict[str, ProgressBar] = {}
+
+    def stage_bar(name: str) -> ProgressBar:
+        return bars.setdefault(name, ProgressBar(name))
+
+    result = run_pipeline(
+        project, stage_progress=stage_bar,
+        video_outlines={project.motions[0].id: outline} if outline is not None else None,
+    )
+    for note in result.notes:
+        print(f"note: {note}", file=sys.stderr)
+    written = write_animation(result.geometry, args.out, progress=ProgressBar("writing"))
+    if args.project:
+        from livesketch.core.project_file import save_project
+
+        save_project(project, args.project)
+        print(Path(args.project).resolve())
+    print(Path(written if written is not None else args.out).resolve())
+    return 0

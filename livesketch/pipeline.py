@@ -1,0 +1,439 @@
+"""The whole job on a project: track -> transfer -> deform, ending in AnimationGeometry.
+
+This is the adapter between the document model and the array algorithms of
+:mod:`livesketch.tracking`, :mod:`livesketch.transfer` and :mod:`livesketch.deform`. Each
+stage is its own function (the command line shows one progress bar per stage);
+:func:`animation_from_project` runs them all with one progress callback.
+
+Stages on a project, per motion (video):
+
+1. tracking: control points without a track of the video's length are tracked from
+   their keyframes (:class:`~livesketch.tracking.TrackerSession`); the tracks are
+   written into the project.
+2. transfer: the object outline on the reference frame (GrabCut from the points, or the
+   outline the user drew), the outline of the strokes that motion drives, their
+   shape-context match, and mean-value placement of the points on the drawing. Points
+   the user placed by hand (``Binding.user_set``) keep their place.
+3. retargeting: per-frame targets on the sketch with the motion's adjustment.
+4. deformation: every frame of the drawing (stroke-preserving ARAP), all motions'
+   points, the pins and the joints together.
+
+Several motions may drive one drawing (each layer names its motion); their targets are
+brought to one length by holding a shorter motion's last frame (or repeating it, when it
+loops).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from livesketch.core.animation import AnimationGeometry
+from livesketch.core.errors import Cancelled, TransferError
+from livesketch.core.model import ROLE_DECORATION, Binding, Motion, Project, Track
+from livesketch.transfer.mapping import PointTransfer, transfer_points
+from livesketch.transfer.retarget import retarget
+from livesketch.transfer.similarity import fit_similarity
+from livesketch.transfer.sketch_contour import keep_on_drawing, sketch_contour
+from livesketch.transfer.video_contour import (
+    ObjectContour,
+    check_points_in_frame,
+    drawn_contour,
+    video_object_contour,
+)
+
+Progress = Callable[[float, float], None] | None
+Cancel = Callable[[], bool] | None
+
+
+@dataclass
+class MotionTransfer:
+    """What the transfer stage found for one motion.
+
+    Attributes
+    ----------
+    motion_id : int
+    point_ids : list of int
+        Control points in the order of every array below.
+    video_outline : ObjectContour
+    sketch_outline : ndarray, shape (n, 2)
+    mapping : PointTransfer
+        The automatic placement (before the user's own placements override it).
+    sketch_points : ndarray, shape (P, 2)
+        Where each point sits on the sketch (the user's binding where there is one).
+    moved_onto_drawing : list of int
+        Points whose automatic place fell off the drawing and were moved onto it.
+    """
+
+    motion_id: int
+    point_ids: list[int]
+    video_outline: ObjectContour
+    sketch_outline: np.ndarray
+    mapping: PointTransfer
+    sketch_points: np.ndarray
+    moved_onto_drawing: list[int] = field(default_factory=list)
+
+
+@dataclass
+class PipelineResult:
+    """The animation and what happened on the way (notes for the user, seconds per stage)."""
+
+    geometry: AnimationGeometry
+    transfers: list[MotionTransfer] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    seconds: dict[str, float] = field(default_factory=dict)
+    canvas_offset: np.ndarray = field(default_factory=lambda: np.zeros(2))
+
+
+def fit_canvas(geometry: AnimationGeometry, margin: float = 0.03) -> np.ndarray:
+    """Grow the canvas so every frame of the animation is in view; returns the offset (2,).
+
+    A drawing that follows its creature across the video leaves a canvas cut tight
+    round the drawing. Where any frame's strokes leave ``[0, width] x [0, height]`` (plus
+    ``margin`` of its size) the whole animation (strokes, mesh, handles, at rest and on
+    every frame) is moved by the returned offset and the canvas enlarged to hold it;
+    otherwise nothing changes and the offset is zero.
+    """
+    pts = np.concatenate([geometry.frames.reshape(-1, 2), geometry.rest_points])
+    pad = margin * max(geometry.width, geometry.height)
+    lo = np.minimum(pts.min(axis=0) - pad, 0.0)
+    hi = np.maximum(pts.max(axis=0) + pad, [geometry.width, geometry.height])
+    inside = np.all(pts.min(axis=0) >= 0) and np.all(
+        pts.max(axis=0) <= [geometry.width, geometry.height]
+    )
+    if inside:
+        return np.zeros(2)
+    offset = -lo
+    geometry.rest_points = geometry.rest_points + offset
+    geometry.frames = geometry.frames + offset
+    if geometry.mesh_vertices.size:
+        geometry.mesh_vertices = geometry.mesh_vertices + offset
+        geometry.mesh_frames = geometry.mesh_frames + offset
+    if geometry.handle_targets.size:
+        geometry.handle_targets = geometry.handle_targets + offset
+    geometry.width, geometry.height = (float(v) for v in hi - lo)
+    return offset
+
+
+def needs_tracking(motion: Motion) -> list[int]:
+    """Ids of the motion's points without a track of the video's length."""
+    n = motion.video.frames
+    return [p.id for p in motion.points
+            if p.track is None or (n and len(p.track.positions) != n)]
+
+
+def track_motion(motion: Motion, progress: Progress = None, cancel: Cancel = None) -> None:
+    """Track the motion's untracked points through its video; tracks go into the model.
+
+    Raises
+    ------
+    TrackingError, VideoError
+        From the tracker and the video reader, with plain messages.
+    """
+    from livesketch.io.video import open_video
+    from livesketch.tracking import TrackerSession
+
+    todo = needs_tracking(motion)
+    if not todo:
+        if progress is not None:
+            progress(1.0, 1.0)
+        return
+    with open_video(motion.video.path) as video:
+        session = TrackerSession(video)
+        for p in motion.points:
+            if not p.keyframes:
+                raise TransferError(
+                    f"control point {p.label} ({p.name}) has no keyframe to track from"
+                )
+            session.add_point(p.id, {k.frame: (k.x, k.y) for k in p.keyframes.values()},
+                              name=p.name)
+        session.solve(todo, progress=progress, cancel=cancel)
+        tracks = session.tracks()
+    for p in motion.points:
+        if p.id in todo:
+            r = tracks[p.id]
+            p.track = Track(r.positions, r.visible, float(r.cost))
+
+
+def motion_tracks(motion: Motion) -> np.ndarray:
+    """The motion's tracks as one array (T, P, 2), points in model order."""
+    missing = needs_tracking(motion)
+    if missing:
+        raise TransferError(
+            f"control point {missing[0] + 1} of motion {motion.id} has no track yet; "
+            "track the video first"
+        )
+    if not motion.points:
+        raise TransferError(f"motion {motion.id} has no control points")
+    return np.stack([p.track.positions for p in motion.points], axis=1)
+
+
+def driven_strokes(project: Project, motion_id: int) -> list:
+    """The normal (non-decoration) strokes on layers this motion drives."""
+    layers = {layer.id for layer in project.sketch.layers if layer.motion_id == motion_id}
+    if len(project.motions) <= 1:
+        layers = {s.layer_id for s in project.sketch.strokes}
+    return [s for s in project.sketch.strokes
+            if s.role != ROLE_DECORATION and s.layer_id in layers]
+
+
+def transfer_motion(
+    project: Project,
+    motion: Motion,
+    frame_rgb: np.ndarray | None = None,
+    video_outline: np.ndarray | None = None,
+    sketch_outline: np.ndarray | None = None,
+) -> MotionTransfer:
+    """Place one motion's control points on the drawing and update the bindings.
+
+    Parameters
+    ----------
+    project : Project
+    motion : Motion
+        Tracked (see :func:`track_motion`).
+    frame_rgb : ndarray of uint8, shape (H, W, 3), optional
+        The reference frame; read from the video when not given.
+    video_outline : ndarray, shape (n, 2), optional
+        An outline the user drew on the reference frame, used instead of GrabCut.
+    sketch_outline : ndarray, shape (m, 2), optional
+        An outline of the drawing the user drew, used instead of the traced one.
+
+    Returns
+    -------
+    MotionTransfer
+
+    Raises
+    ------
+    TransferError
+        Points outside the frame, a drawing without a closed outline, no strokes.
+    """
+    tracks = motion_tracks(motion)
+    ref = int(project.reference_frame)
+    if not 0 <= ref < len(tracks):
+        raise TransferError(
+            f"the reference frame {ref} is outside motion {motion.id}'s {len(tracks)} frames"
+        )
+    pts = tracks[ref]
+    width, height = motion.video.width, motion.video.height
+    if frame_rgb is None and video_outline is None:
+        from livesketch.io.video import open_video
+
+        with open_video(motion.video.path) as video:
+            frame_rgb = np.asarray(video.frame(ref))
+            width, height = int(video.width), int(video.height)
+    if frame_rgb is not None:
+        height, width = frame_rgb.shape[:2]
+    check_points_in_frame(pts, width, height)
+    if video_outline is not None:
+        outline = drawn_contour(video_outline, width, height)
+    else:
+        outline = video_object_contour(frame_rgb, pts)
+    if sketch_outline is None:
+        strokes = driven_strokes(project, motion.id)
+        if not strokes:
+            raise TransferError(
+                f"no strokes of the drawing are driven by motion {motion.id}: nothing to "
+                "place its control points on"
+            )
+        sketch_outline = sketch_contour(
+            [s.points for s in strokes], [s.width for s in strokes],
+            (project.sketch.width, project.sketch.height), [s.closed for s in strokes],
+        )
+    mapping = transfer_points(outline.contour, sketch_outline, pts)
+    strokes = driven_strokes(project, motion.id)
+    placed, moved = keep_on_drawing(mapping.sketch_points, [s.points for s in strokes],
+                                    [s.width for s in strokes], [s.closed for s in strokes])
+    for k, p in enumerate(motion.points):
+        b = project.binding(motion.id, p.id)
+        if b is not None and b.user_set:
+            placed[k] = (b.x, b.y)
+        elif b is not None:
+            b.x, b.y = float(placed[k, 0]), float(placed[k, 1])
+        else:
+            project.bindings.append(Binding(motion.id, p.id, float(placed[k, 0]),
+                                            float(placed[k, 1])))
+    return MotionTransfer(motion.id, [p.id for p in motion.points], outline,
+                          np.asarray(sketch_outline, dtype=np.float64), mapping, placed,
+                          [p.id for p, m in zip(motion.points, moved, strict=True) if m])
+
+
+def motion_targets(project: Project, transfer: MotionTransfer) -> np.ndarray:
+    """Per-frame sketch targets (T', P, 2) of one motion with its adjustment."""
+    motion = project.motion(transfer.motion_id)
+    adj = project.adjustment(motion.id)
+    # Displacements follow the outline similarity; with hand-placed points the points
+    # themselves are the better evidence of how the drawing relates to the video.
+    linear = transfer.mapping.similarity.linear
+    if any((b := project.binding(motion.id, pid)) is not None and b.user_set
+           for pid in transfer.point_ids) and len(transfer.point_ids) >= 3:
+        ref = motion_tracks(motion)[project.reference_frame]
+        if np.ptp(ref, axis=0).max() > 0:
+            linear = fit_similarity(ref, transfer.sketch_points).linear
+    return retarget(
+        motion_tracks(motion), int(project.reference_frame), transfer.sketch_points, linear,
+        scale=adj.scale, rotation=adj.rotation, offset=tuple(adj.offset), start=adj.start,
+        end=adj.end, speed=adj.speed, loop=adj.loop, loop_blend=adj.loop_blend,
+        smoothing=adj.smoothing,
+    )
+
+
+def _common_length(parts: list[np.ndarray], loops: list[bool]) -> list[np.ndarray]:
+    n = max(len(p) for p in parts)
+    out = []
+    for p, loop in zip(parts, loops, strict=True):
+        idx = np.arange(n) % len(p) if loop else np.minimum(np.arange(n), len(p) - 1)
+        out.append(p[idx])
+    return out
+
+
+def deform_project(
+    project: Project,
+    transfers: list[MotionTransfer],
+    progress: Progress = None,
+    cancel: Cancel = None,
+) -> AnimationGeometry:
+    """Deform the drawing by every motion's targets, the pins and the joints."""
+    from livesketch.deform.animate import deform_animation
+
+    sketch = project.sketch
+    if not sketch.strokes:
+        raise TransferError("the drawing has no strokes to animate")
+    targets = [motion_targets(project, t) for t in transfers]
+    loops = [project.adjustment(t.motion_id).loop for t in transfers]
+    targets = _common_length(targets, loops)
+    rest = np.vstack([t.sketch_points for t in transfers])
+    names = [f"{project.motion(t.motion_id).point(pid).label}" for t in transfers
+             for pid in t.point_ids]
+    pins = np.array([[p.x, p.y] for p in project.pins], dtype=np.float64).reshape(-1, 2)
+    if project.auto_joints and not project.joints:
+        joints = "auto"
+    elif project.joints:
+        joints = np.array([[j.x, j.y] for j in project.joints], dtype=np.float64)
+    else:
+        joints = None
+    first = project.motion(transfers[0].motion_id)
+    fps = first.video.fps or 24.0
+    return deform_animation(
+        [s.points for s in sketch.strokes], rest, np.concatenate(targets, axis=1),
+        roles=[s.role for s in sketch.strokes], rigidity=[s.rigidity for s in sketch.strokes],
+        layers=[s.layer_id for s in sketch.strokes],
+        layer_z={layer.id: layer.z for layer in sketch.layers},
+        widths=[s.width for s in sketch.strokes], colors=[s.color for s in sketch.strokes],
+        closed=[s.closed for s in sketch.strokes], pins=pins, joints=joints,
+        handle_names=names, fps=fps, width=sketch.width, height=sketch.height,
+        progress=progress, cancelled=cancel,
+    )
+
+
+def run_pipeline(
+    project: Project,
+    progress: Progress = None,
+    cancel: Cancel = None,
+    stage_progress: Callable[[str], Progress] | None = None,
+    video_outlines: dict[int, np.ndarray] | None = None,
+    fit: bool = True,
+) -> PipelineResult:
+    """Track, transfer and deform a project; see the module docstring.
+
+    Parameters
+    ----------
+    project : Project
+        Modified in place: tracks and automatic bindings are filled in.
+    progress : callable(done, total), optional
+        Overall progress (tracking counts for 60%, deformation for 35%).
+    cancel : callable returning bool, optional
+        Polled during tracking and deformation; raises :class:`Cancelled`.
+    stage_progress : callable(stage name) -> progress callable, optional
+        A separate progress callback per stage ("tracking", "transfer", "deforming").
+    video_outlines : dict of motion id -> ndarray (n, 2), optional
+        Outlines drawn by the user on the reference frames, instead of GrabCut.
+    fit : bool
+        Grow the canvas to hold every frame (see :func:`fit_canvas`); the geometry then
+        sits ``result.canvas_offset`` away from sketch coordinates.
+    """
+    if not project.motions:
+        raise TransferError("the project has no video motion to animate the drawing with")
+    weights = {"tracking": (0.0, 0.6), "transfer": (0.6, 0.05), "deforming": (0.65, 0.35)}
+    result_notes: list[str] = []
+    seconds: dict[str, float] = {}
+
+    def stage(name: str, part: float = 0.0, parts: int = 1) -> Progress:
+        own = stage_progress(name) if stage_progress is not None else None
+        lo, span = weights[name]
+
+        def report(done: float, total: float) -> None:
+            if cancel is not None and cancel():
+                raise Cancelled(f"{name} cancelled")
+            frac = 0.0 if total <= 0 else min(1.0, done / total)
+            if own is not None:
+                own((part + frac) / parts, 1.0)
+            if progress is not None:
+                progress(lo + span * (part + frac) / parts, 1.0)
+
+        return report
+
+    t0 = time.perf_counter()
+    n = len(project.motions)
+    for k, motion in enumerate(project.motions):
+        track_motion(motion, progress=stage("tracking", k, n), cancel=cancel)
+    seconds["tracking"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    transfers = []
+    report = stage("transfer")
+    for k, motion in enumerate(project.motions):
+        outline = (video_outlines or {}).get(motion.id)
+        mt = transfer_motion(project, motion, video_outline=outline)
+        if mt.video_outline.fallback:
+            result_notes.append(f"motion {motion.id}: {mt.video_outline.message}")
+        if mt.moved_onto_drawing:
+            labels = ", ".join(str(pid + 1) for pid in mt.moved_onto_drawing)
+            result_notes.append(
+                f"motion {motion.id}: control point(s) {labels} landed off the drawing and "
+                "were moved onto its nearest part; check them"
+            )
+        if mt.mapping.correspondence.agreement < 0.5:
+            result_notes.append(
+                f"motion {motion.id}: the video object's outline and the drawing's outline "
+                f"differ a lot (only {100 * mt.mapping.correspondence.agreement:.0f}% of the "
+                "outline matches unambiguously); check where the points landed on the drawing"
+            )
+        transfers.append(mt)
+        report(k + 1, n)
+    seconds["transfer"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    geometry = deform_project(project, transfers, progress=stage("deforming"), cancel=cancel)
+    seconds["deforming"] = time.perf_counter() - t0
+    offset = fit_canvas(geometry) if fit else np.zeros(2)
+    if np.any(offset != 0):
+        result_notes.append(
+            f"the drawing moves beyond its canvas; the canvas was enlarged to "
+            f"{geometry.width:.0f} x {geometry.height:.0f} to keep it in view"
+        )
+    if progress is not None:
+        progress(1.0, 1.0)
+    return PipelineResult(geometry, transfers, result_notes, seconds, offset)
+
+
+def animation_from_project(
+    project: Project | str | os.PathLike[str],
+    progress: Progress = None,
+    cancel: Cancel = None,
+) -> AnimationGeometry:
+    """The animation of a project (a :class:`Project` or the path of a ``.livesketch``).
+
+    Tracks missing tracks, places unplaced points, deforms every frame, and grows the
+    canvas when the drawing moves out of it (:func:`fit_canvas`). A Project passed in is
+    updated in place (tracks, automatic bindings).
+    """
+    if not isinstance(project, Project):
+        from livesketch.core.project_file import load_project
+
+        project = load_project(Path(project))
+    return run_pipeline(project, progress=progress, cancel=cancel).geometry
