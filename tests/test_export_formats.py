@@ -293,3 +293,24 @@ def test_progress_reaches_the_end_once_per_frame(tmp_path, ending):
                     options=ExportOptions(scale=0.5), progress=lambda d, t: calls.append((d, t)))
     assert calls[-1][0] == calls[-1][1] == 6
     assert [d for d, _ in calls] == [1, 2, 3, 4, 5, 6]
+
+
+def test_png_frames_into_an_existing_folder_named_without_a_slash(tmp_path):
+    g = two_strokes(n_frames=2)
+    (tmp_path / "out").mkdir()
+    assert write_animation(g, tmp_path / "out") == tmp_path / "out"
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["frame_0000.png",
+                                                                   "frame_0001.png"]
+
+
+def test_gif_fps_override_picks_frames_and_keeps_the_duration(tmp_path):
+    g = two_strokes(n_frames=8, fps=4.0)
+    out = write_animation(g, tmp_path / "half.gif", options=ExportOptions(fps=2.0))
+    with Image.open(out) as im:
+        assert im.n_frames == 4
+        total = 0
+        for k in range(4):
+            im.seek(k)
+            total += im.info["duration"]
+            assert _mean_abs(np.asarray(im.convert("RGB")), render_frame_array(g, 2 * k)) < 1.0
+    assert total == 2000

@@ -10,7 +10,13 @@ import numpy as np
 import pytest
 from browser.synthetic import horizontal_line, two_strokes
 
-from livesketch.render import image_to_array, parse_color, render_frame, render_frame_array
+from livesketch.render import (
+    image_to_array,
+    paint_frame,
+    parse_color,
+    render_frame,
+    render_frame_array,
+)
 
 
 @pytest.fixture(autouse=True)
@@ -117,3 +123,17 @@ def test_renders_without_an_app_or_a_display():
                          cwd=os.path.dirname(os.path.dirname(__file__)), timeout=60)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "(180, 240, 4) True"
+
+
+def test_paint_frame_on_any_painter_matches_render_frame():
+    from PySide6.QtGui import QImage, QPainter
+
+    g = two_strokes()
+    image = QImage(480, 360, QImage.Format.Format_ARGB32_Premultiplied)
+    image.fill(0xFFFFFFFF)
+    painter = QPainter(image)
+    painter.scale(2.0, 2.0)  # a canvas zoomed to 200 %
+    paint_frame(painter, g, 3, onion_skin=2)
+    painter.end()
+    np.testing.assert_array_equal(image_to_array(image),
+                                  render_frame_array(g, 3, scale=2.0, onion_skin=2))

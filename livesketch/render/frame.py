@@ -115,6 +115,38 @@ def _draw_video(painter: QPainter, video_frame: np.ndarray, w: int, h: int) -> N
     painter.drawImage(QRectF(0, 0, w, h), img)
 
 
+def paint_frame(
+    painter: QPainter, geometry: AnimationGeometry, frame: int, *, onion_skin: int = 0
+) -> None:
+    """Paint frame ``frame``'s strokes with ``painter``, in sketch units.
+
+    The painter's own transform maps sketch units to its device, so a canvas widget can
+    draw exactly what :func:`render_frame` exports under its zoom and pan.
+
+    Parameters
+    ----------
+    painter : QPainter
+        An active painter; antialiasing is switched on, its opacity is restored.
+    geometry : AnimationGeometry
+    frame : int
+        0-based frame index.
+    onion_skin : int
+        How many previous frames to draw faded underneath (0 = none).
+    """
+    n_frames = geometry.n_frames
+    if not 0 <= frame < n_frames:
+        raise IndexError(f"frame {frame} is out of range: the animation has {n_frames} frames")
+    painter.setRenderHint(QPainter.RenderHint.Antialiasing, True)
+    opacity = painter.opacity()
+    pens = _pens(geometry, 1.0)
+    # Pens are in sketch units so widths scale with the drawing (not cosmetic).
+    for k in range(min(int(onion_skin), frame), 0, -1):
+        painter.setOpacity(opacity * 0.45 * (1.0 - (k - 1) / max(int(onion_skin), 1)))
+        _draw_strokes(painter, geometry, np.asarray(geometry.frames[frame - k]), pens)
+    painter.setOpacity(opacity)
+    _draw_strokes(painter, geometry, np.asarray(geometry.frames[frame]), pens)
+
+
 def render_frame(
     geometry: AnimationGeometry,
     frame: int,
@@ -173,13 +205,7 @@ def render_frame(
         if video_frame is not None:
             _draw_video(painter, video_frame, w, h)
         painter.scale(scale, scale)
-        pens = _pens(geometry, 1.0)
-        # Pens are set in sketch units so widths scale with the drawing (cosmetic=False).
-        for k in range(min(int(onion_skin), frame), 0, -1):
-            painter.setOpacity(0.45 * (1.0 - (k - 1) / max(int(onion_skin), 1)))
-            _draw_strokes(painter, geometry, np.asarray(geometry.frames[frame - k]), pens)
-        painter.setOpacity(1.0)
-        _draw_strokes(painter, geometry, np.asarray(geometry.frames[frame]), pens)
+        paint_frame(painter, geometry, frame, onion_skin=onion_skin)
     finally:
         painter.end()
     return image
