@@ -82,10 +82,14 @@ def run_app(project_path: str | None = None, example: bool = False) -> int:
                 window.install(document, video, modified=False)
                 window.status("The example: a fish and its drawing. Press Track, then play.")
             return
-        window.projects.offer_unsaved_restore()
-        path = project_path or str(window.settings.value("last_project", "") or "")
-        if path and (project_path or Path(path).is_file()):
-            window.projects.open_project(path, ask_to_save=False)
+        if project_path:
+            window.projects.open_project(project_path, ask_to_save=False)
+            return
+        if window.projects.offer_unsaved_restore():
+            return
+        last = str(window.settings.value("last_project", "") or "")
+        if last and Path(last).is_file():
+            window.projects.open_project(last, ask_to_save=False)
 
     QTimer.singleShot(0, start)
     return int(app.exec())

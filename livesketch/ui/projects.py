@@ -136,6 +136,7 @@ class ProjectActions:
                 self.forget_recent(path)
             return
         modified = False
+        after = None
         side = autosave.leftover_for(path)
         if side is not None:
             choice = self.dialogs.choose(
@@ -151,8 +152,12 @@ class ProjectActions:
                     modified = True
                 except LiveSketchError as exc:
                     w.error("Could not restore the autosaved copy", str(exc))
-            autosave.remove_autosave(side)
-        self._open_with_video(Document(project, path=path), modified)
+                    return
+                # Kept until the restored project is open: a failure must not lose it.
+                after = lambda: autosave.remove_autosave(side)  # noqa: E731
+            else:
+                autosave.remove_autosave(side)
+        self._open_with_video(Document(project, path=path), modified, after)
 
     def _open_with_video(self, document: Document, modified: bool,
                          after: Callable[[], None] | None = None) -> None:
@@ -375,12 +380,15 @@ class ProjectActions:
         w.track_task(run_in_background(lambda: save_worker.write_in_helper(payload),
                                        written, failed, "autosave"))
 
-    def offer_unsaved_restore(self) -> None:
-        """On start: an unsaved project a crash left behind is offered back."""
+    def offer_unsaved_restore(self) -> bool:
+        """On start: an unsaved project a crash left behind is offered back.
+
+        Returns True when the user chose to restore it (it opens in the background).
+        """
         w = self.window
         leftovers = autosave.leftover_unsaved(w.autosave_dir)
         if not leftovers:
-            return
+            return False
         side = leftovers[0]
         choice = self.dialogs.choose(
             w, "Restore unsaved work?",
@@ -389,14 +397,15 @@ class ProjectActions:
         if choice != 0:
             for p in leftovers:
                 autosave.remove_autosave(p)
-            return
+            return False
         try:
             project, owner = autosave.read_autosave(side)
         except LiveSketchError as exc:
             w.error("Could not restore the autosaved project", str(exc))
-            return
+            return False
         self._open_with_video(Document(project, path=owner), modified=True,
                               after=lambda: autosave.remove_autosave(side))
+        return True
 
     # -------------------------------------------------------------- recent files
     def recent(self) -> list[str]:

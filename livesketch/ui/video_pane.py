@@ -229,6 +229,8 @@ class VideoPane(Canvas):
                                  at + QPointF(0, r + 2), at + QPointF(-r - 2, 0)])
         else:
             painter.drawEllipse(at, r, r)
-        painter.setPen(QColor("#ffffff") if state != UNTRACKED else color)
+        # Dark digits on light colours (pink, lavender, mint), white on dark ones.
+        text = QColor("#000000") if color.lightnessF() > 0.62 else QColor("#ffffff")
+        painter.setPen(text if state != UNTRACKED else color)
         painter.drawText(QRectF(at.x() - r, at.y() - r, 2 * r, 2 * r),
                          Qt.AlignmentFlag.AlignCenter, point.label)
