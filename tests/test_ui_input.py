@@ -212,3 +212,25 @@ def test_shown_position_says_how_a_point_is_drawn_on_each_frame():
     assert shown_position(point, 3) .state == TRACKED
     hidden = shown_position(point, 4)
     assert (hidden.x, hidden.y, hidden.state) == (4.0, 4.0, OCCLUDED)
+
+
+def test_the_hint_line_says_what_to_do_next(qtbot, window):
+    pane = window.video_pane
+    assert pane.hint_text().startswith("Click (or tap) on the moving object")
+    click(pane, 40.0, 30.0)
+    assert pane.hint_text().startswith("Point 1 “Point 1” selected")
+    pane.select(None)
+    assert "Track All Points" in pane.hint_text()
+    window.track_all_action.trigger()
+    wait_idle(qtbot, window)
+    assert pane.hint_text().startswith("Scrub or play")
+
+
+def test_each_pane_can_take_the_whole_width(window):
+    video_button, sketch_button = window.maximise_buttons
+    sketch_button.click()
+    assert window.splitter.sizes()[0] == 0 and sketch_button.text() == "Show Both"
+    sketch_button.click()
+    assert min(window.splitter.sizes()) > 0 and sketch_button.text() == "Maximise"
+    video_button.click()
+    assert window.splitter.sizes()[1] == 0

@@ -13,12 +13,14 @@ from pathlib import Path
 from PySide6.QtCore import QSettings, QStandardPaths, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QKeySequence, QShortcut, QUndoStack
 from PySide6.QtWidgets import (
+    QHBoxLayout,
     QLabel,
     QMainWindow,
     QProgressBar,
     QPushButton,
     QSplitter,
     QStyle,
+    QToolButton,
     QVBoxLayout,
     QWidget,
 )
@@ -94,8 +96,9 @@ class MainWindow(QMainWindow):
         self.video_pane = VideoPane(self.document, self.cursor, self.workflow)
         self.sketch_pane = SketchPane(self.document)
         self.splitter = QSplitter(Qt.Orientation.Horizontal)
-        self.splitter.addWidget(self._titled(self.video_pane, "Video: track the motion"))
-        self.splitter.addWidget(self._titled(self.sketch_pane, "Sketch"))
+        self.maximise_buttons: list[QToolButton] = []
+        self.splitter.addWidget(self._titled(self.video_pane, "Video: track the motion", 0))
+        self.splitter.addWidget(self._titled(self.sketch_pane, "Sketch", 1))
         self.splitter.setChildrenCollapsible(True)
         self.timeline = Timeline(self.cursor, self.playback)
         central = QWidget()
@@ -123,17 +126,31 @@ class MainWindow(QMainWindow):
         self.restore_layout()
 
     # -------------------------------------------------------------- building
-    @staticmethod
-    def _titled(widget: QWidget, title: str) -> QWidget:
+    def _titled(self, widget: QWidget, title: str, index: int) -> QWidget:
+        """A pane under a header with its name and a Maximise / Show Both button."""
         box = QWidget()
         layout = QVBoxLayout(box)
         layout.setContentsMargins(2, 2, 2, 2)
         layout.setSpacing(2)
+        header = QHBoxLayout()
         label = QLabel(f"<b>{title}</b>")
         label.setContentsMargins(6, 2, 6, 2)
-        layout.addWidget(label)
+        button = QToolButton()
+        button.setText("Maximise")
+        button.setToolTip("Give this pane the whole width (Ctrl+1 / Ctrl+2; Ctrl+3 both)")
+        button.setFocusPolicy(Qt.FocusPolicy.NoFocus)
+        button.setMinimumHeight(28)
+        button.clicked.connect(lambda: self.toggle_maximise(index))
+        self.maximise_buttons.append(button)
+        header.addWidget(label, 1)
+        header.addWidget(button)
+        layout.addLayout(header)
         layout.addWidget(widget, 1)
         return box
+
+    def toggle_maximise(self, index: int) -> None:
+        other = self.splitter.sizes()[1 - index]
+        self.maximise_pane(None if other == 0 else index)
 
     def _build_status_bar(self) -> None:
         bar = self.statusBar()
@@ -269,6 +286,7 @@ class MainWindow(QMainWindow):
         self.undo_stack.cleanChanged.connect(self.update_title)
         self.undo_stack.indexChanged.connect(self._update_actions)
         self.video_pane.selection_changed.connect(self._update_actions)
+        self.splitter.splitterMoved.connect(self._show_maximise_state)
         w = self.workflow
         w.tracking_started.connect(self._tracking_started)
         w.tracking_progress.connect(lambda f: self.progress.setValue(int(1000 * f)))
@@ -427,6 +445,12 @@ class MainWindow(QMainWindow):
             sizes = [0, 0]
             sizes[index] = total
             self.splitter.setSizes(sizes)
+        self._show_maximise_state()
+
+    def _show_maximise_state(self, *_args) -> None:
+        sizes = self.splitter.sizes()
+        for i, button in enumerate(self.maximise_buttons):
+            button.setText("Show Both" if sizes[1 - i] == 0 else "Maximise")
 
     def rebuild_recent_menu(self) -> None:
         self.recent_menu.clear()
@@ -451,6 +475,7 @@ class MainWindow(QMainWindow):
         splitter = s.value("window/splitter")
         if splitter is not None:
             self.splitter.restoreState(splitter)
+        self._show_maximise_state()
 
     def save_layout(self) -> None:
         s = self.settings

@@ -68,6 +68,9 @@ class Playback(QObject):
         self._timer.timeout.connect(self._tick)
         self._start_time = 0.0
         self._start_frame = 0
+        self._ticked = -1
+        # A jump made elsewhere (slider, keys) while playing: play on from there.
+        cursor.changed.connect(self._cursor_moved)
 
     @property
     def playing(self) -> bool:
@@ -101,16 +104,22 @@ class Playback(QObject):
         self._start_time = time.perf_counter()
         self._start_frame = self.cursor.frame
 
+    def _cursor_moved(self, frame: int) -> None:
+        if self.playing and frame != self._ticked:
+            self._restart_clock()
+
     def _tick(self) -> None:
         n = self.cursor.n_frames
         elapsed = time.perf_counter() - self._start_time
         frame = self._start_frame + int(elapsed * self.cursor.fps * self.speed)
         if frame >= n:
             if not self.loop:
+                self._ticked = n - 1
                 self.cursor.set(n - 1)
                 self.pause()
                 return
             frame %= n
+        self._ticked = frame
         self.cursor.set(frame)
 
 

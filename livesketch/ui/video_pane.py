@@ -205,6 +205,41 @@ class VideoPane(Canvas):
             ghost = ControlPoint(self.motion().next_point_id()) if self.motion() else None
             if ghost is not None:
                 self._draw_point(painter, ghost, self.to_widget(drag.x, drag.y), KEYFRAME)
+        painter.setFont(QFont(painter.font().family(), 10))
+        self._draw_hint(painter)
+
+    def hint_text(self) -> str:
+        """One line telling a newcomer what to do next, from what the project holds."""
+        points = self._points()
+        if self.video is None:
+            return ""
+        if self.selected is not None and any(p.id == self.selected for p in points):
+            p = next(p for p in points if p.id == self.selected)
+            what = f"Point {p.label} “{p.name}” selected: drag to move, Delete removes it, " \
+                "double-click renames."
+            return what
+        if not points:
+            return "Click (or tap) on the moving object to add control points."
+        if all(p.track is None for p in points):
+            return "Add more points, then press Track All Points. Drag a point to move it."
+        return ("Scrub or play the timeline. Where a point drifts, drag it back: its whole "
+                "track is re-solved.")
+
+    def _draw_hint(self, painter: QPainter) -> None:
+        text = self.hint_text()
+        if not text:
+            return
+        metrics = painter.fontMetrics()
+        width = min(self.width() - 16, metrics.horizontalAdvance(text) + 20)
+        box = QRectF(8, self.height() - metrics.height() - 18, width, metrics.height() + 10)
+        painter.setPen(Qt.PenStyle.NoPen)
+        painter.setBrush(QColor(0, 0, 0, 150))
+        painter.drawRoundedRect(box, 6, 6)
+        painter.setPen(QColor("#f0f0f0"))
+        painter.drawText(box.adjusted(10, 0, -10, 0),
+                         Qt.AlignmentFlag.AlignVCenter | Qt.AlignmentFlag.AlignLeft,
+                         metrics.elidedText(text, Qt.TextElideMode.ElideRight,
+                                            int(width) - 20))
 
     def _draw_point(self, painter: QPainter, point: ControlPoint, at: QPointF,
                     state: str) -> None:
