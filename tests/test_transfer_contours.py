@@ -93,9 +93,9 @@ def circle(cx, cy, r, n=80):
 def test_sketch_outline_wraps_a_closed_stroke():
     outline = sketch_contour([circle(50, 50, 30)], [2.0], (100, 100), [True])
     radii = np.hypot(outline[:, 0] - 50, outline[:, 1] - 50)
-    # Outside the ink (r = 30 + half width) by about the 1% dilation, never inside it.
-    assert radii.min() > 30.5
-    assert radii.max() < 33.5
+    # On the ink's outer edge (r = 30 + half the width), within a raster pixel.
+    assert radii.min() > 30.8
+    assert radii.max() < 31.3
 
 
 def test_sketch_outline_bridges_a_small_gap_and_ignores_inner_strokes():
@@ -104,7 +104,7 @@ def test_sketch_outline_bridges_a_small_gap_and_ignores_inner_strokes():
     outline = sketch_contour([arc, eye], [2.0, 1.0], (100, 100), [False, True])
     area = 0.5 * abs(np.dot(outline[:, 0], np.roll(outline[:, 1], -1))
                      - np.dot(np.roll(outline[:, 0], -1), outline[:, 1]))
-    assert np.pi * 30**2 < area < np.pi * 34**2
+    assert np.pi * 30**2 < area < np.pi * 31.5**2
 
 
 @pytest.mark.parametrize(

@@ -23,6 +23,9 @@ DEFAULT_SAMPLES = 100
 #: A mirrored match must cost less than this fraction of the direct one to be used, so a
 #: symmetric drawing (a heart) keeps its left on the video's left.
 MIRROR_GAIN = 0.85
+#: The rotation-invariant match replaces the upright one only when its similarity fit
+#: leaves less than this fraction of the upright one's residual.
+ROTATION_GAIN = 0.5
 
 
 @dataclass
@@ -75,8 +78,10 @@ def transfer_points(
     n_samples : int
         Samples taken evenly along each outline.
     rotation_invariant : bool
-        Shape contexts measured from the contour tangent (see
-        :func:`livesketch.transfer.shape_context.shape_context`).
+        Also try shape contexts measured from the contour tangent (see
+        :func:`livesketch.transfer.shape_context.shape_context`), for a drawing rotated
+        against the video; used when its fit residual is below ``ROTATION_GAIN`` times
+        that of the upright match.
     allow_mirror : bool
         Also match the drawing's mirror image and use it when it matches clearly better
         (mean cost below ``MIRROR_GAIN`` times the direct one): a drawing facing the other
@@ -101,18 +106,14 @@ def transfer_points(
     video = resample_closed(orient(as_closed_contour(video_contour, "video outline")), n_samples)
     outline = as_closed_contour(sketch_contour, "sketch outline")
     flips = [np.array([1.0, 1.0])] + ([np.array([-1.0, 1.0])] if allow_mirror else [])
-    tries = []
-    for flip in flips:
-        # Mirroring x turns a drawing that faces the other way into one that faces the
-        # video's way; its matches are mirrored back afterwards.
-        flipped = orient(outline * flip)
-        match = match_contours(video, resample_closed(flipped, n_samples),
-                               rotation_invariant=rotation_invariant)
-        tries.append((match, flipped, flip))
-    match, flipped, flip = tries[0]
-    if len(tries) > 1 and tries[1][0].cost < MIRROR_GAIN * match.cost:
-        match, flipped, flip = tries[1]
-    matched = _refine_matches(video, flipped, match.index, n_samples) * flip
+    # Upright first: video objects and drawings are usually both upright, and angles
+    # from the x axis tell a circle's top from its bottom where tangent-relative ones
+    # cannot. The rotation-invariant match is used only when it fits clearly better.
+    match, matched, residual = _best_match(video, outline, flips, False, n_samples)
+    if rotation_invariant:
+        alt = _best_match(video, outline, flips, True, n_samples)
+        if alt[2] < ROTATION_GAIN * residual:
+            match, matched, residual = alt
     weights = mean_value_coordinates(video, pts)
     return PointTransfer(
         sketch_points=weights @ matched,
@@ -120,8 +121,35 @@ def transfer_points(
         video_samples=video,
         sketch_samples=matched,
         correspondence=match,
-        similarity=fit_similarity(video, matched, allow_mirror=bool(flip[0] < 0)),
+        similarity=fit_similarity(video, matched, allow_mirror=True),
     )
+
+
+def _best_match(
+    video: np.ndarray, outline: np.ndarray, flips: list[np.ndarray], rotation_invariant: bool,
+    n: int,
+) -> tuple:
+    """Match against the outline (and its mirror image); ``(match, matched, residual)``.
+
+    The mirror is taken when its mean descriptor cost is below ``MIRROR_GAIN`` times the
+    direct one. ``residual`` is the rms distance of the matched points from the fitted
+    similarity image of the video samples, in sketch units.
+    """
+    tries = []
+    for flip in flips:
+        # Mirroring x turns a drawing that faces the other way into one that faces the
+        # video's way; its matches are mirrored back afterwards.
+        flipped = orient(outline * flip)
+        match = match_contours(video, resample_closed(flipped, n),
+                               rotation_invariant=rotation_invariant)
+        tries.append((match, flipped, flip))
+    match, flipped, flip = tries[0]
+    if len(tries) > 1 and tries[1][0].cost < MIRROR_GAIN * match.cost:
+        match, flipped, flip = tries[1]
+    matched = _refine_matches(video, flipped, match.index, n) * flip
+    sim = fit_similarity(video, matched, allow_mirror=True)
+    residual = float(np.sqrt(np.mean(np.sum((sim.apply(video) - matched) ** 2, axis=1))))
+    return match, matched, residual
 
 
 def _refine_matches(

@@ -42,8 +42,8 @@ def sketch_contour(
     closed : list of bool, optional
         Whether each stroke joins its last point to its first.
     dilate : float
-        Strokes are thickened by this fraction of the diagonal, so the outline wraps the
-        ink rather than cutting through it.
+        Strokes are thickened by this fraction of the diagonal before gaps are bridged
+        (and thinned back after), so strokes that nearly touch join.
     close : float
         Gaps up to about this fraction of the diagonal between strokes are bridged
         (morphological closing), so a loosely drawn outline still encloses its inside.
@@ -96,6 +96,11 @@ def sketch_contour(
             "points cannot be placed on it automatically; draw the sketch's outline or "
             "place the points by hand"
         )
+    # Shrink back by the thickening, so the outline hugs the ink's outer edge: the video
+    # outline is the object's edge too, and a margin here would bias the similarity scale.
+    shrunk = cv2.erode(region, _disc(grow_px)) & 1
+    if shrunk.any():
+        region = shrunk
     contours, _ = cv2.findContours(region, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     outline = max(contours, key=cv2.contourArea)[:, 0, :].astype(np.float64)
     return outline / px + origin

@@ -1,0 +1,203 @@
+"""The whole pipeline (``livesketch.pipeline``) and ``livesketch animate`` on tiny inputs."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from livesketch.cli import main
+from livesketch.core.errors import TransferError
+from livesketch.core.model import (
+    Binding,
+    ControlPoint,
+    Keyframe,
+    Motion,
+    Project,
+    Sketch,
+    Stroke,
+    Track,
+    VideoRef,
+)
+from livesketch.pipeline import animation_from_project, fit_canvas, run_pipeline
+
+W, H, T = 160, 120, 8
+STEP = 3.0  # the disc moves 3 px right per frame
+
+
+def disc_frame(t: int) -> np.ndarray:
+    """A textured orange disc sliding right over a textured blue background."""
+    rng = np.random.default_rng(0)
+    img = (np.array([40, 110, 150]) + rng.integers(-25, 26, (H, W, 3))).astype(np.uint8)
+    spots = (np.array([230, 140, 40]) + rng.integers(-60, 61, (61, 61, 3))).clip(0, 255)
+    mask = np.zeros((H, W), np.uint8)
+    cx = int(60 + STEP * t)
+    cv2.circle(mask, (cx, 60), 30, 1, -1)
+    ys, xs = np.nonzero(mask)
+    img[ys, xs] = spots[ys - 30, xs - cx + 30]
+    return img
+
+
+@pytest.fixture
+def clip(tmp_path: Path) -> Path:
+    folder = tmp_path / "clip"
+    folder.mkdir()
+    for t in range(T):
+        cv2.imwrite(str(folder / f"{t:03d}.png"), disc_frame(t)[..., ::-1])
+    return folder
+
+
+POINTS = [(60.0, 60.0), (40.0, 50.0), (80.0, 70.0), (60.0, 38.0)]
+
+
+def write_points(path: Path, points=POINTS) -> Path:
+    path.write_text(json.dumps({"points": [
+        {"id": i, "frame": 0, "x": x, "y": y} for i, (x, y) in enumerate(points)]}))
+    return path
+
+
+def write_sketch(path: Path, radius: float = 60.0) -> Path:
+    path.write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 200 200">'
+        f'<circle cx="100" cy="100" r="{radius}" fill="none" stroke="black" stroke-width="2"/>'
+        '<path d="M 180 20 L 190 30" fill="none" stroke="black" stroke-width="2"/></svg>')
+    return path
+
+
+def write_motion(path: Path, width: int = W, height: int = H, frames: int = T) -> Path:
+    pts = []
+    for i, (x, y) in enumerate(POINTS):
+        track = [[x + STEP * t, y] for t in range(frames)]
+        pts.append({"id": i, "keyframes": {"0": [x, y]}, "track": track,
+                    "visible": [True] * frames, "cost": 0.0})
+    path.write_text(json.dumps({
+        "format": "livesketch.motion", "version": 1,
+        "video": {"path": "clip", "fps": 24.0, "width": width, "height": height,
+                  "frames": frames},
+        "points": pts}))
+    return path
+
+
+def test_animate_with_a_motion_moves_the_drawing_by_the_scaled_displacement(clip, tmp_path):
+    out = tmp_path / "anim.npz"
+    project = tmp_path / "anim.livesketch"
+    code = main(["animate", "--video", str(clip), "--sketch", str(write_sketch(tmp_path / "s.svg")),
+                 "--points", str(write_points(tmp_path / "p.json")),
+                 "--motion", str(write_motion(tmp_path / "m.json")),
+                 "--out", str(out), "--project", str(project)])
+    assert code == 0
+    data = np.load(out)
+    frames = data["frames"]
+    assert frames.shape[0] == T
+    # Disc radius 30 px -> drawn circle radius 60 (61 to the ink's edge): displacements
+    # double.
+    shift = (frames[-1] - frames[0]).mean(axis=0)
+    assert shift[0] == pytest.approx(2.0 * STEP * (T - 1), rel=0.1)
+    assert abs(shift[1]) < 1.0
+    from livesketch.core.project_file import load_project
+
+    saved = load_project(project)
+    assert len(saved.bindings) == len(POINTS)
+    assert saved.motions[0].points[0].track is not None
+
+
+def test_animate_tracks_when_no_motion_is_given(clip, tmp_path):
+    out = tmp_path / "anim.npz"
+    code = main(["animate", "--video", str(clip), "--sketch", str(write_sketch(tmp_path / "s.svg")),
+                 "--points", str(write_points(tmp_path / "p.json")), "--out", str(out)])
+    assert code == 0
+    frames = np.load(out)["frames"]
+    shift = (frames[-1] - frames[0]).mean(axis=0)
+    assert shift[0] == pytest.approx(2.0 * STEP * (T - 1), rel=0.2)
+
+
+def test_motion_file_of_another_video_is_refused_and_nothing_written(clip, tmp_path, capsys):
+    out = tmp_path / "anim.npz"
+    project = tmp_path / "anim.livesketch"
+    code = main(["animate", "--video", str(clip), "--sketch", str(write_sketch(tmp_path / "s.svg")),
+                 "--points", str(write_points(tmp_path / "p.json")),
+                 "--motion", str(write_motion(tmp_path / "m.json", width=854, height=480)),
+                 "--out", str(out), "--project", str(project)])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "854 x 480" in err and "another video" in err
+    assert not out.exists() and not project.exists()
+    assert list(tmp_path.glob("*.part")) == []
+
+
+def test_sketch_without_closed_outline_is_refused(clip, tmp_path, capsys):
+    line = tmp_path / "line.svg"
+    line.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 100">'
+                    '<path d="M 10 50 L 90 50" fill="none" stroke="black"/></svg>')
+    out = tmp_path / "anim.gif"
+    code = main(["animate", "--video", str(clip), "--sketch", str(line),
+                 "--points", str(write_points(tmp_path / "p.json")),
+                 "--motion", str(write_motion(tmp_path / "m.json")), "--out", str(out)])
+    assert code == 2
+    assert "no closed outline" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_points_outside_the_video_are_refused(clip, tmp_path, capsys):
+    out = tmp_path / "anim.npz"
+    code = main(["animate", "--video", str(clip), "--sketch", str(write_sketch(tmp_path / "s.svg")),
+                 "--points", str(write_points(tmp_path / "p.json", [(60, 60), (400, 20)])),
+                 "--out", str(out)])
+    assert code == 2
+    assert "outside" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def model_project(clip: Path) -> Project:
+    ref = VideoRef(str(clip), 24.0, W, H, T)
+    points = [ControlPoint(i, keyframes={0: Keyframe(0, x, y)},
+                           track=Track([[x + STEP * t, y] for t in range(T)], [True] * T))
+              for i, (x, y) in enumerate(POINTS)]
+    t = np.linspace(0, 2 * np.pi, 60, endpoint=False)
+    ring = np.column_stack([100 + 60 * np.cos(t), 100 + 60 * np.sin(t)])
+    sketch = Sketch(200, 200, [Stroke(0, ring, closed=True)])
+    return Project(motions=[Motion(0, ref, points)], sketch=sketch)
+
+
+def test_user_placed_point_keeps_its_place_and_others_are_bound(clip):
+    project = model_project(clip)
+    project.bindings.append(Binding(0, 2, 120.0, 130.0, user_set=True))
+    geometry = animation_from_project(project)
+    assert geometry.n_frames == T
+    b = project.binding(0, 2)
+    assert (b.x, b.y) == (120.0, 130.0)
+    assert all(project.binding(0, i) is not None for i in range(len(POINTS)))
+    # The handle of the user's point starts where the user put it.
+    np.testing.assert_allclose(geometry.handle_targets[0, 2], [120.0, 130.0], atol=1e-9)
+
+
+def test_drawn_video_outline_replaces_grabcut(clip):
+    project = model_project(clip)
+    t = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    outline = np.column_stack([60 + 30 * np.cos(t), 60 + 30 * np.sin(t)])
+    result = run_pipeline(project, video_outlines={0: outline})
+    mt = result.transfers[0]
+    assert mt.video_outline.message.startswith("outline drawn by the user")
+    assert mt.mapping.similarity.scale == pytest.approx(2.0, rel=0.05)
+
+
+def test_fit_canvas_moves_everything_into_view():
+    from livesketch.core.animation import AnimationGeometry
+
+    rest = np.array([[10.0, 10.0], [20.0, 20.0]])
+    frames = np.stack([rest, rest + [-30.0, 0.0]])
+    geo = AnimationGeometry(rest, np.array([0, 2]), frames, 24.0, 50.0, 50.0,
+                            handle_targets=frames.copy())
+    offset = fit_canvas(geo, margin=0.0)
+    np.testing.assert_allclose(offset, [20.0, 0.0])
+    assert geo.frames[..., 0].min() == pytest.approx(0.0)
+    assert geo.width == pytest.approx(70.0) and geo.height == 50.0
+    np.testing.assert_allclose(geo.handle_targets, geo.frames)
+
+
+def test_project_without_motion_is_refused():
+    with pytest.raises(TransferError, match="no video motion"):
+        animation_from_project(Project())
