@@ -11,10 +11,17 @@ Two choices the paper leaves open, decided here:
   that it is on the same scale as ``E_o``, which is a fraction of the frames; with the
   unit-descriptor energies of :class:`~livesketch.tracking.params.TrackerParams` the
   paper's ``beta = 0.25`` then weighs a full collapse like a mediocre match on every frame.
-- Alternatives come from the shortest path with a node penalty on the positions already
-  taken (a few penalty strengths solved in one batch), kept when they satisfy the
-  overlap and cost limits. Keyframe frames, where every trajectory of a point coincides
+- Alternatives are "via-node" paths: the cheapest path forced through a node away from
+  the trajectories already taken (all such costs come from one forward and one backward
+  pass of the dynamic programme), cheapest first, kept when they satisfy the overlap
+  and cost limits. Keyframe frames, where every trajectory of a point coincides
   by construction, do not count as overlap.
+- The overlap limit applies to the ambiguous stretch: from the frame where the point's
+  best track first comes near another member's best track to the end of the clip (T in
+  "T/4" is that stretch's length). Counting the frames before it would rule
+  out exactly the alternatives that matter, those that agree until two look-alikes
+  meet and differ afterwards. A point that never comes near another needs no
+  alternatives.
 """
 
 from __future__ import annotations
@@ -22,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from livesketch.tracking.descriptors import squared_distances
-from livesketch.tracking.shortest_path import shortest_paths
+from livesketch.tracking.shortest_path import ViaNodes
 
 
 def appearance_groups(desc: np.ndarray, threshold: float) -> list[list[int]]:
@@ -86,7 +93,8 @@ def overlap_frames(pos_a: np.ndarray, vis_a: np.ndarray, pos_b: np.ndarray,
 
 def alternative_paths(pos, desc, node_w, keyframes, best_positions,
                       best_visible, best_cost, *, n_paths: int, max_overlap: float,
-                      max_cost_ratio: float, overlap_radius: float, **dp) -> list:
+                      max_cost_ratio: float, overlap_radius: float, start: int = 0,
+                      **dp) -> list:
     """Candidate trajectories of one point: its best path plus limited-overlap alternatives.
 
     Parameters
@@ -99,9 +107,12 @@ def alternative_paths(pos, desc, node_w, keyframes, best_positions,
     n_paths : int
         At most this many trajectories in all.
     max_overlap : float
-        Frames two trajectories may share.
+        Frames two trajectories may share (counted from ``start`` on).
     max_cost_ratio : float
     overlap_radius : float
+    start : int
+        First frame of the ambiguous stretch: before it, alternatives may coincide with
+        the best path (and are not pushed away from it).
     **dp
         ``lambda_d, lambda_u, lambda_o, skip, motion_scale`` of :func:`shortest_paths`.
 
@@ -113,34 +124,32 @@ def alternative_paths(pos, desc, node_w, keyframes, best_positions,
     accepted = [(float(best_cost), best_positions, best_visible)]
     if n_paths <= 1:
         return accepted
-    n_frames, n_cand = node_w.shape
-    strengths = np.array([0.5, 1.0, 2.0, 4.0]) * max(dp["lambda_o"], 0.1)
+    ignore = keyframes.copy()
+    ignore[:start] = True
     limit_cost = max_cost_ratio * max(float(best_cost), 1e-9)
-    for _round in range(2):
-        taken = np.zeros((n_frames, n_cand), bool)
+    via = ViaNodes(pos, desc, node_w, keyframes, **dp)
+    open_nodes = np.isfinite(via.cost) & (via.cost <= limit_cost)
+    open_nodes[:start] = False
+    open_nodes &= ~keyframes[:, None]
+    r2 = overlap_radius**2
+    for _attempt in range(8 * n_paths):
+        far = open_nodes.copy()
         for _, apos, avis in accepted:
-            near = np.sum((pos - apos[:, None, :]) ** 2, axis=-1) < overlap_radius**2
-            taken |= near & avis[:, None]
-        taken &= ~keyframes[:, None]
-        penalty = strengths[:, None, None] * taken[None]
-        b = len(strengths)
-        res = shortest_paths(np.broadcast_to(pos, (b, *pos.shape)),
-                             np.broadcast_to(desc, (b, *desc.shape)),
-                             np.broadcast_to(node_w, (b, *node_w.shape)),
-                             np.broadcast_to(keyframes, (b, n_frames)), penalty=penalty, **dp)
-        added = False
-        for i in range(b):
-            if not np.isfinite(res.cost[i]) or res.cost[i] > limit_cost:
-                continue
-            shared = [overlap_frames(res.positions[i], res.visible[i], apos, avis,
-                                     overlap_radius, keyframes) for _, apos, avis in accepted]
-            if max(shared) > max_overlap:
-                continue
-            accepted.append((float(res.cost[i]), res.positions[i], res.visible[i]))
-            added = True
-            if len(accepted) >= n_paths:
-                return accepted
-        if not added:
+            near = np.sum((pos - apos[:, None, :]) ** 2, axis=-1) < r2
+            far &= ~(near & avis[:, None])
+        if not far.any():
+            break
+        t, k = np.unravel_index(np.argmin(np.where(far, via.cost, np.inf)), far.shape)
+        nodes, positions, visible = via.path(int(t), int(k))
+        # Whatever happens, do not try the nodes of this path again.
+        hit = nodes >= 0
+        open_nodes[np.flatnonzero(hit), nodes[hit]] = False
+        shared = [overlap_frames(positions, visible, apos, avis, overlap_radius, ignore)
+                  for _, apos, avis in accepted]
+        if max(shared) > max_overlap:
+            continue
+        accepted.append((float(via.cost[t, k]), positions, visible))
+        if len(accepted) >= n_paths:
             break
     return accepted
 

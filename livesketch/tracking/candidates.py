@@ -166,30 +166,42 @@ def refine(feat: FrameFeatures, proposals: np.ndarray, owner: np.ndarray,
 
 
 def lk_step(prev: FrameFeatures, nxt: FrameFeatures, points: np.ndarray, window: int,
-            levels: int) -> tuple[np.ndarray, np.ndarray]:
-    """One pyramidal Lucas-Kanade step for many points.
+            levels: int, fb_threshold: float | None = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """One pyramidal Lucas-Kanade step for many points, with a forward-backward check.
 
     Parameters
     ----------
     prev, nxt : FrameFeatures
     points : ndarray, shape (N, 2)
     window, levels : int
+    fb_threshold : float or None
+        A step whose backward flow does not return within this many pixels of the start
+        is rejected: that is how a point being covered (or dragged along by an occluder's
+        edge) shows, and such a step must not become a candidate.
 
     Returns
     -------
     moved : ndarray, shape (N, 2)
     ok : ndarray of bool, shape (N,)
-        False where the flow failed or left the frame.
+        False where the flow failed, was inconsistent or left the frame.
     """
     if len(points) == 0:
         return np.zeros((0, 2)), np.zeros(0, bool)
     pts = np.ascontiguousarray(points, dtype=np.float32).reshape(-1, 1, 2)
+    crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 0.01)
     moved, status, _ = cv2.calcOpticalFlowPyrLK(
         prev.gray, nxt.gray, pts, None, winSize=(window, window), maxLevel=levels,
-        criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 0.01))
+        criteria=crit)
+    ok = status.ravel() == 1
+    if fb_threshold is not None:
+        back, status_b, _ = cv2.calcOpticalFlowPyrLK(
+            nxt.gray, prev.gray, moved, None, winSize=(window, window), maxLevel=levels,
+            criteria=crit)
+        fb = np.linalg.norm((back - pts).reshape(-1, 2), axis=1)
+        ok &= (status_b.ravel() == 1) & (fb <= fb_threshold)
     moved = moved.reshape(-1, 2).astype(np.float64)
     height, width = nxt.shape
-    ok = (status.ravel() == 1) & np.all(np.isfinite(moved), axis=1)
+    ok &= np.all(np.isfinite(moved), axis=1)
     ok &= (moved[:, 0] >= 0) & (moved[:, 0] <= width - 1)
     ok &= (moved[:, 1] >= 0) & (moved[:, 1] <= height - 1)
     return moved, ok

@@ -11,8 +11,12 @@ class TrackerParams:
 
     Units: descriptors are unit length, so the appearance terms ``a`` and ``u`` (squared
     descriptor distances) lie in [0, 2]. The velocity term ``d`` is the squared
-    displacement in units of ``motion_scale`` pixels, so ``lambda_d = 0.1`` means a move of
-    ``motion_scale`` px per frame costs as much as an appearance change of 0.1.
+    displacement in units of ``motion_scale`` pixels, so ``lambda_d = 4`` means a move of
+    ``motion_scale`` px per frame costs as much as an appearance deviation of 4. The
+    defaults weigh continuity (``u``, ``d``) well above the deviation from the keyframes
+    (``a``, weight 1 in Eq. 1): on non-rigid objects ``a`` grows as the object changes,
+    and a lighter continuity term lets the path wander to better-looking but wrong
+    places. A skip costs as much as ~5 frames of ordinary appearance change.
 
     Attributes
     ----------
@@ -22,6 +26,13 @@ class TrackerParams:
     skip : int
         m: an edge may jump up to ``skip`` frames ahead; the frames in between are
         reported occluded.
+    max_appearance : float or None
+        Candidates whose appearance deviation ``min_k a`` exceeds this are not nodes of
+        the graph (unless a frame would stay empty for longer than a skip can jump), so
+        an occluded point is skipped rather than walked over the occluder. Off by default:
+        on real clips the deviation of correct positions from the keyframes grows past any
+        fixed limit as the object turns and deforms (DAVIS goat: 0.95 -> 0.66 of the
+        positions inside the mask with a limit of 0.7).
     max_candidates : int
         Appearance candidates kept per frame and point (the chains of the local tracker
         from each keyframe come on top).
@@ -35,11 +46,17 @@ class TrackerParams:
         appearance candidates, which SIFT distances then rank and refine.
     lk_window, lk_levels : int
         Pyramidal Lucas-Kanade window and levels of the local tracker.
+    lk_fb_threshold : float or None
+        A Lucas-Kanade step whose backward flow misses its start by more than this many
+        pixels is dropped (None keeps every step with a good status).
     group_threshold : float
         Points whose keyframe descriptors are closer than this (squared distance) form an
         ambiguity group.
     overlap_radius : float
         Two tracks closer than this (px) on a frame overlap there (E_o of Eq. 2).
+    ambiguity_radius : float
+        Members of a group whose best tracks come this close (px) get alternative
+        trajectories and a joint selection; others keep their best track.
     beta : float
         Weight of the overlap energy in Eq. 2.
     n_paths : int
@@ -52,18 +69,21 @@ class TrackerParams:
         Memory budget of the per-frame cache (gray frames, pyramids, blurred frames).
     """
 
-    lambda_d: float = 0.1
-    lambda_u: float = 0.5
-    lambda_o: float = 2.0
+    lambda_d: float = 4.0
+    lambda_u: float = 16.0
+    lambda_o: float = 80.0
     skip: int = 10
+    max_appearance: float | None = None
     max_candidates: int = 6
     motion_scale: float | None = None
     search_radius: float | None = None
     template_radius: int = 5
     lk_window: int = 21
     lk_levels: int = 3
+    lk_fb_threshold: float | None = None
     group_threshold: float = 0.5
     overlap_radius: float = 3.0
+    ambiguity_radius: float = 8.0
     beta: float = 0.25
     n_paths: int = 4
     max_overlap_fraction: float = 0.25

@@ -62,8 +62,7 @@ class _Point:
     app_pos: np.ndarray | None = None  # (T, Ka, 2), NaN where empty
     app_desc: np.ndarray | None = None  # (T, Ka, D)
     chains: dict[tuple, _Chain] = field(default_factory=dict)
-    options: list | None = None  # candidate trajectories for ambiguity handling
-    options_version: int = -1
+    best_version: int = -1
     best: TrackResult | None = None
 
 
@@ -311,7 +310,7 @@ class TrackerSession:
             ok = np.zeros(0, bool)
             if carried_pts and prev_feat is not None:
                 moved, ok = cand.lk_step(prev_feat, feat, np.array(carried_pts), p.lk_window,
-                                         p.lk_levels)
+                                         p.lk_levels, p.lk_fb_threshold)
             # Appearance proposals around the chain's prediction (or anywhere).
             prop_pos, prop_owner = [], []
             for i, pid in enumerate(pids):
@@ -454,7 +453,7 @@ class TrackerSession:
         while (t <= end) if step > 0 else (t >= end):
             check()
             feat = self.cache.get(t)
-            moved, ok = cand.lk_step(prev, feat, cur, p.lk_window, p.lk_levels)
+            moved, ok = cand.lk_step(prev, feat, cur, p.lk_window, p.lk_levels, p.lk_fb_threshold)
             if not ok[0]:
                 break
             cur = moved
@@ -491,6 +490,7 @@ class TrackerSession:
         node_w = squared_distances(desc.reshape(-1, DESCRIPTOR_SIZE), q).min(axis=1)
         node_w = node_w.reshape(n_frames, k).astype(np.float64)
         node_w[~valid] = np.inf
+        node_w = _appearance_gate(node_w, self.params.max_appearance, self.params.skip)
         for f, xy in keyframes.items():
             kf[f] = True
             pos[f, 0] = xy
@@ -509,7 +509,7 @@ class TrackerSession:
         p = self.params
         graphs = {pid: self._graph(pid, snapshot[pid]) for pid in group}
         need = [pid for pid in group if self._points[pid].best is None
-                or self._points[pid].options_version != versions[pid]]
+                or self._points[pid].best_version != versions[pid]]
         if need:
             kmax = max(graphs[pid][2].shape[1] for pid in need)
             stacked = [_pad_graph(graphs[pid], kmax) for pid in need]
@@ -520,29 +520,70 @@ class TrackerSession:
             for b, pid in enumerate(need):
                 pt = self._points[pid]
                 pt.best = TrackResult(res.positions[b], res.visible[b], float(res.cost[b]))
-                pt.options = None
-                pt.options_version = versions[pid]
+                pt.best_version = versions[pid]
         if len(group) == 1:
             pt = self._points[group[0]]
             return {group[0]: pt.best}
         options = []
         for pid in group:
             pt = self._points[pid]
-            if pt.options is None:
-                pos, desc, node_w, kf = graphs[pid]
-                pt.options = alternative_paths(
-                    pos, desc, node_w, kf, pt.best.positions, pt.best.visible,
-                    pt.best.cost, n_paths=p.n_paths,
-                    max_overlap=p.max_overlap_fraction * self.n_frames,
-                    max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
-                    **self._dp_args())
-            options.append(pt.options)
+            others = [self._points[q].best for q in group if q != pid]
+            start = _first_encounter(pt.best, others, p.ambiguity_radius)
+            if start is None:
+                options.append([(pt.best.cost, pt.best.positions, pt.best.visible)])
+                continue
+            pos, desc, node_w, kf = graphs[pid]
+            options.append(alternative_paths(
+                pos, desc, node_w, kf, pt.best.positions, pt.best.visible, pt.best.cost,
+                n_paths=p.n_paths,
+                max_overlap=p.max_overlap_fraction * (self.n_frames - start),
+                max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
+                start=start, **self._dp_args()))
         choice = joint_selection(options, self.n_frames, p.beta, p.overlap_radius)
         out = {}
         for pid, opts, c in zip(group, options, choice, strict=True):
             cost, positions, visible = opts[c]
             out[pid] = TrackResult(positions, visible, cost)
         return out
+
+
+def _appearance_gate(node_w: np.ndarray, limit: float | None, skip: int) -> np.ndarray:
+    """Drop candidates that do not look like the point (the paper's candidates have "small
+    appearance deviation"): ``node_w > limit`` becomes no node. A frame left without any
+    candidate can only be skipped, so where more than ``skip - 1`` frames in a row would be
+    left empty (a point that changes appearance for long), their best candidate stays.
+
+    (T, K) -> (T, K)
+    """
+    if limit is None:
+        return node_w
+    gated = np.where(node_w <= limit, node_w, np.inf)
+    empty = ~np.isfinite(gated).any(axis=1)
+    if not empty.any():
+        return gated
+    # Runs of empty frames longer than a skip edge can jump.
+    edges = np.diff(np.concatenate([[0], empty.astype(np.int8), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    rows = np.arange(node_w.shape[0])
+    for a, b in zip(starts, ends, strict=True):
+        if b - a > skip - 1:
+            r = rows[a:b]
+            best = np.argmin(node_w[r], axis=1)
+            gated[r, best] = node_w[r, best]
+    return gated
+
+
+def _first_encounter(track: TrackResult, others: list[TrackResult],
+                     radius: float) -> int | None:
+    """First frame where ``track`` comes within ``radius`` px of another track (hidden
+    stretches included: a look-alike passing behind another is the typical encounter)."""
+    first = None
+    for other in others:
+        near = np.sum((track.positions - other.positions) ** 2, axis=1) < radius * radius
+        hits = np.flatnonzero(near)
+        if len(hits) and (first is None or hits[0] < first):
+            first = int(hits[0])
+    return first
 
 
 def _pad_graph(graph, kmax: int):

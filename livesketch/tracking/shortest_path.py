@@ -43,44 +43,13 @@ class PathResult:
     cost: np.ndarray
 
 
-def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
-                   keyframes: np.ndarray, *, lambda_d: float, lambda_u: float,
-                   lambda_o: float, skip: int, motion_scale: float,
-                   penalty: np.ndarray | None = None) -> PathResult:
-    """Solve Eq. 1 for a batch of candidate graphs.
-
-    Parameters
-    ----------
-    pos : ndarray, shape (B, T, K, 2)
-        Candidate positions ``(x, y)``; padding entries may hold anything finite.
-    desc : ndarray, shape (B, T, K, D)
-        Unit descriptors of the candidates.
-    node_w : ndarray, shape (B, T, K)
-        Node weights ``min_k a(p_t, c_k)``; ``inf`` marks padding (no node).
-    keyframes : ndarray of bool, shape (B, T)
-        Frames that hold a keyframe: they cannot be skipped (their only finite node is
-        the keyframe).
-    lambda_d, lambda_u, lambda_o : float
-        Weights of Eq. 1 and of the skip edges.
-    skip : int
-        m, the longest jump of an edge in frames.
-    motion_scale : float
-        Pixels that make a velocity term of 1.
-    penalty : ndarray, shape (B, T, K), optional
-        Extra node cost used to find alternative paths; not counted in ``cost``.
-
-    Returns
-    -------
-    PathResult
-    """
-    pos = np.asarray(pos, dtype=np.float64)
-    desc = np.asarray(desc, dtype=np.float32)
-    node_w = np.asarray(node_w, dtype=np.float64)
-    keyframes = np.asarray(keyframes, dtype=bool)
-    n_batch, n_frames, n_cand = node_w.shape
+def _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u, lambda_o, skip,
+                    motion_scale):
+    """Cost-to-come (B, T, K) of every node (its own weight included) and back pointers
+    (predecessor frame, node; -1 for a path that starts there)."""
+    n_batch, n_frames, n_cand = weight.shape
     m = max(1, int(skip))
     inv_scale2 = 1.0 / float(motion_scale) ** 2
-    weight = node_w if penalty is None else node_w + penalty
     # The last keyframe strictly before each frame: no edge may jump over it.
     frame_idx = np.arange(n_frames)
     kf_at = np.where(keyframes, frame_idx[None, :], -1)
@@ -120,6 +89,49 @@ def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
         cost[:, t] = np.where(use_start, cost_start[:, t], via_edge)
         back_t[:, t] = np.where(use_start, -1, lo + best // n_cand)
         back_k[:, t] = np.where(use_start, -1, best % n_cand)
+    return cost, back_t, back_k
+
+
+def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
+                   keyframes: np.ndarray, *, lambda_d: float, lambda_u: float,
+                   lambda_o: float, skip: int, motion_scale: float,
+                   penalty: np.ndarray | None = None) -> PathResult:
+    """Solve Eq. 1 for a batch of candidate graphs.
+
+    Parameters
+    ----------
+    pos : ndarray, shape (B, T, K, 2)
+        Candidate positions ``(x, y)``; padding entries may hold anything finite.
+    desc : ndarray, shape (B, T, K, D)
+        Unit descriptors of the candidates.
+    node_w : ndarray, shape (B, T, K)
+        Node weights ``min_k a(p_t, c_k)``; ``inf`` marks padding (no node).
+    keyframes : ndarray of bool, shape (B, T)
+        Frames that hold a keyframe: they cannot be skipped (their only finite node is
+        the keyframe).
+    lambda_d, lambda_u, lambda_o : float
+        Weights of Eq. 1 and of the skip edges.
+    skip : int
+        m, the longest jump of an edge in frames.
+    motion_scale : float
+        Pixels that make a velocity term of 1.
+    penalty : ndarray, shape (B, T, K), optional
+        Extra node cost used to find alternative paths; not counted in ``cost``.
+
+    Returns
+    -------
+    PathResult
+    """
+    pos = np.asarray(pos, dtype=np.float64)
+    desc = np.asarray(desc, dtype=np.float32)
+    node_w = np.asarray(node_w, dtype=np.float64)
+    keyframes = np.asarray(keyframes, dtype=bool)
+    n_batch, n_frames, n_cand = node_w.shape
+    m = max(1, int(skip))
+    weight = node_w if penalty is None else node_w + penalty
+    cost, back_t, back_k = _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u,
+                                           lambda_o, m, motion_scale)
+    frame_idx = np.arange(n_frames)
     # An early end at frame t skips t+1..T-1 (allowed if none of them is a keyframe).
     later_kf = np.flip(np.maximum.accumulate(np.flip(keyframes, axis=1), axis=1), axis=1)
     kf_after = np.concatenate([later_kf[:, 1:], np.zeros((n_batch, 1), bool)], axis=1)
@@ -174,3 +186,58 @@ def interpolate_hidden(positions: np.ndarray, visible: np.ndarray) -> np.ndarray
         for axis in range(2):
             out[b, :, axis] = np.interp(frames, frames[vis], out[b, vis, axis])
     return out
+
+
+class ViaNodes:
+    """Best paths forced through each node, for one candidate graph ("via-node" routes).
+
+    With the cost-to-come of every node from a forward pass and its cost-to-go from the
+    same dynamic programme run backwards in time, the cheapest path through node
+    ``(t, k)`` costs ``cost[t, k]``, for every node at once; :meth:`path` recovers it.
+
+    Parameters
+    ----------
+    pos, desc, node_w, keyframes
+        One problem's arrays, shapes (T, K, 2), (T, K, D), (T, K), (T,).
+    **dp
+        ``lambda_d, lambda_u, lambda_o, skip, motion_scale``.
+
+    Attributes
+    ----------
+    cost : ndarray, shape (T, K)
+        Energy of the best path through each node (``inf`` for padding).
+    """
+
+    def __init__(self, pos, desc, node_w, keyframes, **dp) -> None:
+        self.pos = np.asarray(pos, dtype=np.float64)
+        desc = np.asarray(desc, dtype=np.float32)
+        node_w = np.asarray(node_w, dtype=np.float64)
+        keyframes = np.asarray(keyframes, dtype=bool)
+        fwd = _forward_tables(self.pos[None], desc[None], node_w[None], keyframes[None], **dp)
+        rev = _forward_tables(self.pos[None, ::-1], desc[None, ::-1], node_w[None, ::-1],
+                              keyframes[None, ::-1], **dp)
+        self._fwd = (fwd[1][0], fwd[2][0])
+        self._rev = (rev[1][0], rev[2][0])
+        finite = np.isfinite(node_w)
+        with np.errstate(invalid="ignore"):
+            total = fwd[0][0] + rev[0][0][::-1] - np.where(finite, node_w, 0.0)
+        self.cost = np.where(finite & np.isfinite(total), total, np.inf)
+
+    def path(self, t: int, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Nodes (T,), positions (T, 2) and visibility (T,) of the best path via (t, k)."""
+        n_frames = self.pos.shape[0]
+        nodes = np.full(n_frames, -1, dtype=np.int64)
+        back_t, back_k = self._fwd
+        ft, fk = t, k
+        while ft >= 0:
+            nodes[ft] = fk
+            ft, fk = int(back_t[ft, fk]), int(back_k[ft, fk])
+        back_t, back_k = self._rev
+        rt, rk = n_frames - 1 - t, k
+        while rt >= 0:
+            nodes[n_frames - 1 - rt] = rk
+            rt, rk = int(back_t[rt, rk]), int(back_k[rt, rk])
+        visible = nodes >= 0
+        chosen = self.pos[np.arange(n_frames), np.maximum(nodes, 0)]
+        positions = interpolate_hidden(chosen[None], visible[None])[0]
+        return nodes, positions, visible

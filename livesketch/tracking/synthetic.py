@@ -33,6 +33,17 @@ def _photo(name: str, width: int, height: int) -> np.ndarray:
     return cv2.resize(img[..., :3], (width, height), interpolation=cv2.INTER_AREA)
 
 
+def _busiest_patch(image: np.ndarray, size: int) -> np.ndarray:
+    """The ``size`` x ``size`` crop with the most gradient energy (a well-textured part)."""
+    gray = cv2.cvtColor(image.astype(np.float32), cv2.COLOR_RGB2GRAY)
+    energy = cv2.Sobel(gray, cv2.CV_32F, 1, 0) ** 2 + cv2.Sobel(gray, cv2.CV_32F, 0, 1) ** 2
+    box = cv2.boxFilter(energy, -1, (size, size), normalize=False)
+    h = size // 2
+    box = box[h:-h, h:-h]
+    y, x = np.unravel_index(np.argmax(box), box.shape)
+    return image[y:y + size, x:x + size].copy()
+
+
 def _inverse_warp(t: int, n_frames: int, center0, velocity, amp: float, wave: float):
     """dst -> src map of the object at frame t (translation + a travelling sine wave)."""
     phase = 2 * np.pi * t / max(n_frames, 1)
@@ -53,27 +64,31 @@ def object_clip(width: int = 192, height: int = 144, n_frames: int = 36, n_point
     """A deforming textured object over a photo, with an occluder and crossing look-alikes.
 
     The occluder (a flat gray bar) sweeps across the object's upper half and hides the
-    points under it for several frames. The look-alikes are two discs with the same
+    points under it for about 7 frames. The look-alikes cross above it (y = 0.2 H), in
+    the background, so the bar never covers them. The look-alikes are two discs with the same
     texture (one slightly marked) on crossing straight paths; the second passes in front.
     """
     rng = np.random.default_rng(seed)
     background = _photo("coffee", width, height).astype(np.float32)
-    texture = _photo("chelsea", 256, 256).astype(np.float32)
+    texture = _photo("astronaut", 256, 256).astype(np.float32)
     obj_r = 0.28 * min(width, height)
     center0 = np.array([0.35 * width, 0.5 * height])
     velocity = np.array([0.25 * width / n_frames, 0.0])
-    amp, wave = 0.04 * obj_r, 2 * np.pi / obj_r
+    amp, wave = 0.03 * obj_r, 2 * np.pi / obj_r
     # Query points spread over the object (object coordinates, then their frame-0 image).
     ang = rng.uniform(0, 2 * np.pi, n_points)
     rad = obj_r * np.sqrt(rng.uniform(0.05, 0.6, n_points))
     obj_pts = np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
     ys, xs = np.mgrid[0:height, 0:width].astype(np.float32)
     frames, tracks, visible = [], [], []
-    la_tex = texture[40:40 + 32, 150:150 + 32]
-    la_r = 8.0
+    la_tex = _busiest_patch(texture, 32)
+    la_r = 8.0 * max(1.0, min(width, height) / 144.0)
     la_start = np.array([[0.55 * width, 0.2 * height], [0.9 * width, 0.2 * height]])
     la_end = np.array([[0.9 * width, 0.2 * height], [0.55 * width, 0.2 * height]])
-    bar_w = 0.09 * width
+    bar_w = 0.1 * width
+    # The bar covers a point for about 7 frames while it sweeps over the object.
+    bar_speed = (bar_w + 8.0) / 7.0
+    bar_x0 = center0[0] - obj_r - bar_w - 0.2 * n_frames * bar_speed
     for t in range(n_frames):
         inv = _inverse_warp(t, n_frames, center0, velocity, amp, wave)
         su, sv = inv(xs, ys)
@@ -89,12 +104,13 @@ def object_clip(width: int = 192, height: int = 144, n_frames: int = 36, n_point
             pts = pts + (obj_pts - np.column_stack([su_p, sv_p]))
         vis = np.ones(len(pts), bool)
         if occluder:
-            # A bar moving left to right over the object's upper half during the middle.
-            bx = (t - 0.3 * n_frames) / (0.4 * n_frames) * width
-            top, bottom = 0.0, center0[1]
+            # A flat bar sweeping left to right over the object's upper half.
+            bx = bar_x0 + bar_speed * t
+            top, bottom = 0.3 * height, center0[1]
             cover = (xs > bx) & (xs < bx + bar_w) & (ys > top) & (ys < bottom)
             img = np.where(cover[..., None], 90.0, img)
-            vis &= ~((pts[:, 0] > bx - 4) & (pts[:, 0] < bx + bar_w + 4) & (pts[:, 1] < bottom))
+            vis &= ~((pts[:, 0] > bx - 4) & (pts[:, 0] < bx + bar_w + 4)
+                     & (pts[:, 1] > top - 4) & (pts[:, 1] < bottom + 4))
         all_pts = [pts]
         all_vis = [vis]
         if lookalikes:
@@ -108,8 +124,9 @@ def object_clip(width: int = 192, height: int = 144, n_frames: int = 36, n_point
                                   (v + 16).astype(np.float32), cv2.INTER_LINEAR,
                                   borderMode=cv2.BORDER_REFLECT)
                 if k == 1:
+                    # Look-alike, not identical: the same texture with a dark mark.
                     patch = patch.copy()
-                    patch[..., 0] = np.clip(patch[..., 0] + 60, 0, 255)  # a reddish tint
+                    patch[16 - 5:16 - 1, 16 + 1:16 + 5] *= 0.3
                 img = np.where(disc[..., None], patch, img)
             la_vis = np.array([np.linalg.norm(cs[0] - cs[1]) > 2 * la_r - 4, True])
             all_pts.append(cs)

@@ -1,0 +1,335 @@
+"""Tracking quality, interaction cost, speed and memory: ours beside OpenCV's KLT.
+
+KLT is ``cv2.calcOpticalFlowPyrLK`` frame to frame (winSize 21, maxLevel 3) on the same
+points; a point is reported visible where its flow status is 1. In one run:
+
+- synthetic clips with exact ground truth (``livesketch.tracking.synthetic``): a
+  deforming textured object over a scikit-image photo, a bar occluding points for about
+  7 frames, two look-alike discs crossing. TAP-Vid metrics (query frame excluded):
+  ``delta_avg`` (mean over 1, 2, 4, 8, 16 px of the fraction of visible ground-truth
+  positions within the threshold), median error over visible frames, occlusion accuracy;
+  and whether the look-alikes swap or collapse;
+- real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
+  ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
+  tracked positions inside the mask dilated by 5 px;
+- an oracle user on a 150-frame synthetic clip: while a visible frame is more than 4 px
+  off, drag the worst frame of the worst point to the ground truth and re-solve; edits
+  per point per 100 frames, and the re-solve time per edit (KLT has no edit: its
+  "edits" column restarts KLT from the corrected frame, the usual manual workaround);
+- seconds per frame for 20 points at 854x480, cold (new session) and warm (every point
+  re-solved from the session's caches);
+- peak RSS tracking 10 points through a 1000-frame 1080p video generated on the fly
+  (run in a child process so the figure is its own).
+
+Run: ``python benchmarks/bench_tracking.py [--quick]``. BLAS is pinned to one thread: on
+this shared 2-core machine multithreaded OpenBLAS slows the many small products down.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
+
+from livesketch.io.video import ArrayVideo, open_video  # noqa: E402
+from livesketch.tracking import TrackerSession  # noqa: E402
+from livesketch.tracking.synthetic import object_clip  # noqa: E402
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+DAVIS = ("blackswan", "goat", "kite-surf", "dance-twirl", "libby")
+THRESHOLDS = (1, 2, 4, 8, 16)
+
+
+# ------------------------------------------------------------------ the two trackers
+def run_ours(video, queries, params=None):
+    """Track points given on frame 0; returns tracks (T, P, 2), visible (T, P), seconds."""
+    t0 = time.perf_counter()
+    s = TrackerSession(video, params)
+    for i, q in enumerate(queries):
+        s.add_point(i, {0: (float(q[0]), float(q[1]))})
+    res = s.solve()
+    dt = time.perf_counter() - t0
+    tracks = np.stack([res[i].positions for i in range(len(queries))], axis=1)
+    vis = np.stack([res[i].visible for i in range(len(queries))], axis=1)
+    return tracks, vis, dt, s
+
+
+def run_klt(video, queries, start=0, start_pts=None):
+    t0 = time.perf_counter()
+    n = len(video)
+    pts = np.asarray(queries if start_pts is None else start_pts, np.float32).reshape(-1, 1, 2)
+    tracks = np.zeros((n, len(pts), 2))
+    vis = np.zeros((n, len(pts)), bool)
+    tracks[start] = pts[:, 0]
+    vis[start] = True
+    prev = cv2.cvtColor(np.ascontiguousarray(video.frame(start)), cv2.COLOR_RGB2GRAY)
+    alive = np.ones(len(pts), bool)
+    for t in range(start + 1, n):
+        cur = cv2.cvtColor(np.ascontiguousarray(video.frame(t)), cv2.COLOR_RGB2GRAY)
+        nxt, st, _ = cv2.calcOpticalFlowPyrLK(prev, cur, pts, None, winSize=(21, 21),
+                                              maxLevel=3)
+        alive &= st.ravel() == 1
+        pts = np.where(alive[:, None, None], nxt, pts)
+        tracks[t] = pts[:, 0]
+        vis[t] = alive
+        prev = cur
+    return tracks, vis, time.perf_counter() - t0
+
+
+# ------------------------------------------------------------------ metrics
+def tapvid(pred, pred_vis, gt, gt_vis):
+    """delta_avg, median error, occlusion accuracy (query frame 0 excluded)."""
+    err = np.linalg.norm(pred[1:] - gt[1:], axis=-1)
+    gv = gt_vis[1:]
+    deltas = [np.mean(err[gv] < th) for th in THRESHOLDS]
+    oa = np.mean(pred_vis[1:] == gv)
+    return float(np.mean(deltas)), float(np.median(err[gv])), float(oa)
+
+
+def lookalike_outcome(pred, pred_vis, gt, pair):
+    a, b = pair
+    gap = np.linalg.norm(pred[:, a] - pred[:, b], axis=-1)
+    both = pred_vis[:, a] & pred_vis[:, b]
+    collapse = bool(np.any(gap[both] < 3.0))
+    end_a = np.linalg.norm(pred[-1, a] - gt[-1, a])
+    end_b = np.linalg.norm(pred[-1, b] - gt[-1, b])
+    swap_a = np.linalg.norm(pred[-1, a] - gt[-1, b])
+    swap = bool(swap_a < end_a and end_b > 8.0)
+    return ("collapse" if collapse else "") + ("swap" if swap else "") or "ok"
+
+
+# ------------------------------------------------------------------ sections
+def synthetic_section(rows, quick):
+    size = (320, 240) if not quick else (192, 144)
+    n_frames = 60 if not quick else 36
+    sc = object_clip(*size, n_frames=n_frames, n_points=12, seed=1)
+    video = ArrayVideo(sc.frames)
+    q = sc.tracks[0]
+    ours, ovis, _, _ = run_ours(video, q)
+    klt, kvis, _ = run_klt(video, q)
+    o = tapvid(ours, ovis, sc.tracks, sc.visible)
+    k = tapvid(klt, kvis, sc.tracks, sc.visible)
+    label = f"synthetic {size[0]}x{size[1]}x{n_frames}, {len(q)} pts"
+    rows.append((label, "delta_avg (>= 0.90, >= KLT + 0.30)", o[0], k[0],
+                 o[0] >= 0.90 and o[0] >= k[0] + 0.30))
+    rows.append((label, "median error px", o[1], k[1], None))
+    rows.append((label, "occlusion accuracy", o[2], k[2], None))
+    rows.append((label, "look-alikes (never swap/collapse)",
+                 lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike),
+                 lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike),
+                 lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike) == "ok"))
+
+
+def _mask(clip, k):
+    m = cv2.imread(str(DATA / "masks" / clip / f"{k:05d}.png"), cv2.IMREAD_GRAYSCALE)
+    return m > 0
+
+
+def davis_section(rows, quick):
+    clips = DAVIS[:2] if quick else DAVIS
+    tot_o = tot_k = 0.0
+    n_o = n_k = 0
+    per = []
+    for clip in clips:
+        path = DATA / "videos" / f"{clip}.mp4"
+        if not path.exists():
+            continue
+        video = open_video(path)
+        m0 = _mask(clip, 0)
+        inner = cv2.erode(m0.astype(np.uint8), np.ones((17, 17), np.uint8))
+        gray = cv2.cvtColor(np.ascontiguousarray(video.frame(0)), cv2.COLOR_RGB2GRAY)
+        q = cv2.goodFeaturesToTrack(gray, 20, 0.01, 10, mask=inner).reshape(-1, 2)
+        ours, ovis, _, _ = run_ours(video, q)
+        klt, kvis, _ = run_klt(video, q)
+        n = len(video)
+        n_masks = len(list((DATA / "masks" / clip).glob("*.png")))
+        counts = []
+        for pred, vis in ((ours, ovis), (klt, kvis)):
+            inside = total = 0
+            for t in range(1, min(n, n_masks)):
+                dil = cv2.dilate(_mask(clip, t).astype(np.uint8), np.ones((11, 11), np.uint8))
+                p = np.rint(pred[t][vis[t]]).astype(int)
+                p[:, 0] = np.clip(p[:, 0], 0, dil.shape[1] - 1)
+                p[:, 1] = np.clip(p[:, 1], 0, dil.shape[0] - 1)
+                inside += int(dil[p[:, 1], p[:, 0]].sum())
+                total += len(p)
+            counts.append((inside, total))
+        per.append(f"{clip} {counts[0][0] / max(counts[0][1], 1):.3f}/"
+                   f"{counts[1][0] / max(counts[1][1], 1):.3f}")
+        tot_o += counts[0][0]
+        n_o += counts[0][1]
+        tot_k += counts[1][0]
+        n_k += counts[1][1]
+        video.close()
+    if n_o:
+        rows.append((f"DAVIS {len(per)} clips, 20 pts", "visible inside dilated mask (>= 0.95)",
+                     tot_o / n_o, tot_k / n_k, tot_o / n_o >= 0.95))
+        print("per clip (ours/KLT): " + ", ".join(per))
+    else:
+        rows.append(("DAVIS", "clips absent", float("nan"), float("nan"), None))
+
+
+def oracle_section(rows, quick):
+    n_frames = 150 if not quick else 60
+    sc = object_clip(854, 480, n_frames=n_frames, n_points=8, seed=2)
+    video = ArrayVideo(sc.frames)
+    q = sc.tracks[0]
+    _, _, _, session = run_ours(video, q)
+    edits = 0
+    times = []
+    limit = 10 * len(q) * n_frames // 100 + 10
+    while edits < limit:
+        worst = (0.0, None, None)
+        for i in range(len(q)):
+            tr = session.track(i)
+            err = np.linalg.norm(tr.positions - sc.tracks[:, i], axis=1)
+            err[~sc.visible[:, i]] = 0.0
+            f = int(np.argmax(err))
+            if err[f] > worst[0]:
+                worst = (float(err[f]), i, f)
+        if worst[0] <= 4.0:
+            break
+        _, i, f = worst
+        session.set_keyframe(i, f, *map(float, sc.tracks[f, i]))
+        t0 = time.perf_counter()
+        session.solve()
+        times.append(time.perf_counter() - t0)
+        edits += 1
+    per100 = edits / len(q) / n_frames * 100
+    # KLT: restart from each corrected frame (forward only), same oracle.
+    k_edits = 0
+    klt, kvis, _ = run_klt(video, q)
+    while k_edits < limit:
+        err = np.linalg.norm(klt - sc.tracks, axis=-1)
+        err[~sc.visible] = 0.0
+        f, i = np.unravel_index(np.argmax(err), err.shape)
+        if err[f, i] <= 4.0:
+            break
+        sub, _, _ = run_klt(video, None, start=int(f), start_pts=sc.tracks[f, i][None])
+        klt[f:, i] = sub[f:, 0]
+        k_edits += 1
+    k_per100 = k_edits / len(q) / n_frames * 100
+    label = f"oracle 854x480x{n_frames}, {len(q)} pts"
+    rows.append((label, "edits / point / 100 frames (<= 2)", per100, k_per100, per100 <= 2.0))
+    if times:
+        rows.append((label, "re-solve per edit, median s (<= 0.1)", float(np.median(times)),
+                     float("nan"), float(np.median(times)) <= 0.1))
+        rows.append((label, "re-solve per edit, max s", float(np.max(times)), float("nan"),
+                     None))
+
+
+def speed_section(rows, quick):
+    n_frames = 150 if not quick else 40
+    sc = object_clip(854, 480, n_frames=n_frames, n_points=18, seed=3)
+    video = ArrayVideo(sc.frames)
+    q = sc.tracks[0][:20]
+    _, _, cold, session = run_ours(video, q)
+    for pt in session._points.values():
+        pt.best = None
+    session._dirty.update(session.point_ids)
+    t0 = time.perf_counter()
+    session.solve()
+    warm = time.perf_counter() - t0
+    _, _, k = run_klt(video, q)
+    label = f"speed 854x480x{n_frames}, {len(q)} pts"
+    rows.append((label, "cold s / frame (<= 0.050)", cold / n_frames, k / n_frames,
+                 cold / n_frames <= 0.050))
+    rows.append((label, "warm s / frame", warm / n_frames, k / n_frames, None))
+
+
+class GeneratedVideo:
+    """A 1080p video whose frames are made on demand (a photo drifting), never stored."""
+
+    def __init__(self, n_frames=1000, width=1920, height=1080):
+        from skimage import data
+
+        self.n_frames, self.width, self.height, self.fps = n_frames, width, height, 24.0
+        self._base = cv2.resize(data.astronaut(), (width + 200, height + 200))
+
+    def __len__(self):
+        return self.n_frames
+
+    def frame(self, k):
+        dx = 100 + 60 * np.sin(k / 50.0)
+        dy = 100 + 40 * np.cos(k / 70.0)
+        m = np.float32([[1, 0, -dx], [0, 1, -dy]])
+        return cv2.warpAffine(self._base, m, (self.width, self.height))
+
+
+def memory_child(n_frames):
+    import resource
+
+    video = GeneratedVideo(n_frames)
+    rng = np.random.default_rng(0)
+    q = np.column_stack([rng.uniform(300, 1600, 10), rng.uniform(200, 880, 10)])
+    t0 = time.perf_counter()
+    run_ours(video, q)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    print(json.dumps({"peak_mb": peak, "seconds": time.perf_counter() - t0}))
+
+
+def memory_section(rows, quick):
+    n_frames = 1000 if not quick else 100
+    out = subprocess.run([sys.executable, __file__, "--memory-child", str(n_frames)],
+                         capture_output=True, text=True, check=True)
+    res = json.loads(out.stdout.strip().splitlines()[-1])
+    rows.append((f"memory 1920x1080x{n_frames}, 10 pts", "peak RSS MB (<= 1536)",
+                 res["peak_mb"], float("nan"), res["peak_mb"] <= 1536))
+    rows.append((f"memory 1920x1080x{n_frames}, 10 pts", "seconds / frame",
+                 res["seconds"] / n_frames, float("nan"), None))
+
+
+def _fmt(v):
+    if isinstance(v, str):
+        return v
+    if v != v:
+        return "-"
+    return f"{v:.3f}"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="smaller inputs, for a smoke run")
+    ap.add_argument("--only", help="comma-separated sections: synthetic,davis,oracle,speed,memory")
+    ap.add_argument("--memory-child", type=int, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.memory_child:
+        memory_child(args.memory_child)
+        return 0
+    sections = {"synthetic": synthetic_section, "davis": davis_section,
+                "oracle": oracle_section, "speed": speed_section, "memory": memory_section}
+    wanted = args.only.split(",") if args.only else list(sections)
+    rows = []
+    t0 = time.perf_counter()
+    for name in wanted:
+        s0 = time.perf_counter()
+        sections[name](rows, args.quick)
+        print(f"[{name} took {time.perf_counter() - s0:.1f} s]", file=sys.stderr)
+    header = ("input", "measure (bar)", "ours", "KLT", "ours/KLT", "bar")
+    lines = []
+    for label, what, ours, klt, ok in rows:
+        ratio = "-"
+        if isinstance(ours, float) and isinstance(klt, float) and klt == klt and klt != 0:
+            ratio = f"{ours / klt:.2f}"
+        bar = "" if ok is None else ("met" if ok else "MISSED")
+        lines.append((label, what, _fmt(ours), _fmt(klt), ratio, bar))
+    widths = [max(len(str(r[c])) for r in [header, *lines]) for c in range(6)]
+    for r in [header, tuple("-" * w for w in widths), *lines]:
+        print(" | ".join(str(v).ljust(w) for v, w in zip(r, widths, strict=True)))
+    print(f"total {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
