@@ -1,6 +1,6 @@
 """Run the app on a virtual display, do a session with real X input, take screenshots.
 
-Starts Xvfb, opens ``livesketch --example`` in it with fresh settings, and with xdotool
+Starts Xvfb, runs ``python -m livesketch --example`` in it with fresh settings, and with xdotool
 (real X events through the X server: pointer motion, button presses, key strokes) adds
 four control points, tracks, steps to a later frame, drags a point while the new trail
 is previewed, undoes, redoes and saves through the Save As dialog. Three screenshots:
@@ -110,11 +110,15 @@ class Session:
         img = self.grab().astype(int)
         x0, y0, x1, y1 = region
         part = img[y0:y1, x0:x1]
-        near = np.abs(part - np.array(rgb)).sum(axis=2) < 40
-        ys, xs = np.nonzero(near)
-        if len(xs) < 20:
+        near = (np.abs(part - np.array(rgb)).sum(axis=2) < 40).astype(np.float32)
+        if near.sum() < 20:
             return None
-        return int(np.median(xs)) + x0, int(np.median(ys)) + y0
+        # The filled disc is where that colour is densest (its trail is thin).
+        from scipy.ndimage import uniform_filter
+
+        density = uniform_filter(near, size=13)
+        y, x = np.unravel_index(int(np.argmax(density)), density.shape)
+        return int(x) + x0, int(y) + y0
 
 
 def main() -> int:
@@ -142,8 +146,8 @@ def main() -> int:
             if Path(f"/tmp/.X11-unix/X{display}").exists():
                 break
             time.sleep(0.05)
-        app = subprocess.Popen([sys.executable, "-c", "import sys; from livesketch.ui.app "
-                                "import run_app; sys.exit(run_app(example=True))"],
+        # The user's own command: ``livesketch --example``.
+        app = subprocess.Popen([sys.executable, "-m", "livesketch", "--example"],
                                env=env, cwd=str(home))
         s = Session(env, out)
         for _ in range(300):

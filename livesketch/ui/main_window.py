@@ -149,8 +149,9 @@ class MainWindow(QMainWindow):
         return box
 
     def toggle_maximise(self, index: int) -> None:
-        other = self.splitter.sizes()[1 - index]
-        self.maximise_pane(None if other == 0 else index)
+        sizes = self.splitter.sizes()
+        alone = sizes[index] > 0 and sizes[1 - index] == 0
+        self.maximise_pane(None if alone else index)
 
     def _build_status_bar(self) -> None:
         bar = self.statusBar()
@@ -450,7 +451,8 @@ class MainWindow(QMainWindow):
     def _show_maximise_state(self, *_args) -> None:
         sizes = self.splitter.sizes()
         for i, button in enumerate(self.maximise_buttons):
-            button.setText("Show Both" if sizes[1 - i] == 0 else "Maximise")
+            alone = sizes[i] > 0 and sizes[1 - i] == 0
+            button.setText("Show Both" if alone else "Maximise")
 
     def rebuild_recent_menu(self) -> None:
         self.recent_menu.clear()

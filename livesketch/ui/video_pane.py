@@ -230,7 +230,7 @@ class VideoPane(Canvas):
         if not text:
             return
         metrics = painter.fontMetrics()
-        width = min(self.width() - 16, metrics.horizontalAdvance(text) + 20)
+        width = min(self.width() - 16, metrics.horizontalAdvance(text) + 28)
         box = QRectF(8, self.height() - metrics.height() - 18, width, metrics.height() + 10)
         painter.setPen(Qt.PenStyle.NoPen)
         painter.setBrush(QColor(0, 0, 0, 150))
@@ -239,7 +239,7 @@ class VideoPane(Canvas):
         painter.drawText(box.adjusted(10, 0, -10, 0),
                          Qt.AlignmentFlag.AlignVCenter | Qt.AlignmentFlag.AlignLeft,
                          metrics.elidedText(text, Qt.TextElideMode.ElideRight,
-                                            int(width) - 20))
+                                            int(width) - 22))
 
     def _draw_point(self, painter: QPainter, point: ControlPoint, at: QPointF,
                     state: str) -> None:
