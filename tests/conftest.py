@@ -25,3 +25,13 @@ def shared_data_or_skip(*parts: str) -> Path:
 @pytest.fixture
 def shared_data() -> Path:
     return shared_data_or_skip()
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _widgets_application_before_any_render(qapp):
+    """Create the QApplication before any test renders a frame.
+
+    Qt allows one application object per process; if a batch export created the
+    renderer's QGuiApplication first, a later widget test would abort the whole run.
+    """
+    return qapp

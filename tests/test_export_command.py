@@ -68,14 +68,6 @@ def test_missing_input_says_so(tmp_path, capsys):
     assert "does not exist" in capsys.readouterr().err
 
 
-def test_project_input_needs_the_pipeline(tmp_path, monkeypatch):
-    project = tmp_path / "bird.livesketch"
-    project.write_text("{}")
-    monkeypatch.setitem(sys.modules, "livesketch.pipeline", None)  # not installed
-    with pytest.raises(ExportError, match="needs the animation pipeline"):
-        load_animation_input(project)
-
-
 def test_project_input_goes_through_the_pipeline(tmp_path, monkeypatch):
     project = tmp_path / "bird.livesketch"
     project.write_text("{}")

@@ -78,23 +78,14 @@ def load_animation_input(path: str | os.PathLike[str]):
         raise ExportError(f"cannot export {p}: the file does not exist")
     ending = p.suffix.lower()
     if ending == ".npz":
-        try:
-            from livesketch.io.geometry_npz import load_npz
-        except ImportError:
-            raise ExportError(
-                f"cannot read {p}: the geometry file module (livesketch.io.geometry_npz) is "
-                "not part of this installation"
-            ) from None
-        return load_npz(p)
+        from livesketch.core.animation import fit_canvas
+        from livesketch.io.geometry_npz import load_npz
+
+        # a geometry file carries no canvas: make one that holds every frame
+        return fit_canvas(load_npz(p))[0]
     if ending == ".livesketch":
-        try:
-            from livesketch.pipeline import animation_from_project
-        except ImportError:
-            raise ExportError(
-                f"cannot export the project {p}: exporting a project needs the animation "
-                "pipeline (livesketch.pipeline), which this installation does not have yet; "
-                "export a geometry file (.npz from 'livesketch deform') instead"
-            ) from None
+        from livesketch.pipeline import animation_from_project
+
         return animation_from_project(p)
     raise ExportError(
         f"cannot export {p}: INPUT must be a geometry file (.npz) or a project (.livesketch)"

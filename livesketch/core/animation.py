@@ -79,3 +79,62 @@ class AnimationGeometry:
         a, b = int(self.stroke_offsets[s]), int(self.stroke_offsets[s + 1])
         src = self.rest_points if frame is None else self.frames[frame]
         return src[a:b]
+
+
+def fit_canvas(
+    geometry: AnimationGeometry, margin: float | None = None
+) -> tuple[AnimationGeometry, np.ndarray]:
+    """Grow the canvas so every frame of the animation is inside it.
+
+    A drawing that swims, flies or jumps leaves its sketch's canvas; exports would cut
+    it off. The new canvas is the union of the old one, ``[0, width] x [0, height]``,
+    and the bounding box of all stroke points on all frames (grown by half the widest
+    stroke plus ``margin``). Every coordinate is shifted so the canvas starts at (0, 0)
+    again. A geometry that already fits comes back unchanged (the same object) with a
+    zero offset.
+
+    Parameters
+    ----------
+    geometry : AnimationGeometry
+    margin : float, optional
+        Extra room around the animation, in sketch units; defaults to 2 % of the
+        larger canvas side.
+
+    Returns
+    -------
+    fitted : AnimationGeometry
+    offset : ndarray, shape (2,)
+        What was added to every coordinate (to place the UI's overlays the same way).
+    """
+    if margin is None:
+        margin = 0.02 * max(geometry.width, geometry.height)
+    pts = geometry.frames.reshape(-1, 2) if geometry.frames.size else geometry.rest_points
+    if pts.size == 0:
+        return geometry, np.zeros(2)
+    pad = margin + 0.5 * float(np.max(geometry.widths, initial=0.0))
+    lo = np.minimum(pts.min(axis=0) - pad, 0.0)
+    hi = np.maximum(pts.max(axis=0) + pad, (geometry.width, geometry.height))
+    if np.all(lo >= 0.0) and hi[0] <= geometry.width and hi[1] <= geometry.height:
+        return geometry, np.zeros(2)
+    shift = -lo
+
+    def moved(a: np.ndarray) -> np.ndarray:
+        return a + shift if a.size else a
+
+    fitted = AnimationGeometry(
+        rest_points=moved(geometry.rest_points),
+        stroke_offsets=geometry.stroke_offsets,
+        frames=moved(geometry.frames),
+        fps=geometry.fps,
+        width=float(hi[0] - lo[0]),
+        height=float(hi[1] - lo[1]),
+        colors=list(geometry.colors),
+        widths=geometry.widths,
+        closed=geometry.closed,
+        mesh_vertices=moved(geometry.mesh_vertices),
+        mesh_triangles=geometry.mesh_triangles,
+        mesh_frames=moved(geometry.mesh_frames),
+        handle_vertices=geometry.handle_vertices,
+        handle_targets=moved(geometry.handle_targets),
+    )
+    return fitted, shift

@@ -92,10 +92,6 @@ def save_npz(geometry: AnimationGeometry, path: str | os.PathLike[str]) -> Path:
             np.savez_compressed(fh, **arrays)
             fh.flush()
             os.fsync(fh.fileno())
-        # the temporary file is private (0600); give the result the user's usual mode
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
     return Path(path)
 
 

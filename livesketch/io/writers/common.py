@@ -64,15 +64,6 @@ def report(progress: Progress, done: int, total: int) -> None:
         progress(done, total)
 
 
-def _read_umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-_UMASK = _read_umask()  # read once at import: os.umask is process-wide
-
-
 def open_output(path: Path) -> BinaryIO:
     """Open a writer's (temporary) output file; tests swap this to simulate a full disk."""
     return open(path, "wb")
@@ -86,8 +77,6 @@ def output_file(path: Path) -> Iterator[BinaryIO]:
         yield fh
         fh.flush()
         with contextlib.suppress(OSError, AttributeError, ValueError):
-            # Temporary files are created private (0600); exports are ordinary files.
-            os.fchmod(fh.fileno(), 0o666 & ~_UMASK)
             os.fsync(fh.fileno())
     finally:
         with contextlib.suppress(OSError):
