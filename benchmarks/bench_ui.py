@@ -125,9 +125,49 @@ def tracking_stalls(app, tmp: Path) -> tuple[float, float, float, float, int, in
     spin_for(app, 0.05)
     naive = probe.stop()
     n_points, n_frames = len(motion.points), window.video.n_frames
+    edit = drag_latency(app, window, mirror)
     window.undo_stack.setClean()
     window.close()
-    return ours, naive, ours_s, done["s"], n_points, n_frames
+    return ours, naive, ours_s, done["s"], n_points, n_frames, edit
+
+
+def drag_latency(app, window, mirror) -> dict[str, float]:
+    """A drag on a later frame: how soon the previewed trail shows while the button is
+    down, how soon the re-solved track lands after the drop, and the UI stall meanwhile;
+    beside the same re-solve run on the UI thread."""
+    from PySide6.QtCore import QPoint
+    from PySide6.QtTest import QTest
+
+    pane = window.video_pane
+    motion = window.document.project.motions[0]
+    point = motion.points[0]
+    frame = 40
+    window.cursor.set(frame)
+    spin_for(app, 0.2)
+    x, y = point.track.positions[frame]
+    start = pane.to_widget(x, y).toPoint()
+    probe = Probe()
+    probe.start()
+    QTest.mousePress(pane, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, start)
+    t0 = time.perf_counter()
+    for i in range(1, 7):
+        QTest.mouseMove(pane, start + QPoint(2 * i, -i))
+    spin_until(app, lambda: point.id in pane.preview_tracks, timeout=60)
+    preview = time.perf_counter() - t0
+    QTest.mouseRelease(pane, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier,
+                       start + QPoint(12, -6))
+    t1 = time.perf_counter()
+    spin_until(app, lambda: not window.workflow.resolve_jobs, timeout=60)
+    resolve = time.perf_counter() - t1
+    stall = probe.stop()
+    keys = keyframe_snapshot(motion)
+    keys[point.id][frame + 3] = (float(x) + 1.0, float(y))
+    t2 = time.perf_counter()
+    mirror.sync(keys)
+    mirror.solve([point.id], lambda d, t: None, lambda: False)
+    naive = time.perf_counter() - t2
+    return {"preview": preview * 1000, "resolve": resolve * 1000, "stall": stall,
+            "naive": naive * 1000}
 
 
 def big_project(document):
@@ -206,7 +246,8 @@ def main() -> int:
         (tmp / "a").mkdir()
         (tmp / "b").mkdir()
         (tmp / "c").mkdir()
-        t_ours, t_naive, t_s, t_naive_s, n_points, n_frames = tracking_stalls(app, tmp / "a")
+        t_ours, t_naive, t_s, t_naive_s, n_points, n_frames, edit = tracking_stalls(
+            app, tmp / "a")
         s_ours, s_naive, s_s = saving_stalls(app, tmp / "b")
         p_ours, p_naive, fps = playback_fps(app, tmp / "c")
 
@@ -218,6 +259,13 @@ def main() -> int:
          f"{t_ours:.1f}", f"{t_naive:.1f}", f"{t_naive / t_ours:.1f}x",
          f"<= {STALL_BAR_MS:.0f}: {verdict(t_ours <= STALL_BAR_MS)}"),
         ("  time to track (s)", f"{t_s:.2f}", f"{t_naive_s:.2f}", f"{t_naive_s / t_s:.2f}x", ""),
+        ("drag on frame 41: previewed trail shows after (ms)", f"{edit['preview']:.0f}",
+         "", "", "while held"),
+        ("  drop: re-solved track lands after (ms)", f"{edit['resolve']:.0f}",
+         f"{edit['naive']:.0f}", "", ""),
+        ("  max UI stall during the drag and re-solve (ms)", f"{edit['stall']:.1f}",
+         f"{edit['naive']:.0f}", f"{edit['naive'] / edit['stall']:.1f}x",
+         f"<= {STALL_BAR_MS:.0f}: {verdict(edit['stall'] <= STALL_BAR_MS)}"),
         ("max UI stall, saving a 200k-point project (ms)", f"{s_ours:.1f}", f"{s_naive:.1f}",
          f"{s_naive / s_ours:.1f}x", f"<= {STALL_BAR_MS:.0f}: {verdict(s_ours <= STALL_BAR_MS)}"),
         ("  time to save (s)", f"{s_s:.2f}", "", "", ""),
