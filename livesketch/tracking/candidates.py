@@ -30,71 +30,126 @@ from livesketch.tracking.frame_cache import FrameFeatures
 REFINE_RADIUS = 2
 
 
-def make_template(half: np.ndarray, position: np.ndarray, radius: int) -> np.ndarray:
-    """The half-resolution patch of side ``2*radius+1`` centred at a full-res position.
+def _cut(padded: np.ndarray, shape: tuple[int, int], cx: float, cy: float,
+         radius: int) -> np.ndarray:
+    x = int(np.clip(np.rint(cx), 0, shape[1] - 1))
+    y = int(np.clip(np.rint(cy), 0, shape[0] - 1))
+    return padded[y:y + 2 * radius + 1, x:x + 2 * radius + 1].copy()
+
+
+def quarter_radius(radius: int) -> int:
+    """Template half size at quarter resolution for a half-resolution one of ``radius``."""
+    return max(2, (radius + 1) // 2)
+
+
+def make_template(feat: FrameFeatures, position: np.ndarray,
+                  radius: int) -> tuple[np.ndarray, np.ndarray]:
+    """Correlation templates centred at a full-res position: half and quarter resolution.
 
     Parameters
     ----------
-    half : ndarray, shape (h, w), float32
+    feat : FrameFeatures
+        The keyframe's frame.
     position : ndarray, shape (2,)
         Full-resolution ``(x, y)``.
     radius : int
+        Half size of the half-resolution template.
 
     Returns
     -------
-    template : ndarray, shape (2r+1, 2r+1), float32
+    half_template : ndarray, shape (2r+1, 2r+1), float32
+    quarter_template : ndarray, shape (2q+1, 2q+1), float32
+        ``q = quarter_radius(r)``.
     """
-    padded = cv2.copyMakeBorder(half, radius, radius, radius, radius, cv2.BORDER_REFLECT_101)
-    cx = int(np.clip(np.rint((position[0] - 0.5) / 2.0), 0, half.shape[1] - 1))
-    cy = int(np.clip(np.rint((position[1] - 0.5) / 2.0), 0, half.shape[0] - 1))
-    return padded[cy:cy + 2 * radius + 1, cx:cx + 2 * radius + 1].copy()
+    rq = quarter_radius(radius)
+    half = _cut(feat.padded("half", radius), feat.half.shape, (position[0] - 0.5) / 2.0,
+                (position[1] - 0.5) / 2.0, radius)
+    quarter = _cut(feat.padded("quarter", rq), feat.quarter.shape,
+                   (position[0] - 1.5) / 4.0, (position[1] - 1.5) / 4.0, rq)
+    return half, quarter
 
 
-def propose(half: np.ndarray, templates: list[np.ndarray], n: int,
+def _best_score(region: np.ndarray, templates: list[np.ndarray]) -> np.ndarray:
+    score = None
+    for tmpl in templates:
+        s = cv2.matchTemplate(region, tmpl, cv2.TM_CCOEFF_NORMED)
+        score = s if score is None else np.maximum(score, s)
+    return np.nan_to_num(score, nan=-1.0, posinf=-1.0, neginf=-1.0)
+
+
+def _peaks(score: np.ndarray, n: int, size: int) -> np.ndarray:
+    """Flat indices of the ``n`` best local maxima (``size`` x ``size`` neighbourhoods)."""
+    peaks = score >= cv2.dilate(score, np.ones((size, size), np.uint8))
+    flat = np.flatnonzero(peaks)
+    if len(flat) > n:
+        flat = flat[np.argpartition(-score.ravel()[flat], n - 1)[:n]]
+    return flat[np.argsort(-score.ravel()[flat])]
+
+
+def propose(feat: FrameFeatures, templates: list[tuple[np.ndarray, np.ndarray]], n: int,
             center: np.ndarray | None = None, radius: float | None = None) -> np.ndarray:
     """Full-resolution positions of the ``n`` best local maxima of template correlation.
 
+    Over the whole frame the search is coarse to fine: correlation at quarter resolution
+    proposes ``2n`` maxima, each re-scored at half resolution within +-3 px. In a window
+    (``center`` and ``radius`` given) it correlates at half resolution directly.
+
     Parameters
     ----------
-    half : ndarray, shape (h, w), float32
-        The half-resolution frame.
-    templates : list of ndarray, each (2r+1, 2r+1)
-        One per keyframe; the score is the best correlation over them.
+    feat : FrameFeatures
+    templates : list of (half, quarter) templates
+        One pair per keyframe (:func:`make_template`); scores are maxima over them.
     n : int
     center : ndarray, shape (2,), optional
-        Full-res centre of the search window; the whole frame when None (or no radius).
+        Full-res centre of the search window.
     radius : float, optional
-        Full-res half size of the window.
+        Full-res half size of the window; None searches the whole frame.
 
     Returns
     -------
     positions : ndarray, shape (n', 2), n' <= n
         Full-resolution ``(x, y)`` of the maxima, best first.
     """
-    r = templates[0].shape[0] // 2
-    h, w = half.shape
-    x0, y0, x1, y1 = 0, 0, w, h
+    halves = [t[0] for t in templates]
+    r = halves[0].shape[0] // 2
+    h, w = feat.half.shape
+    padded = feat.padded("half", r)
     if center is not None and radius is not None and np.all(np.isfinite(center)):
         hr = radius / 2.0
         cx, cy = (center[0] - 0.5) / 2.0, (center[1] - 0.5) / 2.0
         x0, x1 = int(max(0, cx - hr)), int(min(w, cx + hr + 1))
         y0, y1 = int(max(0, cy - hr)), int(min(h, cy + hr + 1))
-        if x1 - x0 < 3 or y1 - y0 < 3:
-            x0, y0, x1, y1 = 0, 0, w, h
-    region = cv2.copyMakeBorder(half, r, r, r, r, cv2.BORDER_REFLECT_101)[y0:y1 + 2 * r,
-                                                                          x0:x1 + 2 * r]
-    score = None
-    for tmpl in templates:
-        s = cv2.matchTemplate(region, tmpl, cv2.TM_CCOEFF_NORMED)
-        score = s if score is None else np.maximum(score, s)
-    score = np.nan_to_num(score, nan=-1.0, posinf=-1.0, neginf=-1.0)
-    peaks = score >= cv2.dilate(score, np.ones((5, 5), np.uint8))
-    flat = np.flatnonzero(peaks)
-    if len(flat) > n:
-        flat = flat[np.argpartition(-score.ravel()[flat], n - 1)[:n]]
-    flat = flat[np.argsort(-score.ravel()[flat])]
-    rows, cols = np.divmod(flat, score.shape[1])
-    return np.column_stack([2.0 * (cols + x0) + 0.5, 2.0 * (rows + y0) + 0.5])
+        if x1 - x0 >= 3 and y1 - y0 >= 3:
+            score = _best_score(padded[y0:y1 + 2 * r, x0:x1 + 2 * r], halves)
+            rows, cols = np.divmod(_peaks(score, n, 5), score.shape[1])
+            return np.column_stack([2.0 * (cols + x0) + 0.5, 2.0 * (rows + y0) + 0.5])
+    quarters = [t[1] for t in templates]
+    rq = quarters[0].shape[0] // 2
+    score_q = _best_score(feat.padded("quarter", rq), quarters)
+    rows, cols = np.divmod(_peaks(score_q, 2 * n, 3), score_q.shape[1])
+    step = 3
+    found, scores = [], []
+    for qr, qc in zip(rows, cols, strict=True):
+        # Quarter pixel (qr, qc) covers half pixels 2qr..2qr+1: search around them.
+        qr, qc = int(qr), int(qc)
+        y0 = min(max(2 * qr - step, 0), h - 1)
+        x0 = min(max(2 * qc - step, 0), w - 1)
+        y1 = min(max(2 * qr + 1 + step, 0), h - 1) + 1
+        x1 = min(max(2 * qc + 1 + step, 0), w - 1) + 1
+        region = padded[y0:y1 + 2 * r, x0:x1 + 2 * r]
+        local = None
+        for tmpl in halves:
+            sc = cv2.matchTemplate(region, tmpl, cv2.TM_CCOEFF_NORMED)
+            local = sc if local is None else np.maximum(local, sc)
+        _, best_val, _, (lx, ly) = cv2.minMaxLoc(local)
+        found.append((2.0 * (x0 + lx) + 0.5, 2.0 * (y0 + ly) + 0.5))
+        scores.append(best_val if np.isfinite(best_val) else -1.0)
+    if not found:
+        return np.zeros((0, 2))
+    found = np.asarray(found)
+    order = np.argsort(-np.asarray(scores), kind="stable")
+    keep = dedupe(found[order], -np.asarray(scores)[order], n, radius=2.0)
+    return found[order][keep]
 
 
 def refine(feat: FrameFeatures, proposals: np.ndarray, owner: np.ndarray,

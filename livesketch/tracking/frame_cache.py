@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import threading
 from collections import OrderedDict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -34,17 +34,32 @@ class FrameFeatures:
         See :func:`livesketch.tracking.descriptors.blurred_frame`.
     half : ndarray, shape (ceil(H/2), ceil(W/2)), float32
         The gray frame at half resolution (area average) for template correlation.
+    quarter : ndarray, shape (ceil(h/2), ceil(w/2)), float32
+        The half-resolution frame halved again, for the whole-frame coarse search.
     """
 
     shape: tuple[int, int]
     gray: np.ndarray
     blurred: np.ndarray
     half: np.ndarray
+    quarter: np.ndarray
+    _padded: dict = field(default_factory=dict, repr=False)
+
+    def padded(self, level: str, radius: int) -> np.ndarray:
+        """``half`` or ``quarter`` padded by ``radius`` (reflected), computed once."""
+        key = (level, radius)
+        out = self._padded.get(key)
+        if out is None:
+            img = self.half if level == "half" else self.quarter
+            out = cv2.copyMakeBorder(img, radius, radius, radius, radius,
+                                     cv2.BORDER_REFLECT_101)
+            self._padded[key] = out
+        return out
 
     @property
     def nbytes(self) -> int:
         return (self.gray.nbytes + self.blurred.nbytes
-                + self.half.nbytes)
+                + 2 * self.half.nbytes + 2 * self.quarter.nbytes)
 
 
 def to_gray(frame: np.ndarray) -> np.ndarray:
@@ -63,8 +78,10 @@ def compute_features(frame: np.ndarray, lk_window: int, lk_levels: int) -> Frame
     height, width = gray.shape
     half = cv2.resize(gray, ((width + 1) // 2, (height + 1) // 2),
                       interpolation=cv2.INTER_AREA).astype(np.float32)
+    quarter = cv2.resize(half, ((half.shape[1] + 1) // 2, (half.shape[0] + 1) // 2),
+                         interpolation=cv2.INTER_AREA)
     return FrameFeatures(shape=(height, width), gray=gray,
-                         blurred=blurred_frame(gray), half=half)
+                         blurred=blurred_frame(gray), half=half, quarter=quarter)
 
 
 class FrameCache:

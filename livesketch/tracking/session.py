@@ -282,7 +282,7 @@ class TrackerSession:
             self._kf_descriptors(pid, snapshot[pid])
         templates = {}
         for pid in pids:
-            templates[pid] = [cand.make_template(self.cache.get(f).half, np.array(xy),
+            templates[pid] = [cand.make_template(self.cache.get(f), np.array(xy),
                                                  p.template_radius)
                               for f, xy in sorted(snapshot[pid].items())]
         kf_desc = [np.stack([self._points[pid].kf_desc[f] for f in sorted(snapshot[pid])])
@@ -318,7 +318,7 @@ class TrackerSession:
                 if p.search_radius is not None:
                     center = self._window_center(i, t, chains, carried_idx, moved, ok,
                                                  app_pos)
-                found = cand.propose(feat.half, templates[pid], n_app, center,
+                found = cand.propose(feat, templates[pid], n_app, center,
                                      p.search_radius)
                 prop_pos.append(found)
                 prop_owner.append(np.full(len(found), i))
