@@ -277,7 +277,7 @@ def _fit_height(im: np.ndarray, h: int) -> np.ndarray:
 
 
 def pipeline_rows(out_dir: Path) -> list[tuple]:
-    from livesketch.io.writers import write_animation
+    from livesketch.io.writers import ExportOptions, write_animation
     from livesketch.pipeline import run_pipeline
     from livesketch.project_builder import project_from_files
 
@@ -290,7 +290,7 @@ def pipeline_rows(out_dir: Path) -> list[tuple]:
         stem = name.split()[0]
         gif = out_dir / f"{stem}.gif"
         t0 = time.perf_counter()
-        write_animation(result.geometry, gif)
+        write_animation(result.geometry, gif, options=ExportOptions(width=300))
         t_write = time.perf_counter() - t0
         sheet = out_dir / f"{stem}_sheet.png"
         contact_sheet(gif, video, sheet)

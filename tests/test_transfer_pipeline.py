@@ -201,3 +201,27 @@ def test_fit_canvas_moves_everything_into_view():
 def test_project_without_motion_is_refused():
     with pytest.raises(TransferError, match="no video motion"):
         animation_from_project(Project())
+
+
+def test_two_motions_drive_their_own_layers(clip):
+    from livesketch.core.model import Layer
+
+    project = model_project(clip)
+    ref = project.motions[0].video
+    down = [ControlPoint(i, keyframes={0: Keyframe(0, x, y)},
+                         track=Track([[x, y + STEP * t] for t in range(T)], [True] * T))
+            for i, (x, y) in enumerate(POINTS)]
+    project.motions.append(Motion(1, ref, down))
+    t = np.linspace(0, 2 * np.pi, 60, endpoint=False)
+    ring = np.column_stack([np.cos(t), np.sin(t)]) * 40
+    project.sketch = Sketch(400, 200, [Stroke(0, ring + [80, 100], closed=True, layer_id=0),
+                                       Stroke(1, ring + [300, 100], closed=True, layer_id=1)],
+                            layers=[Layer(0, motion_id=0), Layer(1, z=1, motion_id=1)])
+    result = run_pipeline(project, fit=False)
+    geo = result.geometry
+    first = geo.frames[-1, geo.stroke_offsets[0]:geo.stroke_offsets[1]] - geo.stroke(0)
+    second = geo.frames[-1, geo.stroke_offsets[1]:geo.stroke_offsets[2]] - geo.stroke(1)
+    # Disc radius 30 -> ring radius 40 (41 to the ink's edge): displacements x 4/3 or so.
+    expected = 41.0 / 30.0 * STEP * (T - 1)
+    assert first.mean(axis=0) == pytest.approx([expected, 0.0], abs=0.15 * expected)
+    assert second.mean(axis=0) == pytest.approx([0.0, expected], abs=0.15 * expected)

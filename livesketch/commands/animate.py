@@ -41,6 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, metavar="OUT", help="output animation file")
     parser.add_argument("--project", metavar="OUT.livesketch",
                         help="also save the project it built")
+    parser.add_argument("--width", type=int, metavar="PX",
+                        help="width in pixels of raster output (.gif, .mp4, PNG frames); "
+                             "default: one pixel per sketch unit")
 
 
 def _check_out(out: str) -> None:
@@ -140,7 +143,11 @@ def run(args: argparse.Namespace) -> int:
     )
     for note in result.notes:
         print(f"note: {note}", file=sys.stderr)
-    written = write_animation(result.geometry, args.out, progress=ProgressBar("writing"))
+    from livesketch.io.writers import ExportOptions
+
+    options = ExportOptions(width=args.width) if args.width else None
+    written = write_animation(result.geometry, args.out, options=options,
+                              progress=ProgressBar("writing"))
     if args.project:
         from livesketch.core.project_file import save_project
 

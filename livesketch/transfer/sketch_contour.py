@@ -3,8 +3,8 @@
 Chosen over the paper's alternative, an active contour (scikit-image snake) shrunk onto
 the strokes, by measurement on the OpenMoji and Quick, Draw! sketches
 (``benchmarks/bench_transfer.py``): against the OpenMoji silhouettes the raster outline
-had the higher IoU on 8 of 9 drawings, it needs no initial curve or tuning per drawing,
-and it takes tens of milliseconds where the snake takes about a second.
+had the higher IoU on all 9 drawings (mean 0.76 against 0.63), it needs no initial curve
+or tuning per drawing, and it takes about 0.2 s where the snake takes about 4 s.
 """
 
 from __future__ import annotations
