@@ -14,6 +14,7 @@ from test_ui_support import (
     keyframes_of,
     make_window,
     new_project,
+    touch_point,
     wait_idle,
     widget_point,
     write_clip,
@@ -71,20 +72,27 @@ def test_a_pen_tap_adds_a_point_and_carries_its_pressure(window):
     assert (point.keyframes[0].x, point.keyframes[0].y) == pytest.approx((50.0, 40.0), abs=1e-6)
 
 
-def test_a_finger_tap_adds_a_point_and_hits_a_point_from_farther_away(window):
+def test_a_finger_tap_adds_a_point_and_hits_a_point_from_farther_away(qtbot, window):
     pane = window.video_pane
     touch = QTest.createTouchDevice()
-    QTest.touchEvent(pane, touch).press(0, widget_point(pane, 40.0, 40.0))
-    QTest.touchEvent(pane, touch).release(0, widget_point(pane, 40.0, 40.0))
-    assert len(_points(window)) == 1
-    # 20 screen px beside the point: a finger selects it, a mouse would add a new one.
-    near = widget_point(pane, 40.0, 40.0) + QPoint(20 + int(HIT_RADIUS["mouse"]), 0)
-    assert 20 + HIT_RADIUS["mouse"] < HIT_RADIUS["touch"] + 9 + 20
+    at = touch_point(pane, 40.0, 40.0)
+    QTest.touchEvent(pane, touch).press(0, at)
+    QTest.touchEvent(pane, touch).release(0, at)
+    (point,) = _points(window)
+    x, y = pane.to_scene(widget_point(pane, 40.0, 40.0))
+    # QTest's synthetic touch lands within 2 px of where it was sent.
+    tolerance = 2.0 / pane.zoom
+    assert (point.keyframes[0].x, point.keyframes[0].y) == pytest.approx((x, y), abs=tolerance)
+    # 32 screen px beside the point: a finger selects it, a mouse would add a new one.
+    offset = QPoint(20 + int(HIT_RADIUS["mouse"]), 0)
+    assert HIT_RADIUS["mouse"] + 9 < offset.x() < HIT_RADIUS["touch"] + 9
     pane.select(None)
-    QTest.touchEvent(pane, touch).press(0, near)
-    QTest.touchEvent(pane, touch).release(0, near)
-    assert len(_points(window)) == 1 and pane.selected == _points(window)[0].id
-    QTest.mouseClick(pane, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, near)
+    qtbot.wait(450)  # not a double tap
+    QTest.touchEvent(pane, touch).press(0, at + offset)
+    QTest.touchEvent(pane, touch).release(0, at + offset)
+    assert len(_points(window)) == 1 and pane.selected == point.id
+    QTest.mouseClick(pane, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier,
+                     widget_point(pane, 40.0, 40.0) + offset)
     assert len(_points(window)) == 2
 
 
@@ -234,3 +242,25 @@ def test_each_pane_can_take_the_whole_width(window):
     assert min(window.splitter.sizes()) > 0 and sketch_button.text() == "Maximise"
     video_button.click()
     assert window.splitter.sizes()[1] == 0
+
+
+def test_a_long_press_opens_the_point_menu_and_a_double_tap_renames(qtbot, window):
+    pane = window.video_pane
+    touch = QTest.createTouchDevice()
+    at = touch_point(pane, 40.0, 40.0)
+    QTest.touchEvent(pane, touch).press(0, at)
+    QTest.touchEvent(pane, touch).release(0, at)
+    (point,) = _points(window)
+    QTest.touchEvent(pane, touch).press(0, at)
+    qtbot.waitUntil(lambda: window.workflow.menu is not None, timeout=3000)
+    QTest.touchEvent(pane, touch).release(0, at)
+    actions = [a.text() for a in window.workflow.menu.actions() if a.text()]
+    assert actions[:2] == ["Rename…", "Track this point"] and "Delete point" in actions
+    assert len(_points(window)) == 1  # the long press added nothing
+    window.workflow.menu.close()
+    qtbot.wait(450)  # not a double tap with the press before
+    window.dialogs.answer(text="tail")
+    for _ in range(2):
+        QTest.touchEvent(pane, touch).press(0, at)
+        QTest.touchEvent(pane, touch).release(0, at)
+    assert point.name == "tail" and len(_points(window)) == 1

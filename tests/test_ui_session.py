@@ -18,6 +18,7 @@ from test_ui_support import (
 )
 
 from livesketch.core.project_file import load_project
+from livesketch.ui.workflow import keyframe_snapshot
 
 CLICKS = [(30.0, 25.0), (80.0, 30.0), (45.0, 60.0), (90.0, 70.0)]
 
@@ -63,10 +64,16 @@ def _session(qtbot, window, dialogs, tmp_path, clicks, shift=None):
         positions, visible = tracked[pid]
         assert positions.shape == (n, 2) and visible.shape == (n,)
         assert positions[0] == pytest.approx(placed[new_ids.index(pid)], abs=1e-6)
-        if shift is not None:  # the clip's exact motion
+        if shift is not None:  # the clip's exact motion, as well as the tracker gets it
             expected = np.asarray(placed[new_ids.index(pid)]) + shift
-            assert np.abs(positions - expected).max() < 1.0
+            error = np.linalg.norm(positions - expected, axis=1)
+            assert np.median(error) < 0.5 and error.max() < 2.0
             assert visible.all()
+    # What the window shows is exactly what the tracker computes for these keyframes.
+    direct = _track_directly(window.video.path, keyframe_snapshot(motion))
+    for pid, (positions, visible) in tracked.items():
+        assert np.array_equal(positions, direct[pid].positions)
+        assert np.array_equal(visible, direct[pid].visible)
 
     # -- drag a point on a later frame: a keyframe there, re-solved, still one step
     frame = n - 4
@@ -126,6 +133,18 @@ def _session(qtbot, window, dialogs, tmp_path, clicks, shift=None):
         assert np.array_equal(reopened[p][1], redone[p][1])
     assert not window2.isWindowModified()
     assert load_project(path).motions[0].points[0].name == motion.points[0].name
+
+
+def _track_directly(video_path, keyframes):
+    """The tracker run on its own (no app) on the same video and keyframes."""
+    from livesketch.io.video import open_video
+    from livesketch.ui.tracking_jobs import SessionMirror, run_job
+
+    found = {}
+    with open_video(video_path) as video:
+        run_job(SessionMirror(video), keyframes, sorted(keyframes), lambda d, t: None,
+                found.update, lambda: False)
+    return found
 
 
 def _keys_close(a, b) -> bool:

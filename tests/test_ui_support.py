@@ -82,6 +82,12 @@ def widget_point(pane, x: float, y: float) -> QPoint:
     return pane.to_widget(x, y).toPoint()
 
 
+def touch_point(pane, x: float, y: float) -> QPoint:
+    """Where a finger must land for scene point (x, y): QTest's touch sequences for a
+    widget take window coordinates (Qt 6 does not map them), unlike its mouse calls."""
+    return pane.mapTo(pane.window(), widget_point(pane, x, y))
+
+
 def click(pane, x: float, y: float) -> None:
     QTest.mouseClick(pane, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier,
                      widget_point(pane, x, y))

@@ -10,8 +10,9 @@ pans. The view is fitted to the content until the user zooms or pans.
 from __future__ import annotations
 
 import math
+import time
 
-from PySide6.QtCore import QEvent, QPointF, QRectF, Qt
+from PySide6.QtCore import QEvent, QPointF, QRectF, Qt, QTimer
 from PySide6.QtGui import (
     QColor,
     QEventPoint,
@@ -30,6 +31,7 @@ from livesketch.ui.pointer import (
     MOVE,
     PRESS,
     RELEASE,
+    TOUCH,
     PointerEvent,
     from_mouse,
     from_tablet,
@@ -37,8 +39,18 @@ from livesketch.ui.pointer import (
 )
 
 MIN_ZOOM, MAX_ZOOM = 0.05, 40.0
+LONG_PRESS_MS = 600
+#: A finger that moves farther than this (px) is dragging, not long-pressing or tapping.
+TAP_SLOP = 12.0
 BACKGROUND = QColor("#2b2b2b")
 FIT_MARGIN = 12.0
+
+
+DOUBLE_TAP_S = 0.4
+
+
+def _distance(a: QPointF, b: QPointF) -> float:
+    return math.hypot(a.x() - b.x(), a.y() - b.y())
 
 
 class Canvas(QWidget):
@@ -60,6 +72,15 @@ class Canvas(QWidget):
         self._pinch: tuple[float, QPointF, float, QPointF] | None = None
         self._finger_down = False
         self._pen_down = False
+        # A finger has no right button or double click: a long press opens the menu and
+        # two quick taps count as a double click.
+        self._long_press = QTimer(self)
+        self._long_press.setSingleShot(True)
+        self._long_press.setInterval(LONG_PRESS_MS)
+        self._long_press.timeout.connect(self._long_pressed)
+        self._press_pos = QPointF()
+        self._last_tap: tuple[float, QPointF] | None = None
+        self._swallow_touch = False
 
     # -------------------------------------------------------------- view transform
     def set_scene_size(self, width: float, height: float) -> None:
@@ -204,6 +225,7 @@ class Canvas(QWidget):
         if kind in (QEvent.Type.TouchBegin, QEvent.Type.TouchUpdate, QEvent.Type.TouchEnd,
                     QEvent.Type.TouchCancel):
             self._touch(event)
+            event.accept()  # accepted touch is not delivered again as mouse events
             return True
         if kind == QEvent.Type.NativeGesture:
             self._native_gesture(event)
@@ -214,6 +236,7 @@ class Canvas(QWidget):
         points = list(event.points())
         kind = event.type()
         if kind == QEvent.Type.TouchCancel:
+            self._long_press.stop()
             if self._finger_down:
                 self.pointer_event(PointerEvent(CANCEL, QPointF(), "touch"))
             self._finger_down = False
@@ -221,6 +244,7 @@ class Canvas(QWidget):
             return
         active = [p for p in points if p.state() != QEventPoint.State.Released]
         if len(active) >= 2 or self._pinch is not None:
+            self._long_press.stop()
             if self._finger_down:  # a second finger turns an edit into a pinch
                 self.pointer_event(PointerEvent(CANCEL, QPointF(), "touch"))
                 self._finger_down = False
@@ -231,15 +255,37 @@ class Canvas(QWidget):
         if not points:
             return
         p = points[0]
+        pos = p.position()
         if kind == QEvent.Type.TouchBegin:
+            now = time.monotonic()
+            last = self._last_tap
+            double = (last is not None and now - last[0] < DOUBLE_TAP_S
+                      and _distance(pos, last[1]) < 2 * TAP_SLOP)
+            self._last_tap = None if double else (now, QPointF(pos))
             self._finger_down = True
-            self.pointer_event(from_touch_point(p.position(), PRESS))
+            self._swallow_touch = False
+            self._press_pos = QPointF(pos)
+            self._long_press.start()
+            self.pointer_event(PointerEvent(PRESS, QPointF(pos), TOUCH, double=double))
         elif kind == QEvent.Type.TouchEnd or p.state() == QEventPoint.State.Released:
-            if self._finger_down:
-                self.pointer_event(from_touch_point(p.position(), RELEASE))
+            self._long_press.stop()
+            if self._finger_down and not self._swallow_touch:
+                self.pointer_event(from_touch_point(pos, RELEASE))
             self._finger_down = False
-        elif self._finger_down:
-            self.pointer_event(from_touch_point(p.position(), MOVE))
+        elif self._finger_down and not self._swallow_touch:
+            if _distance(pos, self._press_pos) > TAP_SLOP:
+                self._long_press.stop()
+                self._last_tap = None
+            self.pointer_event(from_touch_point(pos, MOVE))
+
+    def _long_pressed(self) -> None:
+        if not self._finger_down:
+            return
+        # The press becomes a "right click": drop what it started, open the menu.
+        self.pointer_event(PointerEvent(CANCEL, QPointF(), TOUCH))
+        self._swallow_touch = True
+        self._last_tap = None
+        self.pointer_event(PointerEvent(PRESS, QPointF(self._press_pos), TOUCH, secondary=True))
 
     def _pinch_step(self, active: list) -> None:
         if len(active) < 2:

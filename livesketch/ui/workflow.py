@@ -56,6 +56,7 @@ class PointWorkflow(QObject):
         self.resolve_jobs: dict[int, int] = {}  # job id -> point id
         self.preview_job: int | None = None
         self.preview_point: int | None = None
+        self.menu: QMenu | None = None
         runner.progress.connect(self._progress)
         runner.tracks_ready.connect(self._tracks_ready)
         runner.job_finished.connect(self._job_finished)
@@ -168,6 +169,7 @@ class PointWorkflow(QObject):
         menu.addSeparator()
         delete = menu.addAction("Delete point", lambda: self.delete_point(point_id))
         delete.setEnabled(not self.editing_locked())
+        self.menu = menu  # kept: a popup without an owner would be collected at once
         menu.popup(self.pane.mapToGlobal(pos.toPoint()))
 
     # -------------------------------------------------------------- tracking
