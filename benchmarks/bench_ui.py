@@ -37,6 +37,8 @@ from livesketch.ui.tracking_jobs import SessionMirror  # noqa: E402
 from livesketch.ui.workflow import keyframe_snapshot  # noqa: E402
 
 PROBE_MS = 2
+SHARED = Path(os.environ.get("LIVESKETCH_SHARED_DATA",
+                             Path(__file__).resolve().parents[2] / "shared" / "data"))
 STALL_BAR_MS = 100.0
 
 
@@ -205,9 +207,26 @@ def saving_stalls(app, tmp: Path) -> tuple[float, float, float]:
     return ours, naive, ours_s
 
 
-def playback_fps(app, tmp: Path, seconds: float = 3.0) -> tuple[float, float, float]:
+def clip_window(tmp: Path, path: Path):
+    """A window on a new project of ``path`` (a real clip of the shared material)."""
+    from livesketch.core.document import Document
+    from livesketch.core.model import Motion, Project
+    from livesketch.ui.projects import open_video_source, video_ref
+
+    video = open_video_source(path)
+    document = Document(Project(motions=[Motion(0, video_ref(path, video))]))
+    settings = QSettings(str(tmp / "settings.ini"), QSettings.Format.IniFormat)
+    window = build_main_window(document, video, settings=settings, dialogs=ScriptedDialogs(),
+                               autosave_dir=tmp / "autosave")
+    window.resize(1280, 760)
+    window.show()
+    return window
+
+
+def playback_fps(app, tmp: Path, seconds: float = 3.0, clip: Path | None = None
+                 ) -> tuple[float, float, float]:
     """Distinct frames painted per second while playing: ours, and one frame per tick."""
-    window = fresh_window(tmp)
+    window = fresh_window(tmp) if clip is None else clip_window(tmp, clip)
     spin_for(app, 0.3)
     painted: list[tuple[float, int]] = []
     window.video_pane.frame_painted.connect(lambda k: painted.append((time.perf_counter(), k)))
@@ -250,6 +269,11 @@ def main() -> int:
             app, tmp / "a")
         s_ours, s_naive, s_s = saving_stalls(app, tmp / "b")
         p_ours, p_naive, fps = playback_fps(app, tmp / "c")
+        hd = SHARED / "videos" / "bigbuckbunny.mp4"
+        hd_result = None
+        if hd.is_file():
+            (tmp / "d").mkdir()
+            hd_result = playback_fps(app, tmp / "d", clip=hd)
 
     def verdict(ok: bool) -> str:
         return "met" if ok else "MISSED"
@@ -273,6 +297,13 @@ def main() -> int:
          f"{p_ours / p_naive:.2f}x" if p_naive else "-",
          f">= {0.95 * fps:.1f}: {verdict(p_ours >= 0.95 * fps)}"),
     ]
+    if hd_result is not None:
+        h_ours, h_naive, h_fps = hd_result
+        rows.append((f"playback 1280x720 bigbuckbunny (video {h_fps:g} fps)", f"{h_ours:.1f}",
+                     f"{h_naive:.1f}", f"{h_ours / h_naive:.2f}x" if h_naive else "-",
+                     f">= {0.95 * h_fps:.1f}: {verdict(h_ours >= 0.95 * h_fps)}"))
+    else:
+        rows.append(("playback 1280x720", "skipped: ../shared/data absent", "", "", ""))
     head = ("measure", "ours (worker / clock)", "UI thread / tick", "ratio", "bar")
     widths = [max(len(r[i]) for r in [*rows, head]) for i in range(5)]
     line = " | ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))

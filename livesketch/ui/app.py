@@ -18,10 +18,10 @@ def example_document():
     from livesketch.io.points_file import check_fits_video, read_points
     from livesketch.io.sketch_file import load_sketch
     from livesketch.io.video import open_video
-    from livesketch.ui.projects import video_ref
+    from livesketch.ui.projects import DISPLAY_CACHE_BYTES, video_ref
 
     paths = example_paths()
-    video = open_video(paths["video"])
+    video = open_video(paths["video"], cache_bytes=DISPLAY_CACHE_BYTES)
     try:
         sketch = load_sketch(paths["sketch"])
         specs = read_points(paths["points"])

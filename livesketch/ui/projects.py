@@ -27,11 +27,15 @@ SKETCH_SUFFIXES = (".svg", ".ndjson")
 MAX_RECENT = 8
 
 
+#: Decoded frames the app keeps for display (the tracking helper keeps its own).
+DISPLAY_CACHE_BYTES = 256 * 2**20
+
+
 def open_video_source(path: str | Path):
     """Open a video for the app (in a worker thread); VideoError in plain words."""
     from livesketch.io.video import open_video
 
-    return open_video(path)
+    return open_video(path, cache_bytes=DISPLAY_CACHE_BYTES)
 
 
 def load_sketch_file(path: str | Path) -> Sketch:

@@ -33,6 +33,9 @@ from livesketch.core.model import Track
 Keyframes = dict[int, dict[int, tuple[float, float]]]
 
 _HEADER = struct.Struct("<I")
+#: The helper's decoded-frame cache: the tracker keeps its own per-frame features, so a
+#: small one suffices and the two processes together stay within a laptop's memory.
+HELPER_VIDEO_CACHE_BYTES = 128 * 2**20
 
 
 class SessionMirror:
@@ -183,7 +186,8 @@ def serve(inbox: BinaryIO, outbox: BinaryIO) -> None:
                 with contextlib.suppress(LiveSketchError):
                     from livesketch.io.video import open_video
 
-                    video = open_video(path)  # opened now, while the user clicks points
+                    # Opened now, while the user clicks points.
+                    video = open_video(path, cache_bytes=HELPER_VIDEO_CACHE_BYTES)
             continue
         _, job_id, keyframes, point_ids = message
         try:
@@ -192,7 +196,7 @@ def serve(inbox: BinaryIO, outbox: BinaryIO) -> None:
             if video is None:
                 from livesketch.io.video import open_video
 
-                video = open_video(video_path)
+                video = open_video(video_path, cache_bytes=HELPER_VIDEO_CACHE_BYTES)
             if mirror is None:
                 mirror = SessionMirror(video)
             run_job(mirror, keyframes, point_ids,
