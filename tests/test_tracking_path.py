@@ -73,7 +73,13 @@ def test_joint_selection_avoids_collapse():
     # A's cheapest trajectory follows B (a collapse); its second option is the true one.
     opts_a = [(0.9 * 20, b_true, vis), (1.0 * 20, a_true, vis)]
     opts_b = [(0.8 * 20, b_true, vis)]
-    choice = joint_selection([opts_a, opts_b], 20, beta=0.25, overlap_radius=3.0)
+    # energies in units of 20: A's true trajectory costs 0.1 more, the collapse 0.25 * 1.0
+    choice = joint_selection([opts_a, opts_b], 20, beta=0.25, overlap_radius=3.0,
+                             energy_unit=20.0)
     assert choice == [1, 0]
     # with no overlap penalty the collapse would win
-    assert joint_selection([opts_a, opts_b], 20, beta=0.0, overlap_radius=3.0) == [0, 0]
+    assert joint_selection([opts_a, opts_b], 20, beta=0.0, overlap_radius=3.0,
+                           energy_unit=20.0) == [0, 0]
+    # and with a coarser energy unit the 0.1 difference outweighs the overlap
+    assert joint_selection([opts_a, opts_b], 20, beta=0.25, overlap_radius=3.0,
+                           energy_unit=5.0) == [0, 0]

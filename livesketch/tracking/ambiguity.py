@@ -7,10 +7,12 @@ minimising ``sum_i E_tr(x_i)/T + beta * sum_{i<j} E_o(x_i, x_j)`` greedily.
 
 Two choices the paper leaves open, decided here:
 
-- ``E_tr`` enters Eq. 2 divided by the number of frames (the mean energy per frame), so
-  that it is on the same scale as ``E_o``, which is a fraction of the frames; with the
-  unit-descriptor energies of :class:`~livesketch.tracking.params.TrackerParams` the
-  paper's ``beta = 0.25`` then weighs a full collapse like a mediocre match on every frame.
+- ``E_tr`` enters Eq. 2 divided by the energy of a trajectory hidden throughout (one
+  skip every m frames: ``lambda_o * T / m``), so both terms of Eq. 2 are fractions: 0
+  for a perfect track, about 1 for giving up, and ``E_o`` the fraction of the frames
+  two tracks share. The overall scale of Eq. 1 is otherwise arbitrary (scaling every
+  weight scales E_tr), and this unit makes the paper's ``beta = 0.25`` weigh a collapse
+  over the whole clip like a quarter of that worst energy.
 - Alternatives are "via-node" paths: the cheapest path forced through a node away from
   the trajectories already taken (all such costs come from one forward and one backward
   pass of the dynamic programme), cheapest first, kept when they satisfy the overlap
@@ -155,7 +157,7 @@ def alternative_paths(pos, desc, node_w, keyframes, best_positions,
 
 
 def joint_selection(options: list[list], n_frames: int, beta: float,
-                    overlap_radius: float) -> list[int]:
+                    overlap_radius: float, energy_unit: float = 1.0) -> list[int]:
     """Greedy minimisation of Eq. 2 over one group.
 
     Parameters
@@ -163,7 +165,10 @@ def joint_selection(options: list[list], n_frames: int, beta: float,
     options : list (one per point) of list of (cost, positions (T, 2), visible (T,))
         Candidate trajectories; the first of each is the point's best.
     n_frames : int
-        T, which normalises both energies.
+        T, which normalises the overlap duration.
+    energy_unit : float
+        E_tr is divided by this (see the module notes: the energy of a track hidden
+        throughout, ``lambda_o * T / m``).
     beta : float
     overlap_radius : float
 
@@ -176,7 +181,7 @@ def joint_selection(options: list[list], n_frames: int, beta: float,
     choice = [0] * n
     if n < 2:
         return choice
-    costs = [np.array([o[0] for o in opts]) / n_frames for opts in options]
+    costs = [np.array([o[0] for o in opts]) / energy_unit for opts in options]
     # Pairwise overlap energies between every option of i and every option of j.
     eo: dict[tuple[int, int], np.ndarray] = {}
     for i in range(n):

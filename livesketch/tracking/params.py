@@ -16,7 +16,7 @@ class TrackerParams:
     defaults weigh continuity (``u``, ``d``) well above the deviation from the keyframes
     (``a``, weight 1 in Eq. 1): on non-rigid objects ``a`` grows as the object changes,
     and a lighter continuity term lets the path wander to better-looking but wrong
-    places. A skip costs as much as ~5 frames of ordinary appearance change.
+    places.
 
     Attributes
     ----------
@@ -71,7 +71,7 @@ class TrackerParams:
 
     lambda_d: float = 4.0
     lambda_u: float = 16.0
-    lambda_o: float = 80.0
+    lambda_o: float = 20.0
     skip: int = 10
     max_appearance: float | None = None
     max_candidates: int = 6

@@ -539,7 +539,8 @@ class TrackerSession:
                 max_overlap=p.max_overlap_fraction * (self.n_frames - start),
                 max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
                 start=start, **self._dp_args()))
-        choice = joint_selection(options, self.n_frames, p.beta, p.overlap_radius)
+        unit = max(p.lambda_o, 1e-9) * self.n_frames / p.skip
+        choice = joint_selection(options, self.n_frames, p.beta, p.overlap_radius, unit)
         out = {}
         for pid, opts, c in zip(group, options, choice, strict=True):
             cost, positions, visible = opts[c]

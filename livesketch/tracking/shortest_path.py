@@ -10,8 +10,8 @@ over (predecessor frame, predecessor node, node) and over a batch of independent
 problems (several points, or several penalty variants of one point).
 
 A path may also start up to m-1 frames late or end up to m-1 frames early (the point is
-hidden at the start or end of the clip), at the cost of one skip, but never skips a
-keyframe.
+hidden at the start or end of the clip), at the cost of one skip plus ``lambda_o / m``
+per hidden frame, but never skips a keyframe.
 """
 
 from __future__ import annotations
@@ -62,7 +62,9 @@ def _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u, lambda_o, 
     back_k = np.full((n_batch, n_frames, n_cand), -1, dtype=np.int64)
     # A late start at frame t skips frames 0..t-1 (one skip, allowed if none is a keyframe).
     start_ok = (frame_idx[None, :] < m) & (last_kf_before < 0)
-    start_cost = np.where(frame_idx > 0, lambda_o, 0.0)[None, :]
+    # One skip's cost plus lambda_o / m per hidden frame: hiding the ends of the clip must
+    # not be cheaper than a skip edge over the same frames.
+    start_cost = np.where(frame_idx > 0, lambda_o * (1.0 + frame_idx / m), 0.0)[None, :]
     cost_start = np.where(start_ok, start_cost, np.inf)[:, :, None] + weight
     cost[:, 0] = cost_start[:, 0]
     desc_sq = np.sum(desc.astype(np.float64) ** 2, axis=-1)  # (B, T, K)
@@ -136,7 +138,8 @@ def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
     later_kf = np.flip(np.maximum.accumulate(np.flip(keyframes, axis=1), axis=1), axis=1)
     kf_after = np.concatenate([later_kf[:, 1:], np.zeros((n_batch, 1), bool)], axis=1)
     end_ok = (frame_idx[None, :] >= n_frames - m) & ~kf_after
-    end_cost = np.where(frame_idx < n_frames - 1, lambda_o, 0.0)[None, :]
+    hidden_after = n_frames - 1 - frame_idx
+    end_cost = np.where(hidden_after > 0, lambda_o * (1.0 + hidden_after / m), 0.0)[None, :]
     final = cost + np.where(end_ok, end_cost, np.inf)[:, :, None]
     flat = final.reshape(n_batch, -1)
     best_end = np.argmin(flat, axis=1)
