@@ -147,3 +147,29 @@ def test_video_failing_mid_way_is_a_video_error():
     with pytest.raises(VideoError, match="frame 4"):
         s.solve()
     assert s.track(0) is None
+
+
+def test_solve_in_a_worker_thread_while_the_ui_reads_and_edits():
+    frames, shift = translation_clip(n_frames=12, velocity=(1.0, 0.0))
+    s = TrackerSession(ArrayVideo(frames))
+    for pid, xy in {0: (50.0, 40.0), 1: (100.0, 80.0), 2: (30.0, 90.0)}.items():
+        s.add_point(pid, {0: xy})
+    started = threading.Event()
+
+    def progress(done, total):
+        started.set()
+
+    worker = threading.Thread(target=s.solve, kwargs={"progress": progress})
+    worker.start()
+    started.wait(10)
+    s.remove_point(2)  # while the worker may still be reading it
+    assert s.point_ids == [0, 1]
+    s.track(0)  # reading never blocks on the solve or fails
+    worker.join(60)
+    assert not worker.is_alive()
+    assert s.track(2) is None
+    res = s.solve([0, 1])
+    err = np.linalg.norm(res[0].positions - (np.array([50.0, 40.0]) + shift), axis=1)
+    assert err.max() <= 0.5
+    with pytest.raises(TrackingError, match="no point 2"):
+        s.set_keyframe(2, 3, 10.0, 10.0)

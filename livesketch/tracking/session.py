@@ -93,6 +93,7 @@ class TrackerSession:
         self._dirty: set[int] = set()
         self._lock = threading.RLock()
         self._solve_lock = threading.Lock()
+        self._removed: set[int] = set()
 
     # ----------------------------------------------------------------- editing
     def _check_keyframe(self, point_id: int, frame: int, x: float, y: float) -> None:
@@ -126,10 +127,14 @@ class TrackerSession:
         with self._lock:
             self._require(point_id)
             group = self._group_of(point_id)
-            del self._points[point_id]
+            if self._solve_lock.locked():
+                # A solve in a worker thread may still read it: drop it when that ends.
+                self._removed.add(point_id)
+            else:
+                del self._points[point_id]
             self._published.pop(point_id, None)
             self._dirty.discard(point_id)
-            self._dirty.update(g for g in group if g != point_id)
+            self._dirty.update(g for g in group if g != point_id and g not in self._removed)
 
     def set_keyframe(self, point_id: int, frame: int, x: float, y: float) -> None:
         """Pin ``point_id`` to ``(x, y)`` on ``frame`` (a hard constraint)."""
@@ -155,7 +160,7 @@ class TrackerSession:
 
     def _require(self, point_id: int) -> _Point:
         pt = self._points.get(point_id)
-        if pt is None:
+        if pt is None or point_id in self._removed:
             raise TrackingError(f"there is no point {point_id}")
         return pt
 
@@ -163,7 +168,7 @@ class TrackerSession:
     @property
     def point_ids(self) -> list[int]:
         with self._lock:
-            return sorted(self._points)
+            return sorted(set(self._points) - self._removed)
 
     def keyframes(self, point_id: int) -> dict[int, tuple[float, float]]:
         with self._lock:
@@ -213,40 +218,50 @@ class TrackerSession:
             The re-solved points.
         """
         check = _cancel_checker(cancel)
-        with self._solve_lock:
+        try:
+            with self._solve_lock:
+                return self._solve_locked(point_ids, progress, check)
+        finally:
             with self._lock:
-                wanted = set(self._dirty) if point_ids is None else set(point_ids)
-                for pid in wanted:
-                    self._require(pid)
-                versions = {pid: pt.version for pid, pt in self._points.items()}
-                snapshot = {pid: dict(pt.keyframes) for pid, pt in self._points.items()}
-            if not wanted:
-                return {}
-            need_gen = [pid for pid in sorted(snapshot) if self._points[pid].app_pos is None]
-            total = (self.n_frames if need_gen else 0) + 1.0
-            report = progress or (lambda done, tot: None)
-            report(0.0, total)
-            if need_gen:
-                self._generate(need_gen, snapshot, check,
-                               lambda done: report(float(done), total))
-            for pid in sorted(snapshot):
-                self._update_keyframes(pid, snapshot[pid], check)
-            groups = self._groups(snapshot)
-            affected = [g for g in groups if wanted & set(g)]
-            results: dict[int, TrackResult] = {}
-            for group in affected:
-                check()
-                results.update(self._solve_group(group, snapshot, versions))
-            with self._lock:
-                for pid, res in results.items():
-                    pt = self._points.get(pid)
-                    if pt is None:
-                        continue
-                    self._published[pid] = res
-                    if pt.version == versions.get(pid):
-                        self._dirty.discard(pid)
-            report(total, total)
-            return results
+                for pid in self._removed:
+                    self._points.pop(pid, None)
+                self._removed.clear()
+
+    def _solve_locked(self, point_ids, progress, check) -> dict[int, TrackResult]:
+        with self._lock:
+            wanted = set(self._dirty) if point_ids is None else set(point_ids)
+            for pid in wanted:
+                self._require(pid)
+            live = {pid: pt for pid, pt in self._points.items() if pid not in self._removed}
+            versions = {pid: pt.version for pid, pt in live.items()}
+            snapshot = {pid: dict(pt.keyframes) for pid, pt in live.items()}
+        if not wanted:
+            return {}
+        need_gen = [pid for pid in sorted(snapshot) if self._points[pid].app_pos is None]
+        total = (self.n_frames if need_gen else 0) + 1.0
+        report = progress or (lambda done, tot: None)
+        report(0.0, total)
+        if need_gen:
+            self._generate(need_gen, snapshot, check,
+                           lambda done: report(float(done), total))
+        for pid in sorted(snapshot):
+            self._update_keyframes(pid, snapshot[pid], check)
+        groups = self._groups(snapshot)
+        affected = [g for g in groups if wanted & set(g)]
+        results: dict[int, TrackResult] = {}
+        for group in affected:
+            check()
+            results.update(self._solve_group(group, snapshot, versions))
+        with self._lock:
+            for pid, res in results.items():
+                pt = self._points.get(pid)
+                if pt is None or pid in self._removed:
+                    continue
+                self._published[pid] = res
+                if pt.version == versions.get(pid):
+                    self._dirty.discard(pid)
+        report(total, total)
+        return results
 
     def _groups(self, snapshot: dict[int, dict]) -> list[list[int]]:
         pids = sorted(snapshot)
