@@ -200,3 +200,37 @@ def test_keyboard_steps_plays_and_jumps(qtbot, tmp_path):
     window.playback.play()
     qtbot.waitUntil(lambda: not window.playback.playing, timeout=3000)
     assert cursor.frame == 11
+
+
+def test_the_autosave_timer_writes_the_side_file(qtbot, tmp_path):
+    window, dialogs, _ = _window_with_clip(qtbot, tmp_path)
+    side = autosave.autosave_path(None, window.autosave_dir)
+    assert window.autosave_timer.interval() == 60_000  # once a minute
+    window.autosave_timer.setInterval(30)
+    qtbot.waitUntil(side.is_file, timeout=10_000)
+    window.autosave_timer.stop()
+    wait_idle(qtbot, window)
+    restored, owner = autosave.read_autosave(side)
+    assert owner is None and restored.motions[0].video.frames == 10
+
+
+def test_ctrl_s_saves_and_an_unexpected_error_becomes_a_dialog(qtbot, tmp_path):
+    import weakref
+
+    from livesketch.ui.main_window import excepthook
+
+    window, dialogs, _ = _window_with_clip(qtbot, tmp_path)
+    path = tmp_path / "keys.livesketch"
+    dialogs.answer(file=path)
+    window.activateWindow()
+    QTest.keyClick(window, Qt.Key.Key_S, Qt.KeyboardModifier.ControlModifier)
+    wait_idle(qtbot, window)
+    assert path.is_file() and not window.isWindowModified()
+    hook = excepthook(weakref.ref(window))
+    try:
+        raise ZeroDivisionError("division by zero")
+    except ZeroDivisionError as exc:
+        hook(type(exc), exc, exc.__traceback__)
+    error = dialogs.errors()[-1]
+    assert error.title == "Something went wrong"
+    assert "ZeroDivisionError" in error.message and "Traceback" not in error.message

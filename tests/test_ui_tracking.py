@@ -84,3 +84,13 @@ def test_a_crashed_tracking_process_is_reported_and_replaced(qtbot, tmp_path):
     wait_idle(qtbot, window)
     assert all(p.track is not None for p in points)
     assert len(dialogs.errors()) == len(errors)
+
+
+def test_track_selected_point_tracks_only_that_point(qtbot, tmp_path):
+    window, dialogs = _window(qtbot, tmp_path, n_frames=12)
+    points = window.document.project.motions[0].points
+    window.video_pane.select(points[1].id)
+    window.track_one_action.trigger()
+    wait_idle(qtbot, window)
+    assert [p.track is not None for p in points] == [False, True, False]
+    assert window.undo_stack.undoText() == f"Track point {points[1].id + 1}"
