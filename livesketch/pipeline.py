@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from livesketch.core.animation import AnimationGeometry
+from livesketch.core.animation import AnimationGeometry, fit_canvas
 from livesketch.core.errors import Cancelled, TransferError
 from livesketch.core.model import ROLE_DECORATION, Binding, Motion, Project, Track
 from livesketch.transfer.mapping import PointTransfer, transfer_points
@@ -88,36 +88,6 @@ class PipelineResult:
     notes: list[str] = field(default_factory=list)
     seconds: dict[str, float] = field(default_factory=dict)
     canvas_offset: np.ndarray = field(default_factory=lambda: np.zeros(2))
-
-
-def fit_canvas(geometry: AnimationGeometry, margin: float = 0.03) -> np.ndarray:
-    """Grow the canvas so every frame of the animation is in view; returns the offset (2,).
-
-    A drawing that follows its creature across the video leaves a canvas cut tight
-    round the drawing. Where any frame's strokes leave ``[0, width] x [0, height]`` (plus
-    ``margin`` of its size) the whole animation (strokes, mesh, handles, at rest and on
-    every frame) is moved by the returned offset and the canvas enlarged to hold it;
-    otherwise nothing changes and the offset is zero.
-    """
-    pts = np.concatenate([geometry.frames.reshape(-1, 2), geometry.rest_points])
-    pad = margin * max(geometry.width, geometry.height)
-    lo = np.minimum(pts.min(axis=0) - pad, 0.0)
-    hi = np.maximum(pts.max(axis=0) + pad, [geometry.width, geometry.height])
-    inside = np.all(pts.min(axis=0) >= 0) and np.all(
-        pts.max(axis=0) <= [geometry.width, geometry.height]
-    )
-    if inside:
-        return np.zeros(2)
-    offset = -lo
-    geometry.rest_points = geometry.rest_points + offset
-    geometry.frames = geometry.frames + offset
-    if geometry.mesh_vertices.size:
-        geometry.mesh_vertices = geometry.mesh_vertices + offset
-        geometry.mesh_frames = geometry.mesh_frames + offset
-    if geometry.handle_targets.size:
-        geometry.handle_targets = geometry.handle_targets + offset
-    geometry.width, geometry.height = (float(v) for v in hi - lo)
-    return offset
 
 
 def needs_tracking(motion: Motion) -> list[int]:
@@ -353,7 +323,7 @@ def run_pipeline(
     video_outlines : dict of motion id -> ndarray (n, 2), optional
         Outlines drawn by the user on the reference frames, instead of GrabCut.
     fit : bool
-        Grow the canvas to hold every frame (see :func:`fit_canvas`); the geometry then
+        Grow the canvas to hold every frame (core.animation.fit_canvas); the geometry then
         sits ``result.canvas_offset`` away from sketch coordinates.
     """
     if not project.motions:
@@ -410,7 +380,9 @@ def run_pipeline(
     t0 = time.perf_counter()
     geometry = deform_project(project, transfers, progress=stage("deforming"), cancel=cancel)
     seconds["deforming"] = time.perf_counter() - t0
-    offset = fit_canvas(geometry) if fit else np.zeros(2)
+    offset = np.zeros(2)
+    if fit:
+        geometry, offset = fit_canvas(geometry)
     if np.any(offset != 0):
         result_notes.append(
             f"the drawing moves beyond its canvas; the canvas was enlarged to "
@@ -429,7 +401,7 @@ def animation_from_project(
     """The animation of a project (a :class:`Project` or the path of a ``.livesketch``).
 
     Tracks missing tracks, places unplaced points, deforms every frame, and grows the
-    canvas when the drawing moves out of it (:func:`fit_canvas`). A Project passed in is
+    canvas when the drawing moves out of it (core.animation.fit_canvas). A Project passed in is
     updated in place (tracks, automatic bindings).
     """
     if not isinstance(project, Project):

@@ -22,7 +22,7 @@ from livesketch.core.model import (
     Track,
     VideoRef,
 )
-from livesketch.pipeline import animation_from_project, fit_canvas, run_pipeline
+from livesketch.pipeline import animation_from_project, run_pipeline
 
 W, H, T = 160, 120, 8
 STEP = 3.0  # the disc moves 3 px right per frame
@@ -182,20 +182,6 @@ def test_drawn_video_outline_replaces_grabcut(clip):
     mt = result.transfers[0]
     assert mt.video_outline.message.startswith("outline drawn by the user")
     assert mt.mapping.similarity.scale == pytest.approx(2.0, rel=0.05)
-
-
-def test_fit_canvas_moves_everything_into_view():
-    from livesketch.core.animation import AnimationGeometry
-
-    rest = np.array([[10.0, 10.0], [20.0, 20.0]])
-    frames = np.stack([rest, rest + [-30.0, 0.0]])
-    geo = AnimationGeometry(rest, np.array([0, 2]), frames, 24.0, 50.0, 50.0,
-                            handle_targets=frames.copy())
-    offset = fit_canvas(geo, margin=0.0)
-    np.testing.assert_allclose(offset, [20.0, 0.0])
-    assert geo.frames[..., 0].min() == pytest.approx(0.0)
-    assert geo.width == pytest.approx(70.0) and geo.height == 50.0
-    np.testing.assert_allclose(geo.handle_targets, geo.frames)
 
 
 def test_project_without_motion_is_refused():
