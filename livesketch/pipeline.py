@@ -321,7 +321,8 @@ def run_pipeline(
     stage_progress : callable(stage name) -> progress callable, optional
         A separate progress callback per stage ("tracking", "transfer", "deforming").
     video_outlines : dict of motion id -> ndarray (n, 2), optional
-        Outlines drawn by the user on the reference frames, instead of GrabCut.
+        Outlines drawn on the reference frames, instead of GrabCut; by default each
+        motion's own ``outline`` (the one the user drew in the app), if any.
     fit : bool
         Grow the canvas to hold every frame (core.animation.fit_canvas); the geometry then
         sits ``result.canvas_offset`` away from sketch coordinates.
@@ -357,7 +358,7 @@ def run_pipeline(
     transfers = []
     report = stage("transfer")
     for k, motion in enumerate(project.motions):
-        outline = (video_outlines or {}).get(motion.id)
+        outline = (video_outlines or {}).get(motion.id, motion.outline)
         mt = transfer_motion(project, motion, video_outline=outline)
         if mt.video_outline.fallback:
             result_notes.append(f"motion {motion.id}: {mt.video_outline.message}")

@@ -60,6 +60,7 @@ COMMANDS = {
     "remove keyframe": lambda: c.RemoveKeyframe(1, 3),
     "set track": lambda: c.SetTrack(1, Track(np.ones((5, 2)), np.ones(5, bool), 1.0)),
     "clear track": lambda: c.SetTrack(0, None),
+    "draw outline": lambda: c.SetVideoOutline(np.array([[1.0, 1.0], [30.0, 2.0], [15.0, 20.0]])),
     "add stroke": lambda: c.AddStroke(np.array([[0.0, 0.0], [3.0, 4.0]]), "#ff0000", 3.0, 1),
     "erase strokes": lambda: c.EraseStrokes((0, 2)),
     "decoration": lambda: c.SetStrokeRole((1, 3), "decoration"),

@@ -6,6 +6,7 @@ import json
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 from test_core_commands import make_project
 
@@ -17,6 +18,7 @@ from livesketch.core.project_file import load_project, project_to_dict, save_pro
 def test_save_then_load_gives_an_equal_project(tmp_path):
     project = make_project()
     project.motions[0].video.path = str(tmp_path / "videos" / "clip.mp4")
+    project.motions[0].outline = np.array([[1.0, 2.0], [30.5, 2.0], [15.25, 20.0]])
     path = tmp_path / "work" / "fish.livesketch"
     path.parent.mkdir()
     save_project(project, path)

@@ -117,7 +117,7 @@ def apply_motion_file(project, motion_path: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.progress import ProgressBar
-    from livesketch.io.writers import write_animation
+    from livesketch.io.writers import ExportOptions, write_animation
     from livesketch.pipeline import run_pipeline
     from livesketch.project_builder import project_from_files
 
@@ -130,6 +130,8 @@ def run(args: argparse.Namespace) -> int:
             raise ExportError(f"cannot write {args.project}: the folder {folder} does not exist")
     outline = read_outline(args.outline) if args.outline else None
     project = project_from_files(args.video, args.sketch, args.points)
+    if outline is not None:
+        project.motions[0].outline = outline  # kept in the project it writes
     if args.motion:
         apply_motion_file(project, args.motion)
     bars: dict[str, ProgressBar] = {}
@@ -137,14 +139,9 @@ def run(args: argparse.Namespace) -> int:
     def stage_bar(name: str) -> ProgressBar:
         return bars.setdefault(name, ProgressBar(name))
 
-    result = run_pipeline(
-        project, stage_progress=stage_bar,
-        video_outlines={project.motions[0].id: outline} if outline is not None else None,
-    )
+    result = run_pipeline(project, stage_progress=stage_bar)
     for note in result.notes:
         print(f"note: {note}", file=sys.stderr)
-    from livesketch.io.writers import ExportOptions
-
     options = ExportOptions(width=args.width) if args.width else None
     written = write_animation(result.geometry, args.out, options=options,
                               progress=ProgressBar("writing"))

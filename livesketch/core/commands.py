@@ -218,6 +218,30 @@ class SetTrack(Command):
         doc.events.emit("tracks", (self.point_id,), motion_id=self.motion_id)
 
 
+@dataclass
+class SetVideoOutline(Command):
+    """Use an outline the user drew around the object (None goes back to GrabCut)."""
+
+    outline: np.ndarray | None
+    motion_id: int = 0
+    _old: np.ndarray | None = field(default=None, repr=False)
+    text = "Draw object outline"
+
+    def do(self, doc: Document) -> None:
+        motion = doc.project.motion(self.motion_id)
+        outline = None
+        if self.outline is not None:
+            outline = np.array(self.outline, dtype=np.float64).reshape(-1, 2)
+            if len(outline) < 3 or not np.isfinite(outline).all():
+                raise ValueError("an outline needs at least three points with finite coordinates")
+        self._old, motion.outline = motion.outline, outline
+        doc.events.emit("motions", (self.motion_id,), attribute="outline")
+
+    def undo(self, doc: Document) -> None:
+        doc.project.motion(self.motion_id).outline = self._old
+        doc.events.emit("motions", (self.motion_id,), attribute="outline")
+
+
 # --------------------------------------------------------------------- strokes and layers
 
 

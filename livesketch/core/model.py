@@ -115,11 +115,28 @@ class ControlPoint:
 
 @dataclass
 class Motion:
-    """One video and the control points tracked in it."""
+    """One video and the control points tracked in it.
+
+    ``outline`` is the object's outline on the reference frame drawn by the user,
+    (n, 2) in video pixels, used instead of GrabCut when set (cluttered backgrounds).
+    """
 
     id: int
     video: VideoRef
     points: list[ControlPoint] = field(default_factory=list)
+    outline: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.outline is not None:
+            self.outline = np.asarray(self.outline, dtype=np.float64).reshape(-1, 2)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Motion):
+            return NotImplemented
+        return (
+            (self.id, self.video, self.points) == (other.id, other.video, other.points)
+            and _arrays_equal(self.outline, other.outline)
+        )
 
     def point(self, point_id: int) -> ControlPoint:
         for p in self.points:

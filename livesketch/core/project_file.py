@@ -80,12 +80,15 @@ def project_to_dict(project: Project, project_path: Path | None = None) -> dict[
                 entry["cost"] = float(p.track.cost)
             points.append(entry)
         v = m.video
-        motions.append({
+        entry = {
             "id": m.id,
             "video": {"path": video_path(v.path), "fps": v.fps, "width": v.width,
                       "height": v.height, "frames": v.frames},
             "points": points,
-        })
+        }
+        if m.outline is not None:
+            entry["outline"] = _round(m.outline)
+        motions.append(entry)
     s = project.sketch
     return {
         "format": FORMAT,
@@ -295,7 +298,10 @@ def project_from_dict(data: Any, project_path: Path | None = None) -> Project:
         points_r = mr.get("points", [])
         points = [_read_point(pr, video.frames) for pr in points_r.items()]
         _unique([p.id for p in points], points_r, "control point")
-        motions.append(Motion(mr["id"].int(minimum=0), video, points))
+        outline = None
+        if isinstance(mr.value, dict) and mr.value.get("outline") is not None:
+            outline = mr["outline"].points(min_count=3)
+        motions.append(Motion(mr["id"].int(minimum=0), video, points, outline))
     _unique([m.id for m in motions], root.get("motions", []), "motion")
 
     sr = root["sketch"]
