@@ -41,6 +41,9 @@ class TrackerParams:
     search_radius : float or None
         Half size in px of the appearance search window around the point's predicted
         position; None searches the whole frame.
+    refresh_window : int
+        After an edit, frames this far from it are searched again for positions that look
+        like the new keyframe (the rest keep their candidates, so a re-solve stays fast).
     template_radius : int
         Half size (in half-resolution pixels) of the correlation template that proposes
         appearance candidates, which SIFT distances then rank and refine.
@@ -78,6 +81,7 @@ class TrackerParams:
     motion_scale: float | None = None
     search_radius: float | None = None
     template_radius: int = 5
+    refresh_window: int = 20
     lk_window: int = 21
     lk_levels: int = 3
     lk_fb_threshold: float | None = None

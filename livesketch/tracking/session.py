@@ -59,6 +59,8 @@ class _Point:
     name: str | None = None
     version: int = 0
     kf_desc: dict[int, np.ndarray] = field(default_factory=dict)
+    kf_xy: dict[int, tuple] = field(default_factory=dict)
+    searched: set = field(default_factory=set)  # (frame, xy) templates already searched
     app_pos: np.ndarray | None = None  # (T, Ka, 2), NaN where empty
     app_desc: np.ndarray | None = None  # (T, Ka, D)
     chains: dict[tuple, _Chain] = field(default_factory=dict)
@@ -282,12 +284,47 @@ class TrackerSession:
         return [point_id]
 
     # ------------------------------------------------------ candidate generation
-    def _kf_descriptors(self, pid: int, keyframes: dict[int, tuple]) -> None:
+    def _kf_descriptors(self, pid: int, keyframes: dict[int, tuple]) -> list[int]:
+        """Descriptors of new or moved keyframes; returns their frames."""
         pt = self._points[pid]
+        changed = []
         for f, xy in keyframes.items():
-            if f not in pt.kf_desc:
+            if f not in pt.kf_desc or pt.kf_xy.get(f) != xy:
                 feat = self.cache.get(f)
                 pt.kf_desc[f] = descriptors_at(feat.blurred, feat.shape, np.array([xy]))[0]
+                pt.kf_xy[f] = xy
+                changed.append(f)
+        return changed
+
+    def _refresh_appearance(self, pid: int, frame: int, keyframes: dict[int, tuple],
+                            check) -> None:
+        """After an edit, search the frames near it for positions that look like the new
+        keyframe and merge them into the point's candidates (best by ``min_k a``)."""
+        pt = self._points[pid]
+        p = self.params
+        n_app = pt.app_pos.shape[1]
+        tmpl = [cand.make_template(self.cache.get(frame), np.array(keyframes[frame]),
+                                   p.template_radius)]
+        q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
+        lo, hi = max(0, frame - p.refresh_window), min(self.n_frames, frame + p.refresh_window + 1)
+        for t in range(lo, hi):
+            if t in keyframes:
+                continue
+            check()
+            feat = self.cache.get(t)
+            found = cand.propose(feat, tmpl, max(2, n_app // 2))
+            new_pos, new_desc, new_a = cand.refine(feat, found, np.zeros(len(found), np.int64),
+                                                   [q])
+            have = np.isfinite(pt.app_pos[t, :, 0])
+            old_a = squared_distances(pt.app_desc[t][have], q).min(axis=1) if have.any() \
+                else np.zeros(0)
+            pool_pos = np.concatenate([pt.app_pos[t][have], new_pos])
+            pool_desc = np.concatenate([pt.app_desc[t][have], new_desc])
+            keep = cand.dedupe(pool_pos, np.concatenate([old_a, new_a]), n_app)
+            pt.app_pos[t] = np.nan
+            pt.app_desc[t] = 0.0
+            pt.app_pos[t, :len(keep)] = pool_pos[keep]
+            pt.app_desc[t, :len(keep)] = pool_desc[keep]
 
     def _generate(self, pids: list[int], snapshot: dict[int, dict], check, report) -> None:
         """One pass over the frames computing appearance candidates and forward chains."""
@@ -390,6 +427,7 @@ class TrackerSession:
             pt = self._points[pid]
             pt.app_pos = app_pos[i]
             pt.app_desc = app_desc[i]
+            pt.searched = set(snapshot[pid].items())
 
     def _window_center(self, i, t, chains, carried_idx, moved, ok, app_pos):
         for n_idx, (j, c) in enumerate(carried_idx):
@@ -415,10 +453,16 @@ class TrackerSession:
         """Make the point's chains match its keyframes: forward from each keyframe to the
         next one, backward to the previous one (reusing those already computed)."""
         pt = self._points[pid]
-        self._kf_descriptors(pid, keyframes)
+        changed = self._kf_descriptors(pid, keyframes)
         for f in list(pt.kf_desc):
             if f not in keyframes:
                 del pt.kf_desc[f]
+                pt.kf_xy.pop(f, None)
+        if pt.app_pos is not None:
+            for f in changed:
+                if (f, keyframes[f]) not in pt.searched:
+                    self._refresh_appearance(pid, f, keyframes, check)
+                    pt.searched.add((f, keyframes[f]))
         frames = sorted(keyframes)
         wanted = {}
         for n, f in enumerate(frames):
