@@ -128,11 +128,19 @@ def test_locating_the_wrong_video_is_refused(qtbot, tmp_path, window_with_work):
     shutil.move(str(tmp_path / "clip"), tmp_path / "gone")
     wrong, _ = write_clip(tmp_path / "wrong", n_frames=5)
     before = _state(window)
-    dialogs.answer(choice="Locate…", file=wrong)
+    dialogs.answer(choice="Locate…", file=wrong).answer(choice="Cancel")
     window.projects.open_project(tmp_path / "work.livesketch")
     wait_idle(qtbot, window)
-    _one_plain_error(dialogs, "Wrong video", "5 frames instead of 8")
+    asked = dialogs.shown[-1]
+    assert asked.title == "Wrong video" and "5 frames instead of 8" in asked.message
+    assert "Traceback" not in asked.message
     assert _state(window) == before
+    # Or the project opens without a video, its points kept.
+    dialogs.answer(choice="Locate…", file=wrong).answer(choice="Open without the video")
+    window.projects.open_project(tmp_path / "work.livesketch", ask_to_save=False)
+    wait_idle(qtbot, window)
+    assert window.video is None and window.document.path == (tmp_path / "work.livesketch")
+    assert len(window.document.project.motions[0].points) == 1
 
 
 def test_cancelling_the_locate_question_keeps_the_current_project(qtbot, tmp_path,

@@ -231,7 +231,7 @@ def test_the_hint_line_says_what_to_do_next(qtbot, window):
     assert "Track All Points" in pane.hint_text()
     window.track_all_action.trigger()
     wait_idle(qtbot, window)
-    assert pane.hint_text().startswith("Scrub or play")
+    assert pane.hint_text().startswith("Trails: solid = past")
 
 
 def test_each_pane_can_take_the_whole_width(window):

@@ -198,7 +198,12 @@ class ProjectActions:
                 check_video_fits(ref, video, video_path)
             except LiveSketchError as exc:
                 video.close()
-                w.error("Wrong video", str(exc))
+                choice = self.dialogs.choose(
+                    w, "Wrong video", f"{exc}\n\nOpen the project without its video? "
+                    "(Its points and tracks are kept; locate the right video later.)",
+                    ["Open without the video", "Cancel"])
+                if choice == 0:
+                    w.install(document, None, modified=modified)
                 return
             w.install(document, video, modified=modified)
             if relocated is not None:

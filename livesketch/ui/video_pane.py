@@ -222,8 +222,8 @@ class VideoPane(Canvas):
             return "Click (or tap) on the moving object to add control points."
         if all(p.track is None for p in points):
             return "Add more points, then press Track All Points. Drag a point to move it."
-        return ("Scrub or play the timeline. Where a point drifts, drag it back: its whole "
-                "track is re-solved.")
+        return ("Trails: solid = past, faint = future, dashed = hidden. Where a point drifts, "
+                "drag it back: its whole track is re-solved.")
 
     def _draw_hint(self, painter: QPainter) -> None:
         text = self.hint_text()
