@@ -234,3 +234,13 @@ def test_ctrl_s_saves_and_an_unexpected_error_becomes_a_dialog(qtbot, tmp_path):
     error = dialogs.errors()[-1]
     assert error.title == "Something went wrong"
     assert "ZeroDivisionError" in error.message and "Traceback" not in error.message
+
+
+def test_a_side_file_of_a_running_app_is_not_a_crash(tmp_path):
+    folder = tmp_path / "autosave"
+    folder.mkdir()
+    live = folder / f"untitled-{os.getppid()}.livesketch.autosave"  # a running process
+    dead = folder / "untitled-999999.livesketch.autosave"
+    live.write_text("{}", "utf-8")
+    dead.write_text("{}", "utf-8")
+    assert autosave.leftover_unsaved(folder) == [dead]

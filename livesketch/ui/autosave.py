@@ -65,12 +65,31 @@ def read_autosave(path: Path) -> tuple[Project, Path | None]:
     return project, (Path(owner) if owner else None)
 
 
+def _still_running(side: Path) -> bool:
+    """Whether the app that writes ``side`` (``untitled-<pid>...``) is still running: a
+    second window's live side file is not a crash."""
+    if os.name != "posix":  # os.kill(pid, 0) only tests a process on POSIX
+        return False
+    try:
+        pid = int(side.name.split("-", 1)[1].split(".", 1)[0])
+    except (IndexError, ValueError):
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def leftover_unsaved(unsaved_dir: Path) -> list[Path]:
     """Side files of unsaved projects from sessions that did not close cleanly."""
     if not unsaved_dir.is_dir():
         return []
     mine = autosave_path(None, unsaved_dir)
-    found = [p for p in unsaved_dir.glob(UNSAVED_PATTERN) if p != mine]
+    found = [p for p in unsaved_dir.glob(UNSAVED_PATTERN)
+             if p != mine and not _still_running(p)]
     return sorted(found, key=lambda p: p.stat().st_mtime, reverse=True)
 
 
