@@ -264,3 +264,22 @@ def test_a_long_press_opens_the_point_menu_and_a_double_tap_renames(qtbot, windo
         QTest.touchEvent(pane, touch).press(0, at)
         QTest.touchEvent(pane, touch).release(0, at)
     assert point.name == "tail" and len(_points(window)) == 1
+
+
+def test_a_pen_drag_moves_a_point_in_one_step(window):
+    pane = window.video_pane
+    click(pane, 30.0, 30.0)
+    steps = window.undo_stack.count()
+    start, end = pane.to_widget(30.0, 30.0), pane.to_widget(55.0, 50.0)
+    QApplication.sendEvent(pane, _tablet(QTabletEvent.Type.TabletPress, start, 0.7,
+                                         Qt.MouseButton.LeftButton))
+    for i in range(1, 6):
+        p = start + (end - start) * (i / 5)
+        QApplication.sendEvent(pane, _tablet(QTabletEvent.Type.TabletMove, p, 0.7,
+                                             Qt.MouseButton.LeftButton))
+    QApplication.sendEvent(pane, _tablet(QTabletEvent.Type.TabletRelease, end, 0.0,
+                                         Qt.MouseButton.NoButton))
+    (point,) = _points(window)
+    # The point keeps its offset from where the pen took it (the click was rounded to px).
+    assert (point.keyframes[0].x, point.keyframes[0].y) == pytest.approx((55.0, 50.0), abs=0.1)
+    assert window.undo_stack.count() == steps + 1
