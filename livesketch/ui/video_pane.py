@@ -221,7 +221,8 @@ class VideoPane(Canvas):
         if not points:
             return "Click (or tap) on the moving object to add control points."
         if all(p.track is None for p in points):
-            return "Add more points, then press Track All Points. Drag a point to move it."
+            return ("Add more points, then press Track All Points. Diamonds mark where you "
+                    "placed a point; drag one to move it.")
         return ("Trails: solid = past, faint = future, dashed = hidden. Where a point drifts, "
                 "drag it back: its whole track is re-solved.")
 
