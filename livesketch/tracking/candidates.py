@@ -262,6 +262,39 @@ def lk_step(prev: FrameFeatures, nxt: FrameFeatures, points: np.ndarray, window:
     return moved, ok
 
 
+def lk_step_local(prev: FrameFeatures, nxt: FrameFeatures, point: np.ndarray, window: int,
+                  levels: int, fb_threshold: float | None = None,
+                  reach: int = 128) -> tuple[np.ndarray, bool]:
+    """:func:`lk_step` for one point on crops of ``2*reach+1`` px around it.
+
+    Lucas-Kanade builds image pyramids on every call; for one point (a chain re-run after
+    an edit) building them on a crop instead of the whole frame is many times faster and
+    gives the same flow as long as the point moves less than ``reach`` minus the
+    pyramid's support (~100 px for a 21 px window over 3 levels) per frame.
+
+    Returns ``moved`` (2,) and ``ok``.
+    """
+    height, width = nxt.shape
+    x0 = int(max(0, point[0] - reach))
+    y0 = int(max(0, point[1] - reach))
+    x1 = int(min(width, point[0] + reach + 1))
+    y1 = int(min(height, point[1] + reach + 1))
+    crop_prev = _Crop(prev.gray[y0:y1, x0:x1])
+    crop_next = _Crop(nxt.gray[y0:y1, x0:x1])
+    moved, ok = lk_step(crop_prev, crop_next, (np.asarray(point) - [x0, y0])[None], window,
+                        levels, fb_threshold)
+    # A step leaving the crop counts as failed: no trustworthy step moves that far.
+    return moved[0] + [x0, y0], bool(ok[0])
+
+
+class _Crop:
+    """The two attributes :func:`lk_step` reads, for a crop of a frame."""
+
+    def __init__(self, gray: np.ndarray) -> None:
+        self.gray = np.ascontiguousarray(gray)
+        self.shape = self.gray.shape
+
+
 def dedupe(positions: np.ndarray, scores: np.ndarray, limit: int,
            radius: float = 1.0) -> np.ndarray:
     """Indices of the best-scoring positions, at most ``limit``, none within ``radius`` of a

@@ -89,10 +89,11 @@ def blurred_frame(gray: np.ndarray) -> np.ndarray:
     return cv2.copyMakeBorder(base, PAD, PAD, PAD, PAD, cv2.BORDER_CONSTANT, value=0.0)
 
 
-def _orientation_crops(blurred: np.ndarray, shape: tuple[int, int], centers: np.ndarray,
+def _orientation_crops(blurred, shape: tuple[int, int], centers: np.ndarray,
                        half: int) -> np.ndarray:
     """Gradient magnitudes split over 8 orientation bins, in a window around each centre.
 
+    ``blurred`` is one padded blurred frame, or a sequence of them with one per centre.
     Returns ``(N, 2*half+1, 2*half+1, 8)`` float32; pixels outside the frame's interior
     (OpenCV skips the outermost rows and columns) are zero.
     """
@@ -104,15 +105,22 @@ def _orientation_crops(blurred: np.ndarray, shape: tuple[int, int], centers: np.
     frac = (centers - base).astype(np.float32)
     rows = base[:, 1, None] + ramp[None, :]  # (N, size + 2)
     cols = base[:, 0, None] + ramp[None, :]
-    r_idx = (rows + PAD)[:, :, None]
-    c_idx = (cols + PAD)[:, None, :]
-    win = blurred[r_idx, c_idx]  # (N, S+2, S+2)
+    side = size + 3  # one more row and column for the bilinear case
+    if isinstance(blurred, np.ndarray):
+        ext = np.arange(side)
+        crops = blurred[(base[:, 1, None] - half - 1 + PAD + ext)[:, :, None],
+                        (base[:, 0, None] - half - 1 + PAD + ext)[:, None, :]]
+    else:
+        crops = np.stack([b[y - half - 1 + PAD:y - half - 1 + PAD + side,
+                            x - half - 1 + PAD:x - half - 1 + PAD + side]
+                          for b, (x, y) in zip(blurred, base, strict=True)])
+    win = crops[:, :-1, :-1]  # (N, S+2, S+2)
     if np.any(frac):
         # Between pixels, sample the blurred frame bilinearly (exact at whole pixels).
         fx = frac[:, 0, None, None]
         fy = frac[:, 1, None, None]
-        win = ((1 - fy) * ((1 - fx) * win + fx * blurred[r_idx, c_idx + 1])
-               + fy * ((1 - fx) * blurred[r_idx + 1, c_idx] + fx * blurred[r_idx + 1, c_idx + 1]))
+        win = ((1 - fy) * ((1 - fx) * win + fx * crops[:, :-1, 1:])
+               + fy * ((1 - fx) * crops[:, 1:, :-1] + fx * crops[:, 1:, 1:]))
     dx = win[:, 1:-1, 2:] - win[:, 1:-1, :-2]
     dy = win[:, :-2, 1:-1] - win[:, 2:, 1:-1]  # OpenCV's y gradient points up
     inside_r = (rows[:, 1:-1] > 0) & (rows[:, 1:-1] < height - 1)
@@ -143,14 +151,14 @@ def _normalise(raw: np.ndarray) -> np.ndarray:
     return clipped / np.maximum(norm2, np.finfo(np.float32).eps)
 
 
-def descriptor_grid(blurred: np.ndarray, shape: tuple[int, int], centers: np.ndarray,
+def descriptor_grid(blurred, shape: tuple[int, int], centers: np.ndarray,
                     grid_radius: int = 0) -> np.ndarray:
     """Descriptors on the integer grid ``centre + (dx, dy)``, ``|dx|, |dy| <= grid_radius``.
 
     Parameters
     ----------
-    blurred : ndarray, shape (H + 2*PAD, W + 2*PAD), float32
-        From :func:`blurred_frame`.
+    blurred : ndarray, shape (H + 2*PAD, W + 2*PAD), float32, or list of them
+        From :func:`blurred_frame`; a list gives each centre its own frame.
     shape : (int, int)
         ``(H, W)`` of the frame.
     centers : ndarray, shape (N, 2)
@@ -200,6 +208,31 @@ def descriptors_at(blurred: np.ndarray, shape: tuple[int, int],
         ``(H, W)``.
     positions : ndarray, shape (N, 2)
         ``(x, y)``; clamped into the frame.
+
+    Returns
+    -------
+    desc : ndarray, shape (N, 128), float32
+    """
+    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+    if len(positions) == 0:
+        return np.zeros((0, DESCRIPTOR_SIZE), np.float32)
+    height, width = shape
+    clamped = np.column_stack([np.clip(np.nan_to_num(positions[:, 0]), 0, width - 1),
+                               np.clip(np.nan_to_num(positions[:, 1]), 0, height - 1)])
+    return descriptor_grid(blurred, shape, clamped, 0)[:, 0, 0]
+
+
+def descriptors_on_frames(blurred: list, shape: tuple[int, int],
+                          positions: np.ndarray) -> np.ndarray:
+    """:func:`descriptors_at` for positions on different frames, in one vectorised pass.
+
+    Parameters
+    ----------
+    blurred : list of ndarray
+        One padded blurred frame per position.
+    shape : (int, int)
+        ``(H, W)``.
+    positions : ndarray, shape (N, 2)
 
     Returns
     -------

@@ -44,6 +44,8 @@ class TrackerParams:
     refresh_window : int
         After an edit, frames this far from it are searched again for positions that look
         like the new keyframe (the rest keep their candidates, so a re-solve stays fast).
+    refresh_radius : float
+        Half size in px of that search window, centred on the track before the edit.
     template_radius : int
         Half size (in half-resolution pixels) of the correlation template that proposes
         appearance candidates, which SIFT distances then rank and refine.
@@ -82,6 +84,7 @@ class TrackerParams:
     search_radius: float | None = None
     template_radius: int = 5
     refresh_window: int = 20
+    refresh_radius: float = 96.0
     lk_window: int = 21
     lk_levels: int = 3
     lk_fb_threshold: float | None = None

@@ -25,7 +25,12 @@ import numpy as np
 from livesketch.core.errors import Cancelled, TrackingError
 from livesketch.tracking import candidates as cand
 from livesketch.tracking.ambiguity import alternative_paths, appearance_groups, joint_selection
-from livesketch.tracking.descriptors import DESCRIPTOR_SIZE, descriptors_at, squared_distances
+from livesketch.tracking.descriptors import (
+    DESCRIPTOR_SIZE,
+    descriptors_at,
+    descriptors_on_frames,
+    squared_distances,
+)
 from livesketch.tracking.frame_cache import FrameCache
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.shortest_path import shortest_paths
@@ -312,7 +317,10 @@ class TrackerSession:
                 continue
             check()
             feat = self.cache.get(t)
-            found = cand.propose(feat, tmpl, max(2, n_app // 2))
+            # Look around where the track is now (the edit moves it near there).
+            center = pt.best.positions[t] if pt.best is not None else None
+            found = cand.propose(feat, tmpl, max(2, n_app // 2), center,
+                                 p.refresh_radius if center is not None else None)
             new_pos, new_desc, new_a = cand.refine(feat, found, np.zeros(len(found), np.int64),
                                                    [q])
             have = np.isfinite(pt.app_pos[t, :, 0])
@@ -505,25 +513,28 @@ class TrackerSession:
         direction, start, xy = base
         step = 1 if direction == "f" else -1
         p = self.params
-        frames, pos, desc = [], [], []
+        frames, pos, blurred = [], [], []
         cur = np.array([xy], dtype=np.float64)
         prev = self.cache.get(start)
         t = start + step
         while (t <= end) if step > 0 else (t >= end):
             check()
             feat = self.cache.get(t)
-            moved, ok = cand.lk_step(prev, feat, cur, p.lk_window, p.lk_levels, p.lk_fb_threshold)
-            if not ok[0]:
+            moved, ok = cand.lk_step_local(prev, feat, cur[0], p.lk_window, p.lk_levels,
+                                           p.lk_fb_threshold)
+            if not ok:
                 break
-            cur = moved
+            cur = moved[None]
             frames.append(t)
-            pos.append(moved[0])
-            desc.append(descriptors_at(feat.blurred, feat.shape, moved)[0])
+            pos.append(moved)
+            blurred.append(feat.blurred)
             prev = feat
             t += step
         if not frames:
             return None
-        return _Chain((*base, end), np.asarray(frames), np.asarray(pos), np.asarray(desc))
+        pos = np.asarray(pos)
+        desc = descriptors_on_frames(blurred, (self.height, self.width), pos)
+        return _Chain((*base, end), np.asarray(frames), pos, desc)
 
     # --------------------------------------------------------------- the graph
     def _graph(self, pid: int, keyframes: dict[int, tuple]):
