@@ -125,7 +125,8 @@ def test_decoration_strokes_identical_on_every_frame_and_others_move():
                          closed=closed, joints=None, vertex_budget=400)
     for f in range(g.n_frames):
         assert np.array_equal(g.stroke(3, f), strokes[3])
-    assert np.abs(g.stroke(1, 1)[0] - strokes[1][0]).max() > 1.0
+    # the wing tip carries a handle; its root is tied to the body it touches
+    assert np.abs(g.stroke(1, 1)[-1] - strokes[1][-1]).max() > 1.0
     assert np.abs(g.frames[:, :, :] - g.rest_points).max() > 1.0
 
 

@@ -92,14 +92,17 @@ def build_rig(
     total_len = {lid: 0.0 for lid in layer_ids}
     for s in deform:
         total_len[int(layer_of[s])] += _length(pts[s]) + radius
-    fill = handles if not isinstance(joints, np.ndarray) else np.vstack([handles, joints])
+    # Every point that must ride on a mesh fills the enclosed area it sits in.
+    fill = handles
+    if joints is not None and not isinstance(joints, str):
+        fill = np.vstack([handles, np.asarray(joints, dtype=np.float64).reshape(-1, 2)])
     meshes, mapping = [], {}
     for lid in layer_ids:
         members = [s for s in deform if layer_of[s] == lid]
         share = total_len[lid] / sum(total_len.values())
         budget = max(60, int(vertex_budget * share))
         V, F = build_mesh([pts[s] for s in members], wid[members], budget, radius=radius,
-                          fill_points=fill)
+                          fill_points=fill, closed=[bool(cl[s]) for s in members])
         h = SAMPLE_SPACING_EDGES * mean_edge_length(V, F)
         samples = []
         for s in members:
@@ -113,7 +116,8 @@ def build_rig(
                 t, b, _ = nearest_in_mesh(V, F, drawn)
                 mapping[s] = ("mesh", len(meshes), (F[t], b), drawn)
         meshes.append(LayerMesh(V, F, samples, members if preserve_strokes else [],
-                                [bool(cl[s]) for s in members] if preserve_strokes else []))
+                                [bool(cl[s]) for s in members] if preserve_strokes else [],
+                                contact=radius))
     # Sample offsets inside each layer's unknowns, for the "segments" mapping.
     starts = {}
     for L in meshes:

@@ -3,7 +3,8 @@
 Each layer is its own mesh; its unknowns are the mesh vertices followed by the samples of
 its deformable strokes. Triangle weight groups are global: group 0 the mesh (E0), group 1
 the link triangles (gamma_l), group ``2 + s`` the sketch triangles of stroke ``s``
-(gamma_s times that stroke's rigidity).
+(gamma_s times that stroke's rigidity), and the last group the contact triangles that tie
+touching strokes of a layer together (gamma_s times ``CONTACT_WEIGHT``).
 
 Solve order. Step 1 is singular for a layer held by fewer than two points, so layers are
 solved in tiers, decided once at precompute:
@@ -28,11 +29,14 @@ import scipy.sparse as sp
 
 from livesketch.core.errors import DeformError
 from livesketch.deform.arap import ArapSystem
-from livesketch.deform.locate import locate, nearest_in_mesh
-from livesketch.deform.strokes import link_triangles, sketch_triangles
+from livesketch.deform.locate import in_hole, locate, nearest_in_mesh
+from livesketch.deform.strokes import contact_triangles, link_triangles, sketch_triangles
 
 GAMMA_LINK = 0.01
 GAMMA_SKETCH = 1.0
+#: Weight of the contact triangles between touching strokes, in units of gamma_s: as
+#: stiff as a stroke of rigidity 1, so a junction keeps its shape as well as its strokes.
+CONTACT_WEIGHT = 1.0
 
 
 @dataclass
@@ -48,6 +52,9 @@ class LayerMesh:
     stroke_ids : list of int
         Global index of each of those strokes (its rigidity and sketch group).
     closed : list of bool
+    contact : float
+        Samples of different strokes closer than this are tied by contact triangles
+        (:func:`~livesketch.deform.strokes.contact_triangles`); 0 ties none.
     """
 
     V: np.ndarray
@@ -55,6 +62,7 @@ class LayerMesh:
     samples: list[np.ndarray] = field(default_factory=list)
     stroke_ids: list[int] = field(default_factory=list)
     closed: list[bool] = field(default_factory=list)
+    contact: float = 0.0
 
     @property
     def n_mesh(self) -> int:
@@ -141,7 +149,9 @@ class LayeredRig:
         return r
 
     def _weights(self) -> np.ndarray:
-        return np.concatenate([[1.0, self.gamma_link], self.gamma_sketch * self.rigidity])
+        # groups: mesh, links, one per stroke, then the contact triangles of every layer
+        return np.concatenate([[1.0, self.gamma_link], self.gamma_sketch * self.rigidity,
+                               [self.gamma_sketch * CONTACT_WEIGHT]])
 
     def _build_layers(self) -> None:
         self._X, self._tris, self._groups, self._sample_loc = [], [], [], []
@@ -161,6 +171,9 @@ class LayeredRig:
                 st, owner = sketch_triangles(counts, np.asarray(L.closed, dtype=bool))
                 tris.append(st + L.n_mesh)
                 groups.append(2 + np.asarray(L.stroke_ids, dtype=np.int64)[owner])
+                ct = contact_triangles(L.samples, list(L.closed), L.contact)
+                tris.append(ct + L.n_mesh)
+                groups.append(np.full(len(ct), 2 + len(self.rigidity), dtype=np.int64))
             else:
                 self._sample_loc.append(None)
             self._X.append(np.vstack(X))
@@ -179,6 +192,13 @@ class LayeredRig:
                 return _Anchor(layer, L.F[t[0]], b[0])
         x, y = p[0]
         where = "its layer's mesh" if handle_layers is not None else "every mesh"
+        if any(in_hole(self.layers[layer].V, self.layers[layer].F, p[0]) for layer in order):
+            raise DeformError(
+                f"control point {self.names[h]} at ({x:.1f}, {y:.1f}) lies in an enclosed "
+                f"area that {where} leaves open (a hole); build the mesh with this point "
+                "among its fill points (build_mesh(..., fill_points=...)) so the area is "
+                "filled"
+            )
         raise DeformError(
             f"control point {self.names[h]} at ({x:.1f}, {y:.1f}) lies outside {where}; "
             "move it onto the drawing"

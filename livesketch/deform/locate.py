@@ -141,3 +141,36 @@ def _closest_on_triangle(p: np.ndarray, tri_pts: np.ndarray) -> tuple[np.ndarray
         w[:, i], w[:, j] = 1 - t, t
         best_w[better] = w[better]
     return best_q, best_w
+
+
+def in_hole(V: np.ndarray, F: np.ndarray, point: np.ndarray) -> bool:
+    """Whether a point outside every triangle is surrounded by the mesh (sits in a hole).
+
+    The mesh's boundary edges, oriented by its counter-clockwise triangles, form loops:
+    outer loops counter-clockwise, hole loops clockwise. A point outside the triangles
+    lies in a hole exactly when some outer loop winds around it.
+
+    Parameters
+    ----------
+    V : ndarray, shape (n, 2)
+    F : ndarray of int, shape (m, 3), counter-clockwise
+    point : ndarray, shape (2,)
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    if len(F) == 0:
+        return False
+    e = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    n = len(V)
+    key = e[:, 0] * n + e[:, 1]
+    boundary = e[~np.isin(key, e[:, 1] * n + e[:, 0])]
+    if len(boundary) == 0:
+        return False
+    graph = coo_matrix((np.ones(len(boundary)), (boundary[:, 0], boundary[:, 1])), shape=(n, n))
+    _, comp = connected_components(graph, directed=False)
+    a = V[boundary[:, 0]] - point
+    b = V[boundary[:, 1]] - point
+    angle = np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], np.einsum("ij,ij->i", a, b))
+    winding = np.bincount(comp[boundary[:, 0]], weights=angle) / (2 * np.pi)
+    return bool(np.any(winding > 0.5))

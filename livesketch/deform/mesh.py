@@ -35,6 +35,7 @@ def build_mesh(
     max_fill_area: float | None = None,
     fill_points: np.ndarray | None = None,
     raster_size: int = 640,
+    closed: list[bool] | np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Triangulate the dilated union of ``strokes``.
 
@@ -58,6 +59,11 @@ def build_mesh(
     raster_size : int
         Long side of the raster grid in pixels (raised if needed so the radius spans at
         least three pixels).
+    closed : list of bool, optional
+        Per stroke: whether it returns to its start. A closed stroke's closing segment
+        (last point to first) is part of the region, so the area it encloses is an
+        enclosed area (filled when small or when a ``fill_points`` point is in it), not
+        open to the outside through the gap between its ends.
 
     Returns
     -------
@@ -72,6 +78,11 @@ def build_mesh(
         There are no stroke points, or the budget is too small for the drawing.
     """
     pts = [np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes]
+    if closed is not None:
+        if len(closed) != len(pts):
+            raise DeformError(f"closed has {len(closed)} entries for {len(pts)} strokes")
+        pts = [np.vstack([p, p[:1]]) if c and len(p) > 2 else p
+               for p, c in zip(pts, closed, strict=True)]
     pts = [p for p in pts if len(p)]
     if not pts or not np.isfinite(np.concatenate(pts)).all():
         raise DeformError("the drawing has no stroke points to build a mesh from")

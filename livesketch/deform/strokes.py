@@ -204,3 +204,98 @@ def merge_with_samples(points: np.ndarray, samples: np.ndarray, closed: bool = F
     dup = np.zeros(len(param), dtype=bool)
     dup[1:] = (np.diff(param) <= 1e-9 * max(length, 1e-300)) & is_sample[1:]
     return pts[~dup]
+
+
+def contact_triangles(
+    samples: list[np.ndarray], closed: list[bool], reach: float
+) -> np.ndarray:
+    """Triangles tying strokes that touch or nearly touch, so they move as one.
+
+    Each stroke is held to the mesh only by its link triangles, at the small weight
+    gamma_l, while its sketch triangles keep its own shape; where two strokes meet (a
+    tail drawn onto a body outline, a fin ending on it) each keeps its own shape and
+    they slide apart along the mesh. A contact triangle fixes a sample of one stroke in
+    the frame of the nearest sample segment of another (the same scale-free rigid
+    term as a sketch triangle), so the junction keeps its shape as well as the strokes.
+
+    Parameters
+    ----------
+    samples : list of ndarray, each shape (k_i, 2)
+        Samples of each stroke, concatenated in this order among the unknowns.
+    closed : list of bool
+    reach : float
+        Samples within this distance of another stroke's sample polyline are tied to it
+        (the mesh's dilation radius: strokes that close share one piece of mesh).
+
+    Returns
+    -------
+    tris : ndarray of int, shape (m, 3)
+        Indices into the concatenated samples. A sample that coincides with a segment
+        end of the other stroke (strokes sharing an end point) gets two triangles, it
+        and that end each with the segment's other end and the sample's neighbour, so
+        both keep one place.
+    """
+    from scipy.spatial import cKDTree
+
+    counts = [len(s) for s in samples]
+    if len(samples) < 2 or reach <= 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    P = np.vstack(samples)
+    owner = np.repeat(np.arange(len(samples)), counts)
+    sa, sb = [], []
+    for s, (k, c) in enumerate(zip(counts, closed, strict=True)):
+        if k < 2:
+            continue
+        a = np.arange(k - 1) if not (c and k > 2) else np.arange(k)
+        sa.append(start[s] + a)
+        sb.append(start[s] + (a + 1) % k)
+    if not sa:
+        return np.zeros((0, 3), dtype=np.int64)
+    sa, sb = np.concatenate(sa), np.concatenate(sb)
+    mid = 0.5 * (P[sa] + P[sb])
+    half = 0.5 * float(np.max(np.linalg.norm(P[sb] - P[sa], axis=1)))
+    near = cKDTree(mid).query_ball_point(P, r=reach + half)
+    n_near = np.array([len(c) for c in near])
+    if n_near.sum() == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    pi = np.repeat(np.arange(len(P)), n_near)
+    si = np.concatenate([np.asarray(c, dtype=np.int64) for c in near if len(c)])
+    other = owner[sa[si]]
+    keep = other != owner[pi]
+    pi, si, other = pi[keep], si[keep], other[keep]
+    a, e = P[sa[si]], P[sb[si]] - P[sa[si]]
+    ee = np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
+    t = np.clip(np.einsum("ij,ij->i", P[pi] - a, e) / ee, 0.0, 1.0)
+    d = np.linalg.norm(P[pi] - a - t[:, None] * e, axis=1)
+    ok = d <= reach
+    pi, si, other, d = pi[ok], si[ok], other[ok], d[ok]
+    # the nearest segment of each other stroke, per sample
+    order = np.lexsort((d, other, pi))
+    pi, si, other = pi[order], si[order], other[order]
+    first = np.ones(len(pi), dtype=bool)
+    first[1:] = (pi[1:] != pi[:-1]) | (other[1:] != other[:-1])
+    pi, si = pi[first], si[first]
+    i, j = sa[si], sb[si]
+    # Where the sample sits on a segment end (within a thousandth of the segment), the
+    # plain triangle is degenerate: tie both to the other end and the sample's neighbour.
+    seg_len = np.linalg.norm(P[j] - P[i], axis=1)
+    gap_i = np.linalg.norm(P[pi] - P[i], axis=1)
+    gap_j = np.linalg.norm(P[pi] - P[j], axis=1)
+    on_i = gap_i <= 1e-3 * seg_len
+    on_j = ~on_i & (gap_j <= 1e-3 * seg_len)
+    plain = ~(on_i | on_j)
+    tris = [np.column_stack([pi[plain], i[plain], j[plain]])]
+    shared = on_i | on_j
+    if shared.any():
+        p = pi[shared]
+        end = np.where(on_i[shared], i[shared], j[shared])
+        far = np.where(on_i[shared], j[shared], i[shared])
+        s_of = owner[p]
+        nxt = p + 1
+        last = nxt >= start[s_of + 1]
+        nxt = np.where(last, p - 1, nxt)
+        has_nb = np.asarray(counts)[s_of] >= 2
+        p, end, far, nxt = p[has_nb], end[has_nb], far[has_nb], nxt[has_nb]
+        tris += [np.column_stack([p, far, nxt]), np.column_stack([end, far, nxt])]
+    return np.vstack(tris).astype(np.int64)
