@@ -8,7 +8,7 @@ points; a point is reported visible where its flow status is 1. In one run:
   7 frames, two look-alike discs crossing. TAP-Vid metrics (query frame excluded):
   ``delta_avg`` (mean over 1, 2, 4, 8, 16 px of the fraction of visible ground-truth
   positions within the threshold), median error over visible frames, occlusion accuracy;
-  and whether the look-alikes swap or collapse;
+  and whether the look-alikes swap or collapse (also for the look-alike pair alone);
 - real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
   ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
   tracked positions inside the mask dilated by 5 px;
@@ -129,6 +129,23 @@ def synthetic_section(rows, quick):
                  lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike),
                  lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike),
                  lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike) == "ok"))
+
+
+def lookalike_section(rows, quick):
+    """The two look-alike discs alone (no other points to group them with)."""
+    outcomes = {}
+    for size, n_frames in (((192, 144), 36), ((320, 240), 48)):
+        sc = object_clip(*size, n_frames=n_frames, n_points=2, occluder=False, seed=0)
+        video = ArrayVideo(sc.frames)
+        pair = list(sc.lookalike)
+        q = sc.tracks[0, pair]
+        ours, ovis, _, _ = run_ours(video, q)
+        klt, kvis, _ = run_klt(video, q)
+        gt = sc.tracks[:, pair]
+        outcomes[f"{size[0]}x{size[1]}x{n_frames}"] = (
+            lookalike_outcome(ours, ovis, gt, (0, 1)), lookalike_outcome(klt, kvis, gt, (0, 1)))
+    for label, (o, k) in outcomes.items():
+        rows.append((f"look-alike pair alone {label}", "never swap/collapse", o, k, o == "ok"))
 
 
 def _mask(clip, k):
@@ -301,13 +318,15 @@ def _fmt(v):
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller inputs, for a smoke run")
-    ap.add_argument("--only", help="comma-separated sections: synthetic,davis,oracle,speed,memory")
+    ap.add_argument("--only", help="comma-separated sections: synthetic,lookalike,davis,oracle,"
+                                   "speed,memory")
     ap.add_argument("--memory-child", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.memory_child:
         memory_child(args.memory_child)
         return 0
-    sections = {"synthetic": synthetic_section, "davis": davis_section,
+    sections = {"synthetic": synthetic_section, "lookalike": lookalike_section,
+                "davis": davis_section,
                 "oracle": oracle_section, "speed": speed_section, "memory": memory_section}
     wanted = args.only.split(",") if args.only else list(sections)
     rows = []

@@ -82,6 +82,11 @@ def object_clip(width: int = 192, height: int = 144, n_frames: int = 36, n_point
     ys, xs = np.mgrid[0:height, 0:width].astype(np.float32)
     frames, tracks, visible = [], [], []
     la_tex = _busiest_patch(texture, 32)
+    # Look-alike, not identical: the second disc has the same texture with a dark mark
+    # in one quadrant of its centre.
+    marked = la_tex.copy()
+    marked[16 - 4:16, 16:16 + 4] *= 0.3
+    la_texs = (la_tex, marked)
     la_r = 8.0 * max(1.0, min(width, height) / 144.0)
     la_start = np.array([[0.55 * width, 0.2 * height], [0.9 * width, 0.2 * height]])
     la_end = np.array([[0.9 * width, 0.2 * height], [0.55 * width, 0.2 * height]])
@@ -120,13 +125,9 @@ def object_clip(width: int = 192, height: int = 144, n_frames: int = 36, n_point
                 u = xs - cs[k, 0]
                 v = ys - cs[k, 1]
                 disc = u**2 + v**2 < la_r**2
-                patch = cv2.remap(la_tex, (u + 16).astype(np.float32),
+                patch = cv2.remap(la_texs[k], (u + 16).astype(np.float32),
                                   (v + 16).astype(np.float32), cv2.INTER_LINEAR,
                                   borderMode=cv2.BORDER_REFLECT)
-                if k == 1:
-                    # Look-alike, not identical: the same texture with a dark mark.
-                    patch = patch.copy()
-                    patch[16 - 5:16 - 1, 16 + 1:16 + 5] *= 0.3
                 img = np.where(disc[..., None], patch, img)
             la_vis = np.array([np.linalg.norm(cs[0] - cs[1]) > 2 * la_r - 4, True])
             all_pts.append(cs)
