@@ -6,6 +6,7 @@ Rows:
   Points are "clicked" automatically: spread over the eroded mask by farthest-point
   sampling (8 points, as a user covers an object, requirement R1). Alternative: plain
   OpenCV GrabCut from the same grown box (``GC_INIT_WITH_RECT``), largest component.
+  Ours is given frame 1 as well (the motion cue); a second row is ours on frame 0 alone.
   Bar: median IoU >= 0.80.
 - Mapping exactness: the sketch outline is a similarity image (rotated, scaled, moved,
   resampled from another start) of a real GrabCut outline; max error of the mapped
@@ -47,13 +48,17 @@ from livesketch.transfer.video_contour import (  # noqa: E402
 CLIPS = ["blackswan", "goat", "kite-surf", "dance-twirl", "libby"]
 
 
-def first_frame(name: str) -> np.ndarray:
+def first_frames(name: str, n: int = 2) -> list[np.ndarray]:
+    """The clip's first ``n`` frames, RGB."""
     cap = cv2.VideoCapture(str(DATA / "videos" / f"{name}.mp4"))
-    ok, frame = cap.read()
+    out = []
+    for _ in range(n):
+        ok, frame = cap.read()
+        if not ok:
+            raise SystemExit(f"cannot read {name}.mp4")
+        out.append(np.ascontiguousarray(frame[..., ::-1]))
     cap.release()
-    if not ok:
-        raise SystemExit(f"cannot read {name}.mp4")
-    return np.ascontiguousarray(frame[..., ::-1])
+    return out
 
 
 def clicked_points(mask: np.ndarray, k: int = 8) -> np.ndarray:
@@ -94,14 +99,16 @@ def iou(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def grabcut_rows(clips: list[str]) -> tuple[list[tuple], dict]:
-    rows, ours_all, outlines = [], [], {}
+    rows, ours_all, still_all, outlines = [], [], [], {}
     for name in clips:
         truth = cv2.imread(str(DATA / "masks" / name / "00000.png"), cv2.IMREAD_GRAYSCALE) > 0
-        frame = first_frame(name)
+        frame, neighbour = first_frames(name)
         pts = clicked_points(truth)
         t0 = time.perf_counter()
-        ours = video_object_contour(frame, pts)
+        ours = video_object_contour(frame, pts, neighbour_frame=neighbour)
         t_ours = time.perf_counter() - t0
+        # The same without the motion cue (frame 0 alone), to show what motion adds.
+        still_all.append(iou(video_object_contour(frame, pts).mask, truth))
         t0 = time.perf_counter()
         plain = plain_grabcut(frame, pts)
         t_plain = time.perf_counter() - t0
@@ -115,6 +122,10 @@ def grabcut_rows(clips: list[str]) -> tuple[list[tuple], dict]:
                  f"{np.median([float(r[2]) for r in rows]):.3f}",
                  _ratio(med, np.median([float(r[2]) for r in rows])),
                  "met" if med >= 0.80 else "MISSED"))
+    still = float(np.median(still_all))
+    rows.append(("GrabCut IoU median, frame 0 only (no motion)", f"{still:.3f}",
+                 rows[-1][2], _ratio(still, float(rows[-1][2])),
+                 " ".join(f"{v:.3f}" for v in still_all)))
     return rows, outlines
 
 

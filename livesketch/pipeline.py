@@ -190,19 +190,23 @@ def transfer_motion(
         )
     pts = tracks[ref]
     width, height = motion.video.width, motion.video.height
+    neighbour = None
     if frame_rgb is None and video_outline is None:
         from livesketch.io.video import open_video
 
         with open_video(motion.video.path) as video:
             frame_rgb = np.asarray(video.frame(ref))
             width, height = int(video.width), int(video.height)
+            # The next frame (the previous one at the end) lets GrabCut use motion.
+            if len(video) > 1:
+                neighbour = np.asarray(video.frame(ref + 1 if ref + 1 < len(video) else ref - 1))
     if frame_rgb is not None:
         height, width = frame_rgb.shape[:2]
     check_points_in_frame(pts, width, height)
     if video_outline is not None:
         outline = drawn_contour(video_outline, width, height)
     else:
-        outline = video_object_contour(frame_rgb, pts)
+        outline = video_object_contour(frame_rgb, pts, neighbour_frame=neighbour)
     if sketch_outline is None:
         strokes = driven_strokes(project, motion.id)
         if not strokes:

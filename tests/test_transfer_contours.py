@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from livesketch.core.errors import TransferError
+from livesketch.transfer.motion_seeds import motion_masks
 from livesketch.transfer.sketch_contour import sketch_contour
 from livesketch.transfer.video_contour import (
     drawn_contour,
@@ -119,3 +120,60 @@ def test_sketch_without_a_closed_outline_is_refused(strokes):
 def test_sketch_without_strokes_is_refused():
     with pytest.raises(TransferError, match="no strokes"):
         sketch_contour([], [], (100, 100))
+
+
+def moving_scene(shift: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """A textured object beside a still look-alike of the same colours (a reflection).
+
+    The object (a 50 x 36 block) is moved ``shift`` pixels right; the look-alike below it,
+    touching it, and the background stay where they are. Returns the frame and the
+    object's mask.
+    """
+    rng = np.random.default_rng(11)
+    h, w = 120, 160
+    frame = np.clip((40, 110, 150) + rng.integers(-25, 26, (h, w, 3)), 0, 255)
+    look = np.clip((230, 140, 40) + rng.integers(-25, 26, (h, w, 3)), 0, 255)
+    obj_tex = np.clip((230, 140, 40) + rng.integers(-25, 26, (h, w, 3)), 0, 255)
+    frame[62:86, 50:100] = look[62:86, 50:100]
+    obj = np.zeros((h, w), bool)
+    obj[26:62, 50 + shift:100 + shift] = True
+    frame[26:62, 50 + shift:100 + shift] = obj_tex[26:62, 50:100]
+    return frame.astype(np.uint8), obj
+
+
+MOVING_POINTS = np.array([[60.0, 34.0], [90.0, 34.0], [60.0, 54.0], [90.0, 54.0], [75.0, 44.0]])
+
+
+def test_motion_to_the_next_frame_keeps_the_still_look_alike_out():
+    frame, truth = moving_scene()
+    neighbour, _ = moving_scene(shift=3)
+    with_motion = video_object_contour(frame, MOVING_POINTS, neighbour_frame=neighbour)
+    assert iou(with_motion.mask, truth) > 0.9
+    assert not with_motion.fallback and "motion" in with_motion.message
+
+
+def test_a_still_or_mismatched_neighbour_frame_changes_nothing():
+    frame, _ = moving_scene()
+    plain = video_object_contour(frame, MOVING_POINTS)
+    assert motion_masks(frame, frame, MOVING_POINTS, (40, 16, 110, 96)) is None
+    assert motion_masks(frame, frame[:60], MOVING_POINTS, (40, 16, 110, 96)) is None
+    for other in (frame.copy(), frame[:60].copy()):
+        again = video_object_contour(frame, MOVING_POINTS, neighbour_frame=other)
+        assert np.array_equal(again.mask, plain.mask)
+        assert "motion" not in again.message
+
+
+def test_motion_masks_mark_the_moving_block_and_the_still_surroundings():
+    frame, truth = moving_scene()
+    neighbour, _ = moving_scene(shift=3)
+    box = (40, 16, 110, 96)
+    object_like, background_like = motion_masks(frame, neighbour, MOVING_POINTS, box)
+    inner = np.zeros_like(truth)
+    inner[32:56, 56:94] = True  # away from the edges, where flow blurs across them
+    assert object_like[inner].mean() > 0.9
+    assert not background_like[inner].any()
+    # The still look-alike below, away from the object's edge, is background-like.
+    assert background_like[70:84, 56:94].mean() > 0.5
+    assert object_like[70:84, 56:94].mean() < 0.1
+    # Nothing is marked outside the box.
+    assert not (object_like | background_like)[:, :40].any()

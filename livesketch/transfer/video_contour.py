@@ -7,6 +7,13 @@ sure-foreground seeds: they were clicked on the object, and seeds stop GrabCut f
 dropping a thin part (a wing, a leg) that carries a point. When GrabCut finds no object
 (flat colours, object filling the box) the outline falls back to the grown convex hull of
 the points, and the result says so, so the user knows to draw the outline instead.
+
+Given the frame next to the reference, the outline also uses motion
+(:mod:`livesketch.transfer.motion_seeds`): inside the box, pixels that move with the
+background start as sure background and pixels that move with the points as probably
+object, instead of the points' hull. Colour alone cannot separate an object from
+look-alike surroundings (a black swan from its dark reflection, a dancer from the crowd
+behind her); motion can.
 """
 
 from __future__ import annotations
@@ -20,6 +27,7 @@ from scipy.spatial.distance import cdist
 
 from livesketch.core.errors import TransferError
 from livesketch.transfer.contour_sampling import as_closed_contour
+from livesketch.transfer.motion_seeds import motion_masks
 
 
 @dataclass
@@ -90,6 +98,7 @@ def video_object_contour(
     seed_radius: float | None = None,
     min_area_fraction: float = 0.02,
     hull_margin: float = 0.1,
+    neighbour_frame: np.ndarray | None = None,
 ) -> ObjectContour:
     """Segment the object that carries the control points and return its outline.
 
@@ -113,6 +122,12 @@ def video_object_contour(
     hull_margin : float
         The points' convex hull, grown by this fraction of their spread, starts as
         "probably object"; the rest of the box as "probably background".
+    neighbour_frame : ndarray of uint8, shape (H, W, 3), optional
+        The video frame right after the reference frame (or before it, when the
+        reference is the last). With it, pixels moving with the background are sure
+        background and, within the hull, only pixels moving with the points start as
+        "probably object". Ignored when its size differs or the points do not move
+        against the background.
 
     Returns
     -------
@@ -138,7 +153,16 @@ def video_object_contour(
     box[y0:y1 + 1, x0:x1 + 1] = True
     mask = np.full((h, w), cv2.GC_BGD, dtype=np.uint8)
     mask[box] = cv2.GC_PR_BGD
-    mask[box & polygon_mask(points_hull(pts, hull_margin, w, h), w, h)] = cv2.GC_PR_FGD
+    hull_region = box & polygon_mask(points_hull(pts, hull_margin, w, h), w, h)
+    motion = None
+    if neighbour_frame is not None:
+        motion = motion_masks(frame, neighbour_frame, pts, (x0, y0, x1, y1))
+    if motion is None:
+        mask[hull_region] = cv2.GC_PR_FGD
+    else:
+        object_like, background_like = motion
+        mask[hull_region & object_like] = cv2.GC_PR_FGD
+        mask[background_like] = cv2.GC_BGD
     if radius > 0:
         for x, y in np.round(pts).astype(int):
             cv2.circle(mask, (int(x), int(y)), int(round(radius)), cv2.GC_FGD, -1)
@@ -187,7 +211,10 @@ def video_object_contour(
         contour=contour,
         mask=filled.astype(bool),
         fallback=False,
-        message=f"object outline found by GrabCut ({len(contour)} points, {area:.0f} px²)",
+        message=(
+            f"object outline found by GrabCut{' and motion' if motion is not None else ''} "
+            f"({len(contour)} points, {area:.0f} px²)"
+        ),
     )
 
 
