@@ -2,17 +2,19 @@
 
 Run: ``python benchmarks/bench_deform.py`` (needs ../shared/data and libigl). For each
 sketch and each motion (a travelling wave, a wing flap) the same mesh (ours, ~2,500
-vertices) and the same handles (mesh vertices, farthest-point spread over the strokes)
-drive:
+vertices) and the same handles (mesh vertices, farthest-point spread over the strokes other
+than the longest; for the heart, whose outline is two nested contours, spread over the
+inside of the heart, which the mesh then fills) drive:
 
 - ``libigl``: ``igl.arap_precomputation`` / ``igl.arap_solve`` with 10 iterations, each
   frame warm-started from the previous one;
 - ``plain``: our two-step ARAP on the mesh alone;
 - ``strokes``: our stroke-preserving ARAP (Eq. 3-4, gamma_l 0.01, gamma_s 1);
 - ``rigid x10``: the same with the longest stroke's rigidity x10 (``pre ms`` is then
-  the last event of the slider drag 1 -> 2 -> 5 -> 10: a low-rank update; the
-  preparation when the stroke is picked, an unprepared first event, the refactor on
-  release and frames during the drag are printed below the table);
+  the slowest event of the slider drag 1 -> 2 -> 5 -> 10 with the stroke prepared: each
+  an exact low-rank update; the preparation when the stroke is picked, a first event
+  without it, the optional idle refactor and frames during the drag are printed below
+  the table);
 - ``layers``: strokes split into two layers at the drawing's middle, auto joints.
 
 Columns: precompute and per-frame solve time (ms) and libigl's time over ours; handle
@@ -57,6 +59,8 @@ SKETCHES = ["openmoji/1F426_bird.svg", "openmoji/1F41F_fish.svg", "openmoji/1F40
 FRAMES = 48
 N_HANDLES = 6
 BUDGET = 3350  # the mesher stays below the budget: this gives meshes of about 2,500 vertices
+# Sketches whose handles go inside the drawing: a seed point inside the enclosed area.
+INSIDE = {"openmoji/2764_heart.svg": (36.0, 32.0)}
 
 
 def farthest_points(P: np.ndarray, k: int) -> np.ndarray:
@@ -143,6 +147,7 @@ def main() -> int:
     if not DATA.is_dir():
         print(f"benchmark material missing: {DATA}")
         return 1
+    load_start = os.getloadavg()[0]
     header = ["sketch", "motion", "method", "verts", "pre ms", "frame ms", "igl/ours pre",
               "igl/ours frame", "handle err", "res mean", "res max", "rigid-stroke res max",
               "MIPS mean", "MIPS max", "joint gap"]
@@ -154,20 +159,28 @@ def main() -> int:
         strokes = [np.asarray(s.points, dtype=np.float64) for s in sk.strokes]
         closed = [bool(s.closed) for s in sk.strokes]
         widths = np.array([s.width for s in sk.strokes])
-        V, F = build_mesh(strokes, widths, vertex_budget=BUDGET)
+        allp = np.vstack(strokes)
+        lengths = [np.linalg.norm(np.diff(p, axis=0), axis=1).sum() for p in strokes]
+        rigid_s = int(np.argmax(lengths))
+        radius = max(float(widths.max()), 0.025 * float(np.hypot(*np.ptp(allp, axis=0))))
+        if name in INSIDE:
+            # handles inside the drawing, away from the rigidity stroke
+            seed = np.array([INSIDE[name]])
+            V, F = build_mesh(strokes, widths, vertex_budget=BUDGET, closed=closed,
+                              fill_points=seed)
+            gap = np.min(np.linalg.norm(V[:, None] - strokes[rigid_s][None], axis=2), axis=1)
+            pool = V[gap > 4 * radius]
+        else:
+            V, F = build_mesh(strokes, widths, vertex_budget=BUDGET, closed=closed)
+            # handles on the other strokes, so the rigidity stroke is driven through the
+            # mesh (the bird's body in the paper's Fig. 7)
+            pool = np.vstack([p for s, p in enumerate(strokes) if s != rigid_s] or strokes)
         size = float(np.max(V.max(0) - V.min(0)))
         h = SAMPLE_SPACING_EDGES * mean_edge_length(V, F)
         samples = [resample_stroke(p, h, c) for p, c in zip(strokes, closed, strict=True)]
         drawn = [merge_with_samples(p, s, c)
                  for p, s, c in zip(strokes, samples, closed, strict=True)]
         maps = [bary_map(V, F, d) for d in drawn]
-        allp = np.vstack(strokes)
-        lengths = [np.linalg.norm(np.diff(p, axis=0), axis=1).sum() for p in strokes]
-        rigid_s = int(np.argmax(lengths))
-        # handles on the other strokes, so the rigidity stroke is driven through the mesh
-        # (the bird's body in the paper's Fig. 7)
-        others = [p for s, p in enumerate(strokes) if s != rigid_s] or strokes
-        pool = np.vstack(others)
         hp = pool[farthest_points(pool, N_HANDLES)]
         b = np.unique(np.argmin(np.linalg.norm(V[None] - hp[:, None], axis=2), axis=1))
         H = V[b]
@@ -188,7 +201,7 @@ def main() -> int:
             results["plain"] = (pre, frame, Ulist,
                                 [[np.einsum("nk,nkd->nd", w, U[v]) for v, w in maps]
                                  for U in Ulist], rig_plain)
-            rig_s, info = build_rig_same_mesh(V, F, strokes, closed, H, samples, drawn)
+            rig_s, info = build_rig_same_mesh(V, F, strokes, closed, H, samples, drawn, radius)
             t0 = time.perf_counter()
             rig_s.set_rigidity(np.ones(len(strokes)))
             pre = time.perf_counter() - t0 + rig_s.build_seconds
@@ -200,24 +213,25 @@ def main() -> int:
             t0 = time.perf_counter()
             rig_s.prepare_rigidity([rigid_s])  # the stroke is picked before the drag
             prepare = time.perf_counter() - t0
-            rig_s.tiers[0].system._lr_cache = None  # measure a first event without it too
             drag = []
-            for value in (2.0, 5.0, 10.0):  # a slider drag: first event, then later ones
+            for value in (2.0, 5.0, 10.0):  # a slider drag, every event a low-rank update
                 rr[rigid_s] = value
                 t0 = time.perf_counter()
                 rig_s.set_rigidity(rr)
                 drag.append(time.perf_counter() - t0)
-            frame_drag, _ = run_ours(rig_s, targets[:8])
-            t0 = time.perf_counter()
-            rig_s.refactor()
-            release = time.perf_counter() - t0
-            frame, Us = run_ours(rig_s, targets)
-            results["rigid x10"] = (drag[-1], frame, [U[0][: len(V)] for U in Us],
+            frame_drag, Us = run_ours(rig_s, targets)  # no refactor after the release
+            results["rigid x10"] = (max(drag), frame_drag, [U[0][: len(V)] for U in Us],
                                     [[stroke_points(rig_s, info, U, s)
                                       for s in range(len(strokes))] for U in Us], rig_s)
-            bars["reweight_ms"].append((len(V), 1000 * prepare, 1000 * drag[0],
-                                        1000 * max(drag[1:]), 1000 * release,
-                                        1000 * frame_drag))
+            t0 = time.perf_counter()
+            rig_s.refactor()  # optional, at an idle moment: drops the caches too
+            idle = time.perf_counter() - t0
+            rr[rigid_s] = 2.0  # a drag on a stroke that was not prepared
+            t0 = time.perf_counter()
+            rig_s.set_rigidity(rr)
+            unprepared = time.perf_counter() - t0
+            bars["reweight_ms"].append((len(V), 1000 * prepare, 1000 * max(drag),
+                                        1000 * unprepared, 1000 * idle, 1000 * frame_drag))
             igl_pre, igl_frame = results["libigl"][0], results["libigl"][1]
             rig_res = {}
             for method, (pre, frame, Umesh, sframes, _rig) in results.items():
@@ -268,24 +282,31 @@ def main() -> int:
           f"median {np.median(sp):.1f}x")
     fm = bars["frame_ms_2500"]
     print("plain frame ms by mesh size: " + ", ".join(f"{v}v {t:.3f}" for v, t in fm))
-    print("rigidity re-precompute ms (verts: prepare on stroke pick / first drag event "
-          "unprepared / later events / refactor on release / frame ms during drag): "
+    print("rigidity slider ms (verts: prepare on stroke pick or rig build / slowest prepared "
+          "drag event / first event on an unprepared stroke / optional idle refactor / "
+          "frame ms after the drag, no refactor): "
           + ", ".join(f"{v}v {p:.1f}/{a:.1f}/{b:.1f}/{c:.1f}/{d:.2f}"
                       for v, p, a, b, c, d in bars["reweight_ms"]))
     print(f"rigid x10 / plain residual of that stroke: max {max(bars['rigid_ratio']):.3f}, "
           f"all {[round(r, 3) for r in bars['rigid_ratio']]}")
     print(f"handle error max {max(bars['handle_err']):.1e}; "
           f"joint gap max {max(bars['joint_gap']):.1e}")
+    print(f"machine load average (1 min) at start {load_start:.1f}, "
+          f"at end {os.getloadavg()[0]:.1f}, {os.cpu_count()} cores")
     return 0
 
 
-def build_rig_same_mesh(V, F, strokes, closed, H, samples, drawn):
-    """Stroke-preserving rig on the benchmark's mesh (the same V, F as libigl's)."""
+def build_rig_same_mesh(V, F, strokes, closed, H, samples, drawn, radius):
+    """Stroke-preserving rig on the benchmark's mesh (the same V, F as libigl's).
+
+    Strokes within the dilation ``radius`` of each other are tied by contact triangles,
+    as :func:`build_rig` does.
+    """
     from livesketch.deform.layers import LayeredRig, LayerMesh
     from livesketch.deform.strokes import segment_frames
 
     t0 = time.perf_counter()
-    layer = LayerMesh(V, F, samples, list(range(len(strokes))), list(closed))
+    layer = LayerMesh(V, F, samples, list(range(len(strokes))), list(closed), contact=radius)
     rig = LayeredRig([layer], H)
     rig.build_seconds = time.perf_counter() - t0
     mapping, off = {}, len(V)

@@ -170,10 +170,45 @@ def test_prepared_rigidity_slider_is_a_low_rank_update(drawing):
     strokes, V, F, H = drawing
     T = H + np.array([[0, 0], [10, -30], [-15, 20], [5, 5.0]])
     rig = precompute(V, F, H, strokes=strokes)
+    system = rig.tiers[0].system
     rig.prepare_rigidity([1])
-    cache = rig.tiers[0].system._lr_cache
-    assert cache is not None and cache[0] == (3,)
+    assert list(system._prepared) == [(3,)]
+    prep = system._prepared[(3,)]
     rig.set_rigidity([1.0, 7.0])
-    assert rig.tiers[0].system._lr_cache is cache  # nothing recomputed for the drag
+    assert system._prepared == {(3,): prep}  # nothing recomputed for the drag
     fresh = precompute(V, F, H, strokes=strokes, rigidity=[1.0, 7.0])
     assert np.allclose(rig.solve(T)[0], fresh.solve(T)[0], atol=1e-8)
+
+
+def test_slider_on_a_second_stroke_keeps_the_first_without_refactoring(drawing):
+    strokes, V, F, H = drawing
+    T = H + np.array([[0, 0], [10, -30], [-15, 20], [5, 5.0]])
+    rig = precompute(V, F, H, strokes=strokes)
+    system = rig.tiers[0].system
+    factor = system._K1f
+    rig.prepare_rigidity([0])
+    for value in (2.0, 6.0):
+        rig.set_rigidity([value, 1.0])
+    rig.prepare_rigidity([1])  # picks stroke 1 while stroke 0 is at 6
+    assert (2, 3) in system._prepared
+    for value in (3.0, 9.0):
+        rig.set_rigidity([6.0, value])
+        fresh = precompute(V, F, H, strokes=strokes, rigidity=[6.0, value])
+        assert np.allclose(rig.solve(T)[0], fresh.solve(T)[0], atol=1e-8)
+    assert system._K1f is factor  # every event was a low-rank update of the first factor
+
+
+def test_slider_strokes_are_prepared_when_the_rig_is_built():
+    from livesketch.deform.animate import build_rig
+
+    t = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    ring = np.column_stack([50 + 30 * np.cos(t), 50 + 20 * np.sin(t)])
+    line = np.column_stack([np.linspace(10, 90, 20), np.full(20, 90.0)])
+    H = np.array([[20.0, 50.0], [80.0, 50.0], [10.0, 90.0], [90.0, 90.0]])
+    rig, _ = build_rig([ring, line], H, closed=[True, False], slider_strokes=[0],
+                       vertex_budget=500)
+    system = rig.tiers[0].system
+    assert list(system._prepared) == [(2,)]
+    prep = system._prepared[(2,)]
+    rig.set_rigidity([4.0, 1.0])
+    assert system._update is not None and system._prepared == {(2,): prep}

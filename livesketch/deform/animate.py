@@ -48,8 +48,13 @@ def build_rig(
     preserve_strokes: bool = True,
     gamma_link: float = GAMMA_LINK,
     gamma_sketch: float = GAMMA_SKETCH,
+    slider_strokes: Sequence[int] | None = None,
 ) -> tuple[LayeredRig, dict]:
     """Mesh the drawing's layers and precompute its rig (see :func:`deform_animation`).
+
+    ``slider_strokes`` (stroke indices) are prepared for a fast rigidity slider once
+    here (see :meth:`LayeredRig.prepare_rigidity`); the other arguments are those of
+    :func:`deform_animation`.
 
     Returns
     -------
@@ -140,6 +145,7 @@ def build_rig(
     rig = LayeredRig(
         meshes, handles, handle_names=handle_names, joints=joint_list,
         rigidity=rig_r, gamma_link=gamma_link, gamma_sketch=gamma_sketch,
+        slider_strokes=[s for s in (slider_strokes or ()) if roles[s] == "normal"],
     )
     return rig, {"layer_ids": layer_ids, "deform": deform, "mapping": mapping,
                  "joints": joint_list}

@@ -61,12 +61,50 @@ class _WeightedPattern:
         self.red_grp = np.concatenate(grp) if grp else np.zeros(0, dtype=np.int64)
         self.indices = (pattern % n).astype(np.int32)
         self.indptr = np.searchsorted(pattern // n, np.arange(n + 1)).astype(np.int32)
+        self.cols = (pattern // n).astype(np.int32)
         self.n, self.nnz = n, pattern.size
+
+    def block(self, groups, index: np.ndarray, n: int) -> _Block:
+        """The entries of ``groups`` on rows and columns ``index``, for re-weighting them."""
+        sel = np.nonzero(np.isin(self.red_grp, groups))[0]
+        local = np.full(n, -1, dtype=np.int64)
+        local[index] = np.arange(index.size)
+        pos = self.red_pos[sel]
+        i, j = local[self.indices[pos]], local[self.cols[pos]]
+        keep = (i >= 0) & (j >= 0)  # always true: the groups touch only these unknowns
+        return _Block(i[keep] * index.size + j[keep], self.red_val[sel][keep],
+                      self.red_grp[sel][keep], index.size)
 
     def matrix(self, weights: np.ndarray) -> sp.csc_matrix:
         data = np.bincount(self.red_pos, weights=self.red_val * weights[self.red_grp],
                            minlength=self.nnz)
         return sp.csc_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
+
+
+class _Block:
+    """A few groups' entries of a weighted pattern on a small index set, as a dense matrix."""
+
+    def __init__(self, flat: np.ndarray, vals: np.ndarray, grp: np.ndarray, k: int) -> None:
+        self.flat, self.vals, self.grp, self.k = flat, vals, grp, k
+
+    def dense(self, weights: np.ndarray) -> np.ndarray:
+        """``sum_g weights[g] M_g`` restricted to the index set: (k, k)."""
+        out = np.bincount(self.flat, weights=self.vals * weights[self.grp],
+                          minlength=self.k * self.k)
+        return out.reshape(self.k, self.k)
+
+
+class _Prepared:
+    """What a low-rank re-weighting of some groups needs from the current factors.
+
+    ``Y = K^-1 P^T`` for the selection ``P`` of the unknowns ``I`` the groups touch
+    (steps 1 and 2), its rows ``Y[I]``, and the groups' entries on ``I x I``.
+    """
+
+    def __init__(self, I1, I2, Y1, Y2, block1: _Block, block2: _Block) -> None:
+        self.I1, self.I2, self.Y1, self.Y2 = I1, I2, Y1, Y2
+        self.Y1I, self.Y2I = Y1[I1], Y2[I2]
+        self.block1, self.block2 = block1, block2
 
 
 def _degenerate(P: np.ndarray, tol: float = 1e-6) -> np.ndarray:
@@ -212,12 +250,14 @@ class ArapSystem:
         weights : ndarray, shape (G,)
             Positive weight of each group.
         low_rank : bool
-            When only a few small groups changed since the last full factorisation
-            (one stroke's rigidity), apply the change as an exact low-rank (Woodbury)
-            update of the cached factors instead of re-factoring: the matrices change
-            only on that stroke's sample unknowns. The first change of a stroke pays
-            one solve per sample unknown; later values of the same slider are small
-            dense updates. False, or a change touching more than ``LOW_RANK_MAX``
+            When only a few small groups differ from the weights of the last full
+            factorisation (one stroke's rigidity), apply the change as an exact low-rank
+            (Woodbury) update of the cached factors instead of re-factoring: the
+            matrices change only on that stroke's sample unknowns. The update is exact,
+            so it can stay in place indefinitely (a frame then costs one small dense
+            product more). With the groups prepared (:meth:`prepare_groups`) a change is
+            small dense work; otherwise the first change prepares them (one solve per
+            sample unknown). False, or a change touching more than ``LOW_RANK_MAX``
             unknowns, re-factors from scratch.
         """
         w = np.asarray(weights, dtype=np.float64).reshape(-1)
@@ -259,27 +299,28 @@ class ArapSystem:
             ) from exc
         self._base_w = w.copy()
         self._update = None
-        self._lr_cache = None
+        self._prepared: dict[tuple, _Prepared] = {}
         self._finish(self._Z1b, self._Z2b)
 
     def prepare_groups(self, groups) -> bool:
         """Get ready for a fast change of these groups' weights (a slider about to move).
 
-        Computes ``K^-1 P^T`` on the unknowns the groups touch, the part of a low-rank
-        update that does not depend on the new weights, so every later
-        :meth:`set_weights` changing only these groups is small dense work. Returns
-        False when the groups touch too many unknowns (changes will re-factor).
+        Computes ``K^-1 P^T`` on the unknowns the groups touch and where the groups'
+        matrix entries sit in that block: the part of a low-rank update that does not
+        depend on the new weights, so every later :meth:`set_weights` changing only these
+        groups is small dense work. Groups whose weights already differ from the last
+        full factorisation (an earlier slider) are prepared together with them, so the
+        earlier change stays in the update. Preparations are cached per group set until
+        the next full factorisation. Returns False when the groups touch too many
+        unknowns (changes will re-factor).
         """
         if self.c < 2 or getattr(self, "_base_w", None) is None:
             return False
-        changed = np.unique(np.asarray(groups, dtype=np.int64))
-        key = tuple(changed.tolist())
-        if self._lr_cache is not None and self._lr_cache[0] == key:
+        earlier = np.nonzero(self.weights != self._base_w)[0]
+        key = tuple(np.union1d(np.asarray(groups, dtype=np.int64), earlier).tolist())
+        if self._find_prepared(np.asarray(key, dtype=np.int64)) is not None:
             return True
-        unit = np.zeros(self.n_groups + 1)
-        unit[changed] = 1.0
-        touched = self._K2.matrix(unit).tocoo()
-        I2 = np.unique(touched.row[touched.data != 0])
+        I2 = np.unique(self.tris[np.isin(self.groups, key)])
         if I2.size == 0 or I2.size > self.LOW_RANK_MAX:
             return False
         I1 = np.concatenate([I2, I2 + self.N])
@@ -287,20 +328,32 @@ class ArapSystem:
         E1[I1, np.arange(I1.size)] = 1.0
         E2 = np.zeros((self.N, I2.size))
         E2[I2, np.arange(I2.size)] = 1.0
-        self._lr_cache = (key, I1, I2, self._K1f.solve(E1), self._K2f.solve(E2))
+        self._prepared[key] = _Prepared(
+            I1, I2, self._K1f.solve(E1), self._K2f.solve(E2),
+            self._K1.block(key, I1, 2 * self.N), self._K2.block(key, I2, self.N),
+        )
         return True
 
+    def _find_prepared(self, changed: np.ndarray):
+        for key, prep in self._prepared.items():
+            if np.isin(changed, key).all():
+                return prep
+        return None
+
     def _low_rank(self, w: np.ndarray, changed: np.ndarray) -> bool:
-        if not self.prepare_groups(changed):
-            return False
-        _key, I1, I2, Y1, Y2 = self._lr_cache
+        prep = self._find_prepared(changed)
+        if prep is None:
+            if not self.prepare_groups(changed):
+                return False
+            prep = self._find_prepared(changed)
         dw = np.zeros(self.n_groups + 1)
         dw[changed] = w[changed] - self._base_w[changed]
-        D1 = self._K1.matrix(dw)[I1][:, I1].toarray()
-        D2 = self._K2.matrix(dw)[I2][:, I2].toarray()
+        D1 = prep.block1.dense(dw)
+        D2 = prep.block2.dense(dw)
+        I1, I2, Y1, Y2 = prep.I1, prep.I2, prep.Y1, prep.Y2
         # (K + P^T D P)^-1 = K^-1 - Y (I + D P Y)^-1 D Y^T, with P Y = Y[I]
-        W1 = np.linalg.solve(np.eye(I1.size) + D1 @ Y1[I1], D1)
-        W2 = np.linalg.solve(np.eye(I2.size) + D2 @ Y2[I2], D2)
+        W1 = np.linalg.solve(np.eye(I1.size) + D1 @ prep.Y1I, D1)
+        W2 = np.linalg.solve(np.eye(I2.size) + D2 @ prep.Y2I, D2)
         Z1 = self._Z1b - Y1 @ (W1 @ self._Z1b[I1])
         Z2 = self._Z2b - Y2 @ (W2 @ self._Z2b[I2])
         self._update = (I2, Y2, W2)

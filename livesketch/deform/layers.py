@@ -111,6 +111,9 @@ class LayeredRig:
         Rigidity multiplier (>= 1) of every stroke, by global stroke index.
     gamma_link, gamma_sketch : float
         Weights of Eq. 3.
+    slider_strokes : list of int, optional
+        Strokes whose rigidity slider should be fast from the start: each is prepared
+        (:meth:`prepare_rigidity`) once here, so no drag event pays for it.
 
     Raises
     ------
@@ -120,7 +123,8 @@ class LayeredRig:
     """
 
     def __init__(self, layers, handles, handle_names=None, joints=(), handle_layers=None,
-                 rigidity=None, gamma_link=GAMMA_LINK, gamma_sketch=GAMMA_SKETCH) -> None:
+                 rigidity=None, gamma_link=GAMMA_LINK, gamma_sketch=GAMMA_SKETCH,
+                 slider_strokes=None) -> None:
         self.layers = list(layers)
         self.handles = np.asarray(handles, dtype=np.float64).reshape(-1, 2)
         H = len(self.handles)
@@ -137,6 +141,8 @@ class LayeredRig:
         self.joints = [self._anchor_joint(j, a, b, p) for j, (a, b, p) in enumerate(joints)]
         self.joint_points = [np.asarray(p, dtype=np.float64) for _, _, p in joints]
         self._schedule()
+        for stroke in slider_strokes or ():
+            self.prepare_rigidity([stroke])
 
     # -- construction ---------------------------------------------------------------
     def _check_rigidity(self, rigidity, n_strokes) -> np.ndarray:
@@ -297,9 +303,11 @@ class LayeredRig:
     def set_rigidity(self, rigidity) -> None:
         """Change stroke rigidity multipliers (>= 1): a fast exact update of each tier.
 
-        A change of one stroke (a slider drag) is applied as a low-rank update of the
-        cached factors (see :meth:`ArapSystem.set_weights`); call :meth:`refactor`
-        afterwards to return to the fastest per-frame solve.
+        A change of one stroke (a slider drag) is applied as an exact low-rank update of
+        the cached factors (see :meth:`ArapSystem.set_weights`); with the stroke prepared
+        (:meth:`prepare_rigidity`, or ``slider_strokes`` at construction) every drag event,
+        the first included, is small dense work. Nothing needs to follow the drag: the
+        updated solve is exact (:meth:`refactor` only trims a small per-frame product).
         """
         self.rigidity = self._check_rigidity(rigidity, len(self.rigidity))
         for tier in self.tiers:
@@ -309,8 +317,10 @@ class LayeredRig:
     def prepare_rigidity(self, strokes) -> None:
         """Warm the fast path for a rigidity slider on ``strokes`` (global indices).
 
-        Call it when the user picks the strokes, before the drag: every following
-        :meth:`set_rigidity` that changes only them is then a small dense update.
+        Call it when the user picks the strokes, before the drag (or pass them as
+        ``slider_strokes`` when the rig is built): every following :meth:`set_rigidity`
+        that changes only them (and strokes already moved away from the last full
+        factorisation) is then a small dense update. Cached per stroke set.
         """
         groups = [2 + int(s) for s in np.atleast_1d(strokes)]
         for tier in self.tiers:
@@ -318,7 +328,11 @@ class LayeredRig:
                 tier.system.prepare_groups(groups)
 
     def refactor(self) -> None:
-        """Fold low-rank rigidity updates into fresh factors (e.g. when a slider is released)."""
+        """Fold low-rank rigidity updates into fresh factors.
+
+        Optional (an idle moment): results are the same to rounding either way; it
+        drops the per-frame low-rank correction and the prepared slider caches.
+        """
         for tier in self.tiers:
             if tier.system is not None:
                 tier.system.set_weights(self._weights(), low_rank=False)

@@ -5,6 +5,9 @@ mesh edges apart by default). Every three consecutive samples make a sketch tria
 each sample is linked to the three vertices of the mesh triangle it falls in by three
 link triangles. The solver drops triangles with coincident corners; collinear ones are
 kept (see :func:`livesketch.deform.arap._degenerate` for why this departs from the paper).
+Strokes that touch or nearly touch are also tied to each other by contact triangles
+(:func:`contact_triangles`), an addition to the paper: with links as weak as gamma_l =
+0.01 two separately drawn strokes that meet would otherwise slide apart at the junction.
 
 The output stroke keeps the user's own points: each original point is written in the
 frame of its nearest sample segment, ``p = s_a + alpha * e + beta * R90 e`` with
