@@ -281,5 +281,8 @@ def test_a_pen_drag_moves_a_point_in_one_step(window):
                                          Qt.MouseButton.NoButton))
     (point,) = _points(window)
     # The point keeps its offset from where the pen took it (the click was rounded to px).
-    assert (point.keyframes[0].x, point.keyframes[0].y) == pytest.approx((55.0, 50.0), abs=0.1)
+    # Within the rounding of the click to whole screen pixels.
+    tolerance = 0.75 / pane.zoom
+    assert (point.keyframes[0].x, point.keyframes[0].y) == pytest.approx((55.0, 50.0),
+                                                                         abs=tolerance)
     assert window.undo_stack.count() == steps + 1

@@ -61,3 +61,10 @@ class Dialogs:
         """A line of text, or None when the user cancels."""
         text, ok = QInputDialog.getText(parent, title, label, text=value)
         return text if ok else None
+
+    def open_folder(self, parent: QWidget | None, folder: str) -> None:
+        """Show ``folder`` in the desktop's file manager."""
+        from PySide6.QtCore import QUrl
+        from PySide6.QtGui import QDesktopServices
+
+        QDesktopServices.openUrl(QUrl.fromLocalFile(folder))

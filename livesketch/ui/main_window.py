@@ -28,7 +28,8 @@ from livesketch.core.document import Document
 from livesketch.ui import autosave
 from livesketch.ui.dialogs import Dialogs
 from livesketch.ui.projects import ProjectActions
-from livesketch.ui.sketch_pane import SketchPane
+from livesketch.ui.sketch_panel import SketchArea
+from livesketch.ui.sketch_workflow import SketchWorkflow
 from livesketch.ui.tasks import BackgroundTask
 from livesketch.ui.timeline import FrameCursor, Playback, Timeline
 from livesketch.ui.tracking_runner import TrackingRunner
@@ -94,11 +95,15 @@ class MainWindow(WindowActions, QMainWindow):
         self.projects = ProjectActions(self)
 
         self.video_pane = VideoPane(self.document, self.cursor, self.workflow)
-        self.sketch_pane = SketchPane(self.document)
+        self.sketch_flow = SketchWorkflow(self)
+        self.sketch_area = SketchArea(self, self.sketch_flow)
+        self.sketch_pane = self.sketch_area.pane
+        self.export_dialog = None
         self.splitter = QSplitter(Qt.Orientation.Horizontal)
         self.maximise_buttons: list[QToolButton] = []
         self.splitter.addWidget(self._titled(self.video_pane, "Video: track the motion", 0))
-        self.splitter.addWidget(self._titled(self.sketch_pane, "Sketch", 1))
+        self.splitter.addWidget(self._titled(self.sketch_area,
+                                            "Sketch: map, tune and preview", 1))
         self.splitter.setChildrenCollapsible(True)
         self.timeline = Timeline(self.cursor, self.playback)
         central = QWidget()
@@ -194,7 +199,8 @@ class MainWindow(WindowActions, QMainWindow):
         if modified:
             self.undo_stack.resetClean()
         self.video_pane.set_document(document)
-        self.sketch_pane.set_document(document)
+        self.sketch_flow.set_document(document)
+        self.sketch_area.set_document(document)
         self.set_video(video)
         self.cursor.set(0, force=True)
         self.update_title()
@@ -312,9 +318,22 @@ class MainWindow(WindowActions, QMainWindow):
         self.status(message)
         self._update_actions()
 
+    def open_export_dialog(self):
+        """Show the export dialog (it computes the animation in the background)."""
+        from livesketch.ui.export_dialog import ExportDialog
+
+        self.playback.pause()
+        if self.export_dialog is not None:
+            self.export_dialog.deleteLater()
+        self.export_dialog = ExportDialog(self)
+        self.export_dialog.show()
+        return self.export_dialog
+
     def escape(self) -> None:
         """Escape: cancel the drag in progress, else stop tracking, else deselect."""
-        if self.video_pane.tool.drag is not None:
+        if self.sketch_pane.tools.drag is not None:
+            self.sketch_pane.tools.cancel()
+        elif self.video_pane.tool.drag is not None:
             self.video_pane.tool.cancel()
         elif self.workflow.track_job is not None:
             self.workflow.cancel_tracking()
@@ -365,6 +384,8 @@ class MainWindow(WindowActions, QMainWindow):
         splitter = s.value("window/splitter")
         if splitter is not None:
             self.splitter.restoreState(splitter)
+        else:
+            self.splitter.setSizes([10_000, 10_000])  # halves, whatever the size hints
         self._show_maximise_state()
 
     def save_layout(self) -> None:

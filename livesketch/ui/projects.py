@@ -38,10 +38,10 @@ def open_video_source(path: str | Path):
     return open_video(path, cache_bytes=DISPLAY_CACHE_BYTES)
 
 
-def load_sketch_file(path: str | Path) -> Sketch:
+def load_sketch_file(path: str | Path, record: int = 0) -> Sketch:
     from livesketch.io.sketch_file import load_sketch
 
-    return load_sketch(path)
+    return load_sketch(path, record=record)
 
 
 def video_ref(path: Path, video) -> VideoRef:
@@ -263,13 +263,39 @@ class ProjectActions:
             path = self.dialogs.open_file(w, "Import a sketch", SKETCH_FILTER, w.last_folder())
             if not path:
                 return
+        record = 0
         try:
-            sketch = load_sketch_file(path)
+            if Path(path).suffix.lower() == ".ndjson":
+                record = self._choose_record(path)
+                if record is None:
+                    return
+            sketch = load_sketch_file(path, record)
         except SketchError as exc:
             w.error("Could not read the sketch", str(exc))
             return
         w.undo.push(ReplaceSketch(sketch), text=f"Import {Path(path).name}")
         w.status(f"Imported {Path(path).name}: {len(sketch.strokes)} strokes.")
+
+    def _choose_record(self, path: str) -> int | None:
+        """Which drawing of a Quick, Draw! file to import (they hold many); None: cancel."""
+        from livesketch.io.quickdraw import count_records
+
+        n = count_records(path)
+        if n <= 1:
+            return 0
+        while True:
+            answer = self.dialogs.text(
+                self.window, "Choose a drawing",
+                f"{Path(path).name} holds {n} drawings. Which one (1 to {n})?", "1")
+            if answer is None:
+                return None
+            try:
+                number = int(answer.strip())
+            except ValueError:
+                number = 0
+            if 1 <= number <= n:
+                return number - 1
+            self.window.error("Choose a drawing", f"Type a number from 1 to {n}.")
 
     # -------------------------------------------------------------- dropping files
     def open_any(self, path: str | Path) -> None:

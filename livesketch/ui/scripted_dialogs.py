@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 @dataclass
 class Shown:
-    kind: str  # "error", "info", "choose", "open_file", "save_file", "text"
+    kind: str  # "error", "info", "choose", "open_file", "save_file", "text", "open_folder"
     title: str
     message: str = ""
     choices: tuple[str, ...] = ()
@@ -69,3 +69,6 @@ class ScriptedDialogs:
     def text(self, parent, title: str, label: str, value: str) -> str | None:
         self.shown.append(Shown("text", title, label))
         return self.texts.popleft() if self.texts else None
+
+    def open_folder(self, parent, folder: str) -> None:
+        self.shown.append(Shown("open_folder", folder))

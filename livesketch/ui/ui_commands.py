@@ -51,3 +51,64 @@ class RelocateVideo(Command):
     def undo(self, doc: Document) -> None:
         doc.project.motion(self.motion_id).video = self._old
         doc.events.emit("motions", (self.motion_id,))
+
+
+@dataclass
+class SetLayerMotion(Command):
+    """Choose which motion (video) drives a layer, when the project has several."""
+
+    layer_id: int
+    motion_id: int
+    _old: int | None = field(default=None, repr=False)
+    text = "Choose the layer's motion"
+
+    def do(self, doc: Document) -> None:
+        doc.project.motion(self.motion_id)  # KeyError names a motion that does not exist
+        layer = doc.project.sketch.layer(self.layer_id)
+        self._old, layer.motion_id = layer.motion_id, int(self.motion_id)
+        doc.events.emit("layers", (self.layer_id,))
+
+    def undo(self, doc: Document) -> None:
+        doc.project.sketch.layer(self.layer_id).motion_id = self._old
+        doc.events.emit("layers", (self.layer_id,))
+
+
+@dataclass
+class SetCanvas(Command):
+    """Resize the drawing's canvas and move the drawing on it by ``(dx, dy)``.
+
+    Everything placed on the drawing (strokes, mapped points, pins, joints) moves with it,
+    so the animation keeps its shape and only its frame changes.
+    """
+
+    width: float
+    height: float
+    dx: float = 0.0
+    dy: float = 0.0
+    _old: tuple | None = field(default=None, repr=False)
+    text = "Change the canvas"
+
+    def do(self, doc: Document) -> None:
+        if not (self.width > 0 and self.height > 0):
+            raise ValueError(f"the canvas must have a positive size, not {self.width} x "
+                             f"{self.height}")
+        sketch = doc.project.sketch
+        self._old = (sketch.width, sketch.height)
+        sketch.width, sketch.height = float(self.width), float(self.height)
+        self._shift(doc, self.dx, self.dy)
+
+    def undo(self, doc: Document) -> None:
+        sketch = doc.project.sketch
+        sketch.width, sketch.height = self._old
+        self._shift(doc, -self.dx, -self.dy)
+
+    @staticmethod
+    def _shift(doc: Document, dx: float, dy: float) -> None:
+        project = doc.project
+        if dx or dy:
+            for s in project.sketch.strokes:
+                s.points = s.points + (dx, dy)
+            for item in (*project.bindings, *project.pins, *project.joints):
+                item.x, item.y = item.x + dx, item.y + dy
+        for kind in ("strokes", "bindings", "pins", "joints"):
+            doc.events.emit(kind)

@@ -66,6 +66,12 @@ class WindowActions:
         self.cancel_track_action = self._action("&Cancel Tracking", w.cancel_tracking, None,
                                                 "Stop tracking (finished tracks are kept)",
                                                 sp.SP_BrowserStop)
+        self.map_points_action = self._action(
+            "&Map Points", lambda: self.sketch_flow.map_points(), "Ctrl+M",
+            "Place the tracked points on the drawing (matches the outlines)")
+        self.export_action = self._action("&Export Animation…", self.open_export_dialog,
+                                          "Ctrl+E", "Save the animation as GIF, SVG, MP4, "
+                                          "Lottie or PNG frames", sp.SP_DialogSaveButton)
         self.fit_action = self._action("&Fit to Window", self._fit_panes, "Ctrl+0",
                                        "Show the whole video and sketch")
         self.max_video_action = self._action("Maximise &Video Pane",
@@ -87,6 +93,7 @@ class WindowActions:
         file_menu.addSeparator()
         file_menu.addAction(self.import_sketch_action)
         file_menu.addAction(self.locate_video_action)
+        file_menu.addAction(self.export_action)
         file_menu.addSeparator()
         file_menu.addAction(self.quit_action)
         edit = bar.addMenu("&Edit")
@@ -98,6 +105,10 @@ class WindowActions:
         track = bar.addMenu("&Track")
         for a in (self.track_all_action, self.track_one_action, self.cancel_track_action):
             track.addAction(a)
+        sketch = bar.addMenu("&Sketch")
+        sketch.addAction(self.import_sketch_action)
+        sketch.addAction(self.map_points_action)
+        sketch.addAction(self.export_action)
         view = bar.addMenu("&View")
         for a in (self.fit_action, self.max_video_action, self.max_sketch_action,
                   self.both_panes_action):
@@ -107,7 +118,8 @@ class WindowActions:
         tools.setToolButtonStyle(Qt.ToolButtonStyle.ToolButtonTextBesideIcon)
         for a in (self.new_action, self.open_action, self.save_action, None, self.undo_action,
                   self.redo_action, None, self.track_all_action, self.track_one_action,
-                  self.cancel_track_action, None, self.fit_action):
+                  self.cancel_track_action, None, self.map_points_action, self.export_action,
+                  None, self.fit_action):
             tools.addSeparator() if a is None else tools.addAction(a)
         self.rebuild_recent_menu()
 

@@ -1,0 +1,379 @@
+"""The export dialog: every format with its options, a first-frame preview, progress, Cancel.
+
+The animation is computed once when the dialog opens (in a worker thread, from the
+same mapped points the live preview uses) and written in a worker thread with
+:func:`~livesketch.io.writers.write_animation`, so the window never stalls; Cancel
+stops the writer and leaves no file behind (the writers write through a temporary
+name). At the end "Open Folder" shows the file where it was written.
+"""
+
+from __future__ import annotations
+
+import copy
+import threading
+from pathlib import Path
+
+from PySide6.QtCore import QObject, Qt, Signal
+from PySide6.QtGui import QColor, QPixmap
+from PySide6.QtWidgets import (
+    QCheckBox,
+    QColorDialog,
+    QComboBox,
+    QDialog,
+    QDoubleSpinBox,
+    QFormLayout,
+    QHBoxLayout,
+    QLabel,
+    QLineEdit,
+    QProgressBar,
+    QPushButton,
+    QSpinBox,
+    QVBoxLayout,
+)
+
+from livesketch.core.animation import fit_canvas
+from livesketch.core.model import ExportSettings
+from livesketch.ui.tasks import run_in_background
+
+#: (ending, what the user sees); PNG frames are written into a folder.
+FORMATS = (
+    (".gif", "Animated GIF (.gif)"),
+    (".svg", "Animated SVG for the web (.svg)"),
+    (".mp4", "H.264 video (.mp4)"),
+    (".json", "Lottie animation (.json)"),
+    (".png", "PNG frames (a folder)"),
+    (".npz", "Geometry arrays for programs (.npz)"),
+)
+PREVIEW_PX = 260
+
+
+def compute_geometry(project, transfers):
+    """The export's animation (worker thread): deform every frame, fit the canvas."""
+    from livesketch.pipeline import deform_project
+
+    geometry = deform_project(project, transfers)
+    return fit_canvas(geometry)[0]
+
+
+class _Relay(QObject):
+    """Carries the writer thread's progress to the UI thread (queued signal)."""
+
+    progress = Signal(int, int)
+
+
+class ExportDialog(QDialog):
+    """Choose format, file and options; see the first frame; export with progress.
+
+    Parameters
+    ----------
+    window : MainWindow
+        Gives the document, the preview's mapping, dialogs and the status bar.
+    """
+
+    def __init__(self, window) -> None:
+        super().__init__(window)
+        self.window = window
+        self.setWindowTitle("Export Animation")
+        self.setMinimumWidth(560)
+        self.geometry_ = None
+        self.written: Path | None = None
+        self.error_message = ""
+        self._cancel = threading.Event()
+        self._relay = _Relay()
+        self._relay.progress.connect(self._progress)
+        self.task = None
+        settings: ExportSettings = window.document.project.export
+        self.background = settings.background or "#ffffff"
+
+        self.format_combo = QComboBox()
+        self.format_combo.setToolTip("The kind of file to write")
+        for ending, text in FORMATS:
+            self.format_combo.addItem(text, ending)
+        self.path_edit = QLineEdit()
+        self.path_edit.setToolTip("Where the animation is saved")
+        browse = QPushButton("Browse…")
+        browse.setToolTip("Choose the file name and folder")
+        browse.clicked.connect(self.browse)
+        path_row = QHBoxLayout()
+        path_row.addWidget(self.path_edit, 1)
+        path_row.addWidget(browse)
+
+        self.width_spin = QSpinBox()
+        self.width_spin.setRange(0, 8000)
+        self.width_spin.setSpecialValueText("as drawn")
+        self.width_spin.setToolTip("Output width in pixels (the height follows)")
+        self.width_spin.setValue(int(settings.width))
+        self.fps_spin = QDoubleSpinBox()
+        self.fps_spin.setRange(0, 120)
+        self.fps_spin.setSpecialValueText("the video's")
+        self.fps_spin.setToolTip("Frames per second of the output")
+        self.fps_spin.setValue(float(settings.fps))
+        self.speed_spin = QDoubleSpinBox()
+        self.speed_spin.setRange(0.1, 8.0)
+        self.speed_spin.setSingleStep(0.25)
+        self.speed_spin.setValue(1.0)
+        self.speed_spin.setToolTip("Play faster (2) or slower (0.5)")
+        self.loop_spin = QSpinBox()
+        self.loop_spin.setRange(0, 1000)
+        self.loop_spin.setSpecialValueText("forever")
+        self.loop_spin.setValue(int(settings.loop_count))
+        self.loop_spin.setToolTip("How many times a GIF or SVG plays")
+        self.background_button = QPushButton()
+        self.background_button.setToolTip("Background colour")
+        self.background_button.clicked.connect(self.pick_background)
+        self.transparent_box = QCheckBox("Transparent")
+        self.transparent_box.setToolTip("No background (GIF, SVG, Lottie, PNG)")
+        self.precision_spin = QDoubleSpinBox()
+        self.precision_spin.setRange(0.001, 10.0)
+        self.precision_spin.setDecimals(3)
+        self.precision_spin.setValue(float(settings.svg_precision or 0.1))
+        self.precision_spin.setToolTip("Rounding of SVG / Lottie coordinates: smaller is "
+                                       "more exact, larger makes smaller files")
+        bg_row = QHBoxLayout()
+        bg_row.addWidget(self.background_button)
+        bg_row.addWidget(self.transparent_box)
+        self._show_background()
+
+        form = QFormLayout()
+        form.addRow("Format", self.format_combo)
+        form.addRow("File", path_row)
+        form.addRow("Width", self.width_spin)
+        form.addRow("Frame rate", self.fps_spin)
+        form.addRow("Speed", self.speed_spin)
+        form.addRow("Repeat", self.loop_spin)
+        form.addRow("Background", bg_row)
+        form.addRow("Precision", self.precision_spin)
+        self.precision_row_label = form.labelForField(self.precision_spin)
+        self.loop_row_label = form.labelForField(self.loop_spin)
+
+        self.preview_label = QLabel("Preparing the animation…")
+        self.preview_label.setAlignment(Qt.AlignmentFlag.AlignCenter)
+        self.preview_label.setMinimumSize(PREVIEW_PX, PREVIEW_PX * 2 // 3)
+        self.preview_label.setToolTip("The first frame as it will be exported")
+        self.preview_label.setStyleSheet("background: #3a3a3a; color: #ddd;")
+        self.progress = QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.progress.hide()
+        self.message = QLabel("")
+        self.message.setWordWrap(True)
+
+        self.export_button = QPushButton("Export")
+        self.export_button.setDefault(True)
+        self.export_button.setToolTip("Write the file")
+        self.export_button.clicked.connect(self.start_export)
+        self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.setToolTip("Stop writing; nothing is left behind")
+        self.cancel_button.clicked.connect(self.cancel_export)
+        self.cancel_button.hide()
+        self.open_folder_button = QPushButton("Open Folder")
+        self.open_folder_button.setToolTip("Show the exported file in its folder")
+        self.open_folder_button.clicked.connect(self.open_folder)
+        self.open_folder_button.hide()
+        close = QPushButton("Close")
+        close.clicked.connect(self.reject)
+        buttons = QHBoxLayout()
+        buttons.addWidget(self.open_folder_button)
+        buttons.addStretch(1)
+        buttons.addWidget(self.cancel_button)
+        buttons.addWidget(self.export_button)
+        buttons.addWidget(close)
+        for b in (browse, self.export_button, self.cancel_button, self.open_folder_button,
+                  close):
+            b.setMinimumHeight(34)
+
+        top = QHBoxLayout()
+        top.addLayout(form, 1)
+        top.addWidget(self.preview_label)
+        column = QVBoxLayout(self)
+        column.addLayout(top)
+        column.addWidget(self.progress)
+        column.addWidget(self.message)
+        column.addLayout(buttons)
+
+        start = settings.path or str(Path(window.last_folder()) / "animation.gif")
+        self.path_edit.setText(start)
+        self._select_format_for(start)
+        self.format_combo.currentIndexChanged.connect(self._format_changed)
+        for w in (self.width_spin,):
+            w.valueChanged.connect(self._show_preview)
+        self.transparent_box.toggled.connect(self._show_preview)
+        self._format_changed()
+        self._prepare()
+
+    # -------------------------------------------------------------- the animation
+    def _prepare(self) -> None:
+        flow = self.window.sketch_flow
+        project = self.window.document.project
+        flow.refresh()
+        transfers = flow.engine.current_transfers(project)
+        if not project.sketch.strokes or not transfers:
+            text = (flow.engine.message or "Press Map Points first.")
+            self.preview_label.setText(text)
+            self.message.setText(f"Nothing to export yet. {text}")
+            self.export_button.setEnabled(False)
+            return
+        self.export_button.setEnabled(False)
+        work = copy.deepcopy(project)
+        self.task = run_in_background(lambda: compute_geometry(work, transfers),
+                                      self._geometry_ready, self._failed,
+                                      "Computing the animation")
+
+    def _geometry_ready(self, geometry) -> None:
+        self.geometry_ = geometry
+        self.export_button.setEnabled(True)
+        self.message.setText(f"{geometry.n_frames} frames at {geometry.fps:g} fps, "
+                             f"{geometry.width:.0f} x {geometry.height:.0f} units.")
+        self._show_preview()
+
+    def _show_preview(self, *_args) -> None:
+        from livesketch.render.frame import render_frame
+
+        g = self.geometry_
+        if g is None:
+            return
+        scale = min(PREVIEW_PX / g.width, PREVIEW_PX / g.height)
+        image = render_frame(g, 0, scale=scale, background=self.background_value())
+        self.preview_label.setPixmap(QPixmap.fromImage(image))
+
+    # -------------------------------------------------------------- options
+    def ending(self) -> str:
+        return str(self.format_combo.currentData())
+
+    def _select_format_for(self, path: str) -> None:
+        suffix = Path(path).suffix.lower() or ".png"
+        for i, (ending, _t) in enumerate(FORMATS):
+            if ending == suffix:
+                self.format_combo.setCurrentIndex(i)
+
+    def _format_changed(self, *_args) -> None:
+        ending = self.ending()
+        path = Path(self.path_edit.text() or "animation")
+        stem = path.stem if path.suffix else path.name
+        if ending == ".png":
+            self.path_edit.setText(str(path.with_name(f"{stem}_frames")) + "/")
+        else:
+            self.path_edit.setText(str(path.parent / f"{stem.removesuffix('_frames')}{ending}"))
+        vector = ending in (".svg", ".json")
+        self.precision_spin.setEnabled(vector)
+        self.loop_spin.setEnabled(ending in (".gif", ".svg"))
+        self.transparent_box.setEnabled(ending in (".gif", ".svg", ".json", ".png"))
+        if not self.transparent_box.isEnabled():
+            self.transparent_box.setChecked(False)
+
+    def browse(self) -> None:
+        ending = self.ending()
+        what = dict(FORMATS)[ending]
+        chosen = self.window.dialogs.save_file(self, "Export animation as",
+                                               f"{what} (*{ending});;All files (*)",
+                                               self.path_edit.text())
+        if chosen:
+            self.path_edit.setText(chosen)
+
+    def pick_background(self) -> None:
+        color = QColorDialog.getColor(QColor(self.background), self, "Background colour")
+        if color.isValid():
+            self.background = color.name()
+            self._show_background()
+
+    def _show_background(self) -> None:
+        self.background_button.setText(self.background)
+        self.background_button.setStyleSheet(f"background: {self.background};")
+        self._show_preview()
+
+    def background_value(self) -> str:
+        return "transparent" if self.transparent_box.isChecked() else self.background
+
+    def options(self):
+        from livesketch.io.writers import ExportOptions
+
+        return ExportOptions(
+            width=self.width_spin.value() or None, fps=self.fps_spin.value() or None,
+            speed=float(self.speed_spin.value()), background=self.background_value(),
+            loop=int(self.loop_spin.value()), precision=float(self.precision_spin.value()))
+
+    # -------------------------------------------------------------- export
+    def start_export(self) -> None:
+        from livesketch.io.writers import write_animation
+
+        if self.geometry_ is None or self.task_running():
+            return
+        text = self.path_edit.text().strip()
+        if not text:
+            self.message.setText("Choose where to save the animation (Browse…).")
+            return
+        path = text
+        options = self.options()
+        geometry = self.geometry_
+        self._cancel.clear()
+        self.written = None
+        self.error_message = ""
+        self.progress.setValue(0)
+        self.progress.show()
+        self.cancel_button.show()
+        self.open_folder_button.hide()
+        self.export_button.setEnabled(False)
+        self.message.setText(f"Writing {path}…")
+        relay = self._relay
+        cancel = self._cancel
+
+        def work():
+            return write_animation(geometry, path, options=options, cancel=cancel,
+                                   progress=lambda d, t: relay.progress.emit(int(d), int(t)))
+
+        self.task = run_in_background(work, self._written, self._failed, "The export")
+
+    def task_running(self) -> bool:
+        return self.task is not None and self.task._thread.is_alive()
+
+    def _progress(self, done: int, total: int) -> None:
+        if total > 0:
+            self.progress.setValue(int(1000 * done / total))
+
+    def cancel_export(self) -> None:
+        self._cancel.set()
+        self.message.setText("Cancelling…")
+
+    def _written(self, path) -> None:
+        self.written = Path(path)
+        self.progress.setValue(1000)
+        self.cancel_button.hide()
+        self.export_button.setEnabled(True)
+        self.open_folder_button.show()
+        self.message.setText(f"Saved {self.written}.")
+        self._remember()
+        self.window.status(f"Exported {self.written}")
+
+    def _failed(self, message: str) -> None:
+        self.cancel_button.hide()
+        self.progress.hide()
+        self.export_button.setEnabled(self.geometry_ is not None)
+        cancelled = self._cancel.is_set()
+        self.error_message = "" if cancelled else message
+        self.message.setText("Export cancelled: no file was written." if cancelled
+                             else f"The export did not work: {message}")
+
+    def _remember(self) -> None:
+        """Keep the choices in the project so the dialog reopens as the user left it."""
+        s = self.window.document.project.export
+        s.path = self.path_edit.text()
+        s.width = int(self.width_spin.value())
+        s.fps = float(self.fps_spin.value())
+        s.background = self.background
+        s.loop_count = int(self.loop_spin.value())
+        s.svg_precision = float(self.precision_spin.value())
+
+    def folder(self) -> Path | None:
+        if self.written is None:
+            return None
+        return self.written if self.written.is_dir() else self.written.parent
+
+    def open_folder(self) -> None:
+        folder = self.folder()
+        if folder is not None:
+            self.window.dialogs.open_folder(self, str(folder))
+
+    def reject(self) -> None:  # noqa: D102 - closing while writing cancels the write
+        if self.task_running():
+            self._cancel.set()
+        super().reject()
+

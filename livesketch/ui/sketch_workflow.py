@@ -1,0 +1,206 @@
+"""The sketch-transfer workflow: Map Points, the live preview's rig, sketch edits.
+
+:class:`SketchWorkflow` owns the :class:`~livesketch.ui.preview_engine.PreviewEngine`
+and keeps it in step with the model: a change event marks what is stale and one
+coalesced rebuild runs when the event loop is next idle (an undo of ten steps rebuilds
+once). "Map Points" runs the contour mapping in a worker thread and lands as one
+:class:`~livesketch.core.commands.SetBindings` step.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+from PySide6.QtCore import QObject, QTimer, Signal
+
+from livesketch.core.commands import Command, SetBindings
+from livesketch.core.model import Project
+from livesketch.pipeline import needs_tracking, transfer_motion
+from livesketch.ui.preview_engine import PreviewEngine, preview_frame_index
+from livesketch.ui.tasks import run_in_background
+
+
+def map_points(project: Project, reference_rgb: np.ndarray | None):
+    """Run the transfer of every motion on a copy of ``project`` (worker thread).
+
+    Returns
+    -------
+    (transfers, bindings) : (list of MotionTransfer, list of Binding)
+        The mapping and the bindings it gives (the user's own placements kept).
+    """
+    work = copy.deepcopy(project)
+    transfers = []
+    for k, motion in enumerate(work.motions):
+        frame = reference_rgb if k == 0 else None
+        transfers.append(transfer_motion(work, motion, frame_rgb=frame,
+                                         video_outline=motion.outline))
+    return transfers, work.bindings
+
+
+class SketchWorkflow(QObject):
+    """Keeps the preview current and runs Map Points for one main window.
+
+    Signals
+    -------
+    preview_changed()
+        The preview's geometry or a solved frame changed: repaint.
+    mapping_done(message)
+        Map Points ended (the message is for the status bar).
+    """
+
+    preview_changed = Signal()
+    mapping_started = Signal()
+    mapping_done = Signal(str)
+
+    def __init__(self, window) -> None:
+        super().__init__()
+        self.window = window
+        self.engine = PreviewEngine()
+        self.mapping = False
+        self._unsubscribe = None
+        self._stale = ""  # "" | "targets" | "rig"
+        self._pending_adjust: dict = {}
+        self._timer = QTimer(self)
+        self._timer.setSingleShot(True)
+        self._timer.setInterval(0)
+        self._timer.timeout.connect(self.refresh)
+
+    @property
+    def document(self):
+        return self.window.document
+
+    def set_document(self, document) -> None:
+        if self._unsubscribe is not None:
+            self._unsubscribe()
+        self.engine = PreviewEngine()
+        self._unsubscribe = document.events.subscribe(
+            self._model_changed, ("project", "strokes", "layers", "bindings", "pins", "joints",
+                                  "adjust", "points", "tracks", "motions"))
+        self._mark("rig")
+
+    def push(self, *commands: Command, text: str = "") -> bool:
+        return self.window.undo.push(*commands, text=text)
+
+    # -------------------------------------------------------------- staleness
+    def _model_changed(self, event) -> None:
+        if event.kind == "adjust":
+            self._pending_adjust = {}
+            self._mark("targets")
+        elif event.kind == "strokes" and event.info.get("attribute") == "rigidity":
+            self._rigidity_changed(event.ids)
+        else:
+            self._mark("rig")
+
+    def _rigidity_changed(self, stroke_ids) -> None:
+        sketch = self.document.project.sketch
+        index = {s.id: k for k, s in enumerate(sketch.strokes)}
+        e = self.engine
+        if e.rig is None or len(e._rigidity) != len(sketch.strokes):
+            self._mark("rig")
+            return
+        wanted = np.array([s.rigidity for s in sketch.strokes])
+        changed = [index[i] for i in stroke_ids if i in index]
+        if changed and not np.array_equal(wanted, e._rigidity):
+            # Set exactly (an undo may restore several values), then fresh factors.
+            e.rig.set_rigidity(wanted)
+            e._rigidity = wanted
+            e.finish_rigidity()
+        self.preview_changed.emit()
+
+    def _mark(self, what: str) -> None:
+        if what == "rig" or not self._stale:
+            self._stale = what
+        self._timer.start()
+
+    def refresh(self) -> None:
+        """Bring the preview up to date now (also what the coalescing timer calls)."""
+        self._timer.stop()
+        stale, self._stale = self._stale, ""
+        project = self.document.project
+        if stale == "rig":
+            self.engine.rebuild(project)
+        elif stale == "targets":
+            self.engine.retarget(project, self._pending_adjust)
+        if stale:
+            self.preview_changed.emit()
+
+    # -------------------------------------------------------------- preview frames
+    def animation_frame(self, video_frame: int) -> int | None:
+        """The solved animation frame shown beside ``video_frame``; None without a preview."""
+        if self._stale:
+            self.refresh()
+        e = self.engine
+        if not e.ready:
+            return None
+        project = self.document.project
+        motions = project.motions
+        adj = project.adjustment(motions[0].id) if motions else None
+        adj = self._pending_adjust.get(motions[0].id, adj) if motions else None
+        start = adj.start if adj is not None else 0
+        speed = adj.speed if adj is not None else 1.0
+        return e.frame(preview_frame_index(video_frame, e.geometry.n_frames, start, speed))
+
+    def preview_adjust(self, motion_id: int, adjust) -> None:
+        """Show an adjustment the panel has not committed yet (a spin box being changed)."""
+        self._pending_adjust[motion_id] = adjust
+        if self.engine.rig is not None and not self._stale:
+            self.engine.retarget(self.document.project, self._pending_adjust)
+            self.preview_changed.emit()
+        else:
+            self._mark("targets")
+
+    # -------------------------------------------------------------- Map Points
+    def can_map(self) -> str:
+        """Empty when Map Points can run, else what to do first (plain words)."""
+        project = self.document.project
+        if not project.motions or not project.motions[0].points:
+            return "Add control points on the video and track them first."
+        if not project.sketch.strokes:
+            return "Import or draw a drawing first."
+        for m in project.motions:
+            if needs_tracking(m):
+                return "Track the control points first (Track All Points)."
+        return ""
+
+    def map_points(self) -> None:
+        """Place the control points on the drawing (in the background); one undo step."""
+        problem = self.can_map()
+        if problem:
+            self.window.status(problem)
+            self.mapping_done.emit(problem)
+            return
+        if self.mapping:
+            return
+        project = copy.deepcopy(self.document.project)
+        video = self.window.video
+        ref = None
+        if video is not None:
+            ref = np.asarray(video.frame(int(project.reference_frame)))
+        self.mapping = True
+        self.mapping_started.emit()
+        self.window.begin_busy("Mapping points…")
+        self._map_task = run_in_background(
+            lambda: map_points(project, ref), self._mapped, self._map_failed, "Mapping points")
+
+    def _mapped(self, result) -> None:
+        transfers, bindings = result
+        self.mapping = False
+        self.window.end_busy()
+        self.engine.set_transfers(transfers)
+        self.push(SetBindings(bindings), text="Map points")
+        self._mark("rig")
+        self.refresh()
+        notes = [t.video_outline.message for t in transfers if t.video_outline.fallback]
+        message = ("Points mapped onto the drawing. Drag any that landed badly; press Play "
+                   "to see it move.")
+        if notes:
+            message += " " + " ".join(notes) + " You can draw the outline on the video."
+        self.window.status(message, 15000)
+        self.mapping_done.emit(message)
+
+    def _map_failed(self, message: str) -> None:
+        self.mapping = False
+        self.window.end_busy()
+        self.window.error("Map Points did not work", message)
+        self.mapping_done.emit(message)
