@@ -25,6 +25,7 @@ import numpy as np
 from livesketch.core.errors import Cancelled, TrackingError
 from livesketch.tracking import candidates as cand
 from livesketch.tracking.ambiguity import alternative_paths, appearance_groups, joint_selection
+from livesketch.tracking.blas_threads import single_blas_thread
 from livesketch.tracking.descriptors import (
     DESCRIPTOR_SIZE,
     descriptors_at,
@@ -226,7 +227,7 @@ class TrackerSession:
         """
         check = _cancel_checker(cancel)
         try:
-            with self._solve_lock:
+            with self._solve_lock, single_blas_thread():
                 return self._solve_locked(point_ids, progress, check)
         finally:
             with self._lock:

@@ -1,0 +1,88 @@
+"""One BLAS thread while tracking.
+
+The tracker makes thousands of small matrix products per frame (descriptor passes,
+descriptor distances, the shortest-path steps). With a multithreaded OpenBLAS (numpy's
+default) each of them wakes the BLAS threads, which then spin; on a 2-core machine that
+made cold tracking three times slower (0.096 against 0.032 s per frame for 20 points at
+854x480 in ``benchmarks/bench_tracking.py``). :func:`single_blas_thread` switches the
+OpenBLAS that numpy loaded to one thread for the duration of a solve and restores it after
+(it is process-wide: other BLAS work during a solve also runs on one thread). Where no
+OpenBLAS is found it does nothing.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import glob
+import os
+import threading
+from collections.abc import Iterator
+
+_lock = threading.Lock()
+_depth = 0
+_saved = 1
+_functions: tuple | None = None
+_looked = False
+
+
+def _loaded_openblas() -> list[str]:
+    paths: list[str] = []
+    try:
+        with open("/proc/self/maps", encoding="utf-8") as fh:
+            for line in fh:
+                if "openblas" in line:
+                    path = line.split()[-1]
+                    if path not in paths:
+                        paths.append(path)
+    except OSError:
+        pass
+    if not paths:
+        import numpy
+
+        root = os.path.dirname(os.path.dirname(numpy.__file__))
+        paths = glob.glob(os.path.join(root, "numpy.libs", "*openblas*"))
+    return paths
+
+
+def _find() -> tuple | None:
+    global _functions, _looked
+    if _looked:
+        return _functions
+    _looked = True
+    for path in _loaded_openblas():
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for prefix in ("scipy_openblas", "openblas"):
+            for suffix in ("64_", ""):
+                setter = getattr(lib, f"{prefix}_set_num_threads{suffix}", None)
+                getter = getattr(lib, f"{prefix}_get_num_threads{suffix}", None)
+                if setter is not None and getter is not None:
+                    _functions = (setter, getter)
+                    return _functions
+    return None
+
+
+@contextlib.contextmanager
+def single_blas_thread() -> Iterator[None]:
+    """Run the body with OpenBLAS on one thread (nesting and threads are counted)."""
+    global _depth, _saved
+    functions = _find()
+    if functions is None:
+        yield
+        return
+    setter, getter = functions
+    with _lock:
+        if _depth == 0:
+            _saved = int(getter())
+            setter(1)
+        _depth += 1
+    try:
+        yield
+    finally:
+        with _lock:
+            _depth -= 1
+            if _depth == 0:
+                setter(_saved)
