@@ -21,22 +21,20 @@ points; a point is reported visible where its flow status is 1. In one run:
 - peak RSS tracking 10 points through a 1000-frame 1080p video generated on the fly
   (run in a child process so the figure is its own).
 
-Run: ``python benchmarks/bench_tracking.py [--quick]``. BLAS is pinned to one thread: on
-this shared 2-core machine multithreaded OpenBLAS slows the many small products down.
+Run: ``python benchmarks/bench_tracking.py [--quick]``. Timings are wall-clock on whatever
+else the machine runs; the tracker itself switches OpenBLAS to one thread while it solves
+(``livesketch.tracking.blas_threads``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import cv2  # noqa: E402
