@@ -212,3 +212,17 @@ def test_slider_strokes_are_prepared_when_the_rig_is_built():
     prep = system._prepared[(2,)]
     rig.set_rigidity([4.0, 1.0])
     assert system._update is not None and system._prepared == {(2,): prep}
+
+
+def test_step1_solves_by_quarter_turn_equal_direct_solves(drawing):
+    strokes, V, F, H = drawing
+    rig = precompute(V, F, H, strokes=strokes)
+    system = rig.tiers[0].system
+    direct = system._K1f.solve(system._C1t)
+    assert np.allclose(system._Z1b, direct, atol=1e-12 * np.abs(direct).max())
+    rig.prepare_rigidity([0])
+    prep = next(iter(system._prepared.values()))
+    E1 = np.zeros((2 * system.N, prep.I1.size))
+    E1[prep.I1, np.arange(prep.I1.size)] = 1.0
+    direct = system._K1f.solve(E1)
+    assert np.allclose(prep.Y1, direct, atol=1e-12 * np.abs(direct).max())

@@ -289,7 +289,7 @@ class ArapSystem:
             self._Ct = self.C.T.tocsr()
         try:
             self._K1f = SparseCholesky(self._K1.matrix(wg))
-            self._Z1b = self._K1f.solve(self._C1t)
+            self._Z1b = self._quarter_turned(self._K1f.solve(self._C1t[:, : self.c]))
             self._K2f = SparseCholesky(self._K2.matrix(wg))
             self._Z2b = self._K2f.solve(self._Ctd)
         except (RuntimeError, ValueError) as exc:
@@ -301,6 +301,18 @@ class ArapSystem:
         self._update = None
         self._prepared: dict[tuple, _Prepared] = {}
         self._finish(self._Z1b, self._Z2b)
+
+    def _quarter_turned(self, Yx: np.ndarray) -> np.ndarray:
+        """``K1^-1 [Ex, Ey]`` from ``Yx = K1^-1 Ex``, where ``Ey`` is ``Ex`` moved to y.
+
+        The step-1 energy is invariant under similarities, so its matrix commutes with
+        the quarter turn ``J (x, y) = (-y, x)`` of every unknown (it is a complex
+        Hermitian matrix written in real form), and so does its inverse: the solution
+        for a y-unit right-hand side is the quarter turn of the one for x. This halves
+        the step-1 solves of a factorisation and of a slider preparation.
+        """
+        N = self.N
+        return np.hstack([Yx, np.vstack([-Yx[N:], Yx[:N]])])
 
     def prepare_groups(self, groups) -> bool:
         """Get ready for a fast change of these groups' weights (a slider about to move).
@@ -324,12 +336,12 @@ class ArapSystem:
         if I2.size == 0 or I2.size > self.LOW_RANK_MAX:
             return False
         I1 = np.concatenate([I2, I2 + self.N])
-        E1 = np.zeros((2 * self.N, I1.size))
-        E1[I1, np.arange(I1.size)] = 1.0
+        E1 = np.zeros((2 * self.N, I2.size))
+        E1[I2, np.arange(I2.size)] = 1.0
         E2 = np.zeros((self.N, I2.size))
         E2[I2, np.arange(I2.size)] = 1.0
         self._prepared[key] = _Prepared(
-            I1, I2, self._K1f.solve(E1), self._K2f.solve(E2),
+            I1, I2, self._quarter_turned(self._K1f.solve(E1)), self._K2f.solve(E2),
             self._K1.block(key, I1, 2 * self.N), self._K2.block(key, I2, self.N),
         )
         return True
