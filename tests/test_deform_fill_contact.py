@@ -145,3 +145,14 @@ def test_touching_strokes_stay_together_when_the_mesh_bends(handles):
     # without contact triangles each stroke keeps its own shape and they drift apart
     # (to 2.5 and 23 units here)
     assert worst < rest_gap + 0.1
+
+
+def test_precompute_ties_touching_strokes_unless_told_not_to():
+    strokes = l_shape()
+    V, F = build_mesh(strokes, vertex_budget=500)
+    H = np.array([[0.0, 0.0], [101.0, 80.0]])
+    contact_group = 2 + len(strokes)  # after the mesh, the links and one group per stroke
+    tied = precompute(V, F, H, strokes=strokes).tiers[0].system
+    assert np.count_nonzero(tied.groups == contact_group) >= 2
+    untied = precompute(V, F, H, strokes=strokes, contact_radius=0.0).tiers[0].system
+    assert np.count_nonzero(untied.groups == contact_group) == 0

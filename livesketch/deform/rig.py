@@ -26,6 +26,7 @@ def precompute(
     sample_spacing: float | None = None,
     gamma_link: float = GAMMA_LINK,
     gamma_sketch: float = GAMMA_SKETCH,
+    contact_radius: float | None = None,
 ) -> LayeredRig:
     """Build and factor the ARAP rig of one mesh.
 
@@ -45,6 +46,10 @@ def precompute(
         Per-stroke rigidity multiplier (>= 1).
     sample_spacing : float, optional
         Stroke sample spacing; default ``SAMPLE_SPACING_EDGES`` mean mesh edge lengths.
+    contact_radius : float, optional
+        Strokes this close are tied together by contact triangles (see
+        :func:`~livesketch.deform.strokes.contact_triangles`); default two mean mesh edge
+        lengths, about the dilation radius of a :func:`build_mesh` mesh; 0 ties none.
 
     Returns
     -------
@@ -60,7 +65,8 @@ def precompute(
             samples.append(resample_stroke(p, h, c))
             ids.append(s)
             cl.append(bool(c))
-    layer = LayerMesh(V, F, samples, ids, cl)
+    contact = 2.0 * mean_edge_length(V, F) if contact_radius is None else float(contact_radius)
+    layer = LayerMesh(V, F, samples, ids, cl, contact=contact)
     return LayeredRig([layer], handles, rigidity=rigidity, gamma_link=gamma_link,
                       gamma_sketch=gamma_sketch)
 
