@@ -17,7 +17,9 @@ Rows:
 - End to end (``--pipeline OUT_DIR``): the bundled fish, the OpenMoji heart on pillow.mp4
   and the swan on blackswan.mp4: seconds per stage, a GIF and a contact sheet of 6 frames
   each in OUT_DIR, and the temporal smoothness: mean second difference of the deformed
-  stroke points over that of the handle targets (bar: <= 1.0).
+  stroke points over that of the handle targets (bar: <= 1.0); beside it, the frames on
+  which the targets' own arrangement folds over (tracks crossing each other, where the
+  drawing has to fold too) and the ratio over the frames away from them.
 
 Run: ``python benchmarks/bench_transfer.py`` (``--quick`` for two clips only).
 """
@@ -37,6 +39,7 @@ sys.path.insert(0, str(REPO))
 DATA = REPO.parent / "shared" / "data"
 
 from livesketch.io.sketch_file import load_sketch  # noqa: E402
+from livesketch.transfer.folds import fold_report  # noqa: E402
 from livesketch.transfer.mapping import transfer_points  # noqa: E402
 from livesketch.transfer.sketch_contour import RESOLUTION, sketch_contour  # noqa: E402
 from livesketch.transfer.video_contour import (  # noqa: E402
@@ -253,8 +256,10 @@ def _pairs(work: Path) -> list[tuple[str, Path, Path, Path]]:
     return pairs
 
 
-def _second_difference(x: np.ndarray) -> float:
-    return float(np.linalg.norm(np.diff(x, 2, axis=0), axis=-1).mean())
+def _second_difference(x: np.ndarray, where: np.ndarray | None = None) -> float:
+    """Mean |x[t+1] - 2 x[t] + x[t-1]| over points and frames (t in ``where``, (T-2,))."""
+    d = np.linalg.norm(np.diff(x, 2, axis=0), axis=-1)
+    return float((d if where is None else d[where]).mean())
 
 
 def contact_sheet(gif: Path, video: Path, out: Path) -> None:
@@ -308,6 +313,15 @@ def pipeline_rows(out_dir: Path) -> list[tuple]:
         sec = result.seconds
         geo = result.geometry
         ratio = _second_difference(geo.frames) / _second_difference(geo.handle_targets)
+        # Where the targets' own arrangement folds over (tracks crossing), the drawing
+        # must fold too; the ratio over the frames around which nothing folds tells
+        # whether the pipeline itself amplifies jitter.
+        folds = fold_report(geo.handle_targets).folded
+        calm = ~(folds[:-2] | folds[1:-1] | folds[2:])
+        calm_ratio = (
+            _second_difference(geo.frames, calm) / _second_difference(geo.handle_targets, calm)
+            if calm.any() else float("nan")
+        )
         rows.append((
             f"e2e {name}: load/track/transfer/deform/write s",
             f"{t_load:.1f}/{sec['tracking']:.1f}/{sec['transfer']:.1f}/"
@@ -316,6 +330,9 @@ def pipeline_rows(out_dir: Path) -> list[tuple]:
         ))
         rows.append((f"smoothness ratio {name} (bar <= 1.0)", f"{ratio:.3f}", "", "",
                      "met" if ratio <= 1.0 else "MISSED"))
+        rows.append((f"  {name}: frames whose targets fold over", f"{int(folds.sum())}",
+                     "", "", f"of {geo.n_frames}; ratio on the {int(calm.sum())} "
+                     f"second differences away from folds {calm_ratio:.3f}"))
         for note in result.notes:
             print(f"note ({name}): {note}", file=sys.stderr)
     return rows

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from livesketch.core.errors import TransferError
+from livesketch.transfer.folds import fold_report
 from livesketch.transfer.retarget import (
     displacement_matrix,
     loop_blend_end,
@@ -112,3 +113,56 @@ def test_bad_shapes_are_refused():
     bad[3, 1, 0] = np.nan
     with pytest.raises(TransferError, match="missing"):
         retarget(bad, 0, np.zeros((3, 2)), np.eye(2))
+
+
+def _square_with_centre() -> np.ndarray:
+    return np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0], [5.0, 5.0]])
+
+
+def test_a_rigidly_moving_arrangement_never_folds():
+    ref = _square_with_centre()
+    t = np.linspace(0.0, 1.0, 20)[:, None, None]
+    angle = 2.5 * t
+    c, s = np.cos(angle), np.sin(angle)
+    x, y = ref[None, :, 0], ref[None, :, 1]
+    moved = 1.5 * np.stack([c[..., 0] * x - s[..., 0] * y, s[..., 0] * x + c[..., 0] * y], -1)
+    report = fold_report(moved + 30.0 * t)
+    assert report.n_folded == 0
+    assert len(report.triangles) == 4
+    assert report.points_involved().size == 0
+
+
+def test_a_point_crossing_its_neighbours_folds_exactly_those_frames():
+    ref = _square_with_centre()
+    frames = np.repeat(ref[None], 12, axis=0)
+    # The centre point slides right; from x > 10 it is beyond the right edge and the
+    # triangles it makes with that edge have turned over.
+    frames[:, 4, 0] = 5.5 + 1.0 * np.arange(12)
+    report = fold_report(frames)
+    expected = frames[:, 4, 0] > 10.0
+    assert np.array_equal(report.folded, expected)
+    assert 4 in report.points_involved()
+    # A similarity of the whole motion (what retargeting applies) gives the same answer.
+    lin = np.array([[0.0, -2.0], [2.0, 0.0]])
+    assert np.array_equal(fold_report(frames @ lin.T + 7.0).folded, expected)
+
+
+def test_too_few_or_collinear_points_cannot_fold():
+    line = np.zeros((5, 4, 2))
+    line[:, :, 0] = np.arange(4.0)
+    line[3:, 2, 0] = -5.0  # reordering along the line is no fold
+    assert fold_report(line).n_folded == 0
+    assert fold_report(np.zeros((5, 2, 2))).n_folded == 0
+
+
+@pytest.mark.parametrize(
+    ("positions", "ref", "words"),
+    [
+        (np.zeros((4, 5)), 0, "shape"),
+        (np.full((3, 4, 2), np.nan), 0, "missing"),
+        (np.zeros((3, 4, 2)), 3, "reference frame 3"),
+    ],
+)
+def test_fold_report_bad_input_says_what_is_wrong(positions, ref, words):
+    with pytest.raises(TransferError, match=words):
+        fold_report(positions, ref)
