@@ -82,6 +82,7 @@ class ExportDialog(QDialog):
         self._relay = _Relay()
         self._relay.progress.connect(self._progress)
         self.task = None
+        self.export_task = None
         settings: ExportSettings = window.document.project.export
         self.background = settings.background or "#ffffff"
 
@@ -215,8 +216,12 @@ class ExportDialog(QDialog):
         self.export_button.setEnabled(False)
         work = copy.deepcopy(project)
         self.task = run_in_background(lambda: compute_geometry(work, transfers),
-                                      self._geometry_ready, self._failed,
+                                      self._geometry_ready, self._prepare_failed,
                                       "Computing the animation")
+
+    def _prepare_failed(self, message: str) -> None:
+        self.preview_label.setText("No preview")
+        self.message.setText(f"The animation could not be computed: {message}")
 
     def _geometry_ready(self, geometry) -> None:
         self.geometry_ = geometry
@@ -302,6 +307,12 @@ class ExportDialog(QDialog):
             self.message.setText("Choose where to save the animation (Browse…).")
             return
         path = text
+        folder = Path(text.rstrip("/")).parent
+        try:
+            folder.mkdir(parents=True, exist_ok=True)  # a folder typed in is made for the user
+        except OSError as exc:
+            self.message.setText(f"Cannot make the folder {folder}: {exc.strerror or exc}")
+            return
         options = self.options()
         geometry = self.geometry_
         self._cancel.clear()
@@ -320,10 +331,11 @@ class ExportDialog(QDialog):
             return write_animation(geometry, path, options=options, cancel=cancel,
                                    progress=lambda d, t: relay.progress.emit(int(d), int(t)))
 
-        self.task = run_in_background(work, self._written, self._failed, "The export")
+        self.export_task = run_in_background(work, self._written, self._failed, "The export")
 
     def task_running(self) -> bool:
-        return self.task is not None and self.task._thread.is_alive()
+        """True while a file is being written."""
+        return self.export_task is not None and self.export_task._thread.is_alive()
 
     def _progress(self, done: int, total: int) -> None:
         if total > 0:

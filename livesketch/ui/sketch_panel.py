@@ -38,6 +38,7 @@ from PySide6.QtWidgets import (
 
 from livesketch.core.commands import AddLayer, SetAdjustment, SetStrokeRigidity
 from livesketch.core.model import MotionAdjust
+from livesketch.ui.outline_tool import OutlineTool
 from livesketch.ui.sketch_pane import SketchPane
 from livesketch.ui.sketch_tools import (
     DECORATION,
@@ -111,7 +112,7 @@ class SketchArea(QWidget):
         self._adjust_timer.timeout.connect(self.commit_adjust)
         self._unsubscribe = None
         sketch_flow.mapping_started.connect(lambda: self.map_button.setEnabled(False))
-        sketch_flow.mapping_done.connect(lambda _m: self.map_button.setEnabled(True))
+        sketch_flow.mapping_done.connect(self._mapping_done)
 
     # -------------------------------------------------------------- building
     def _tool_column(self) -> QVBoxLayout:
@@ -148,10 +149,16 @@ class SketchArea(QWidget):
         self.preview_box.toggled.connect(self.set_preview)
         self.mesh_box = _finger(QCheckBox("Mesh"), "Draw the deformation mesh over the preview")
         self.mesh_box.toggled.connect(self._show_mesh)
+        self.outline_button = _finger(QPushButton("Outline Pen"),
+                                      "When the matched outline (orange) is wrong: trace the "
+                                      "object on the video yourself, then Map Points again")
+        self.outline_button.setCheckable(True)
+        self.outline_button.toggled.connect(self.set_outline_pen)
         self.export_button = _finger(QPushButton("Export…"),
                                      "Save the animation as GIF, SVG, MP4, Lottie, PNG frames")
         self.export_button.clicked.connect(lambda: self.window.open_export_dialog())
-        for w in (self.import_button, self.map_button, self.preview_box, self.mesh_box):
+        for w in (self.import_button, self.map_button, self.outline_button, self.preview_box,
+                  self.mesh_box):
             row.addWidget(w)
         row.addStretch(1)
         row.addWidget(self.export_button)
@@ -265,6 +272,16 @@ class SketchArea(QWidget):
         form.addRow("Move y", self.canvas_dy)
         form.addRow(apply)
         return box
+
+    def _mapping_done(self, _message: str) -> None:
+        self.map_button.setEnabled(True)
+        self.set_outline_pen(False)
+        transfers = list(self.flow.engine.transfers.values())
+        self.window.video_pane.video_outline = (transfers[0].video_outline.contour
+                                                if transfers else None)
+        self.window.video_pane.update()
+        if transfers and self.pane.tools.tool == DRAW:
+            self.set_tool(POINTS)  # show the matched outlines and the draggable points
 
     # -------------------------------------------------------------- document
     def set_document(self, document) -> None:
@@ -382,6 +399,19 @@ class SketchArea(QWidget):
             self.flow.refresh()
             if not self.flow.engine.ready:
                 self.status(self.flow.engine.message)
+
+    def set_outline_pen(self, on: bool) -> None:
+        """The video pane's outline pen on or off (it draws on the reference frame)."""
+        if self.outline_button.isChecked() != on:
+            self.outline_button.setChecked(on)
+            return
+        pane = self.window.video_pane
+        if on:
+            self.window.cursor.set(self.window.document.project.reference_frame)
+            pane.set_outline_tool(OutlineTool(pane, lambda c: self.push(c), self.status))
+            self.status("Trace around the object in the video pane.")
+        else:
+            pane.set_outline_tool(None)
 
     def _show_mesh(self, on: bool) -> None:
         self.pane.show_mesh = on

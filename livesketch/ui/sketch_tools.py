@@ -179,8 +179,11 @@ class SketchTools:
         if tool == POINTS:
             _, motion_id, point_id = drag.target
             if drag.moved:
-                p.push(SetBinding(point_id, end[0], end[1], motion_id=motion_id),
-                       text=f"Move mapped point {point_id + 1}")
+                x, y, snapped = self.onto_drawing(motion_id, end)
+                if p.push(SetBinding(point_id, x, y, motion_id=motion_id),
+                          text=f"Move mapped point {point_id + 1}") and snapped:
+                    p.status(f"Point {point_id + 1} was dropped beside the drawing and was "
+                             "put on its nearest part (a point must sit on the drawing).")
             return
         if tool == PIN:
             if drag.target is None:
@@ -216,6 +219,23 @@ class SketchTools:
                 name = sketch.layer(p.layer_id).name
                 p.push(SetStrokeLayer(tuple(ids), p.layer_id),
                        text=f"Move {len(ids)} stroke(s) to {name}")
+
+    def onto_drawing(self, motion_id: int, at) -> tuple[float, float, bool]:
+        """``at`` moved onto the nearest part of the strokes the motion drives, if off them.
+
+        The deformation can only carry a point that lies on its mesh (the strokes, grown
+        a little, and what they enclose); one dropped beside the drawing is snapped.
+        """
+        from livesketch.pipeline import driven_strokes
+        from livesketch.transfer.sketch_contour import keep_on_drawing
+
+        strokes = driven_strokes(self.project, motion_id)
+        if not strokes:
+            return float(at[0]), float(at[1]), False
+        placed, moved = keep_on_drawing(np.array([at], dtype=np.float64),
+                                        [s.points for s in strokes], [s.width for s in strokes],
+                                        [s.closed for s in strokes])
+        return float(placed[0, 0]), float(placed[0, 1]), bool(moved[0])
 
     # -------------------------------------------------------------- joints and pins
     def _materialise_auto(self) -> list:

@@ -135,8 +135,10 @@ class SketchWorkflow(QObject):
             return None
         project = self.document.project
         motions = project.motions
-        adj = project.adjustment(motions[0].id) if motions else None
-        adj = self._pending_adjust.get(motions[0].id, adj) if motions else None
+        adj = None
+        if motions:  # .get: reading must not add an adjustment to the project
+            adj = project.adjust.get(motions[0].id)
+            adj = self._pending_adjust.get(motions[0].id, adj)
         start = adj.start if adj is not None else 0
         speed = adj.speed if adj is not None else 1.0
         return e.frame(preview_frame_index(video_frame, e.geometry.n_frames, start, speed))

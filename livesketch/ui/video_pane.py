@@ -17,6 +17,7 @@ from livesketch.core.document import Document
 from livesketch.core.errors import VideoError
 from livesketch.core.model import ControlPoint, Motion, Track
 from livesketch.ui.canvas import Canvas
+from livesketch.ui.outline_tool import OutlineTool
 from livesketch.ui.point_display import (
     KEYFRAME,
     OCCLUDED,
@@ -52,6 +53,8 @@ class VideoPane(Canvas):
         self.document = document
         self.cursor = cursor
         self.tool = ControlPointTool(self, editor)
+        self.outline_tool: OutlineTool | None = None  # set while the outline pen is on
+        self.video_outline: np.ndarray | None = None  # the mapping's outline, to show
         self.video = None
         self.empty_text = "No video yet.\nChoose File ▸ New Project… or drop a video here."
         self.selected: int | None = None
@@ -164,7 +167,32 @@ class VideoPane(Canvas):
             self.update()
 
     def pointer_event(self, event: PointerEvent) -> None:
-        self.tool.handle(event)
+        if self.outline_tool is not None:
+            self.outline_tool.handle(event)
+        else:
+            self.tool.handle(event)
+
+    def set_outline_tool(self, tool: OutlineTool | None) -> None:
+        """Switch the outline pen on (a tool) or off (None)."""
+        self.outline_tool = tool
+        self.update()
+
+    def _paint_outline(self, painter: QPainter) -> None:
+        motion = self.motion()
+        drawn = motion.outline if motion is not None else None
+        shown = drawn if drawn is not None else self.video_outline
+        if self.outline_tool is None and self.video_outline is None and drawn is None:
+            return
+        if shown is not None and self.cursor.frame == self.document.project.reference_frame:
+            pen = QPen(QColor("#ff8c00"), 2.0 / max(self.zoom, 1e-6),
+                       Qt.PenStyle.SolidLine if drawn is not None else Qt.PenStyle.DashLine)
+            painter.setPen(pen)
+            painter.setBrush(Qt.BrushStyle.NoBrush)
+            painter.drawPolygon([QPointF(float(x), float(y)) for x, y in shown])
+        path = self.outline_tool.path if self.outline_tool is not None else None
+        if path and len(path) > 1:
+            painter.setPen(QPen(QColor("#ffea00"), 3.0 / max(self.zoom, 1e-6)))
+            painter.drawPolyline([QPointF(x, y) for x, y in path])
 
     # -------------------------------------------------------------- painting
     def paintEvent(self, event) -> None:  # noqa: N802 - Qt's name
@@ -182,6 +210,7 @@ class VideoPane(Canvas):
             if track is not None:
                 draw_trail(painter, track.positions, track.visible, frame, QColor(p.color),
                            self.zoom)
+        self._paint_outline(painter)
 
     def paint_overlay(self, painter: QPainter) -> None:
         if self.video is None or self._image is None:
@@ -213,6 +242,9 @@ class VideoPane(Canvas):
         points = self._points()
         if self.video is None:
             return ""
+        if self.outline_tool is not None:
+            return ("Outline pen: trace around the object on this frame (the reference "
+                    "frame); then Map Points.")
         if self.selected is not None and any(p.id == self.selected for p in points):
             p = next(p for p in points if p.id == self.selected)
             what = f"Point {p.label} “{p.name}” selected: drag to move, Delete removes it, " \
