@@ -64,6 +64,8 @@ def example_project() -> Project:
 
     paths = example_paths()
     try:
-        return project_from_files(paths["video"], paths["sketch"], paths["points"])
+        project = project_from_files(paths["video"], paths["sketch"], paths["points"])
     except LiveSketchError as exc:
         raise LiveSketchError(f"the bundled example could not be loaded: {exc}") from exc
+    project.export.width = 640  # the sketch is small (270 units); show it at a useful size
+    return project

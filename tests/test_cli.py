@@ -55,3 +55,32 @@ def test_a_broken_project_is_reported_by_field(tmp_path, capsys):
     path.write_text('{"format": "livesketch.project", "version": 1, "sketch": {"strokes": 3}}')
     assert main(["info", str(path)]) == 2
     assert "sketch.strokes: expected a list" in capsys.readouterr().err
+
+
+def test_the_main_job_renders_the_example_where_there_is_no_display(tmp_path):
+    import os
+
+    import numpy as np
+    from PIL import Image
+
+    out = tmp_path / "fish.gif"
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    proc = subprocess.run([sys.executable, "-m", "livesketch", "--example", "--out", str(out)],
+                          cwd=REPO, capture_output=True, text=True, timeout=600, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().splitlines()[-1] == str(out.resolve())
+    with Image.open(out) as gif:
+        assert gif.n_frames == 72 and gif.size[0] == 640
+        frames = []
+        for k in (0, 36):
+            gif.seek(k)
+            frames.append(np.asarray(gif.convert("L"), dtype=np.int16))
+    ink = [(f < 128).sum() for f in frames]
+    assert min(ink) > 500, "the drawing is missing from a frame"
+    assert np.abs(frames[0] - frames[1]).mean() > 1.0, "the drawing does not move"
+
+
+def test_help_of_each_pipeline_stage():
+    for name in ("track", "deform", "animate", "export", "info"):
+        out = run_cli(name, "--help")
+        assert out.returncode == 0 and out.stdout.startswith("usage: livesketch " + name)

@@ -51,6 +51,18 @@ def _default_out(args) -> Path:
     return Path.cwd() / "livesketch-example.gif"
 
 
+def export_options(settings):
+    """ExportOptions from a project's saved export settings (0 means "as drawn")."""
+    from livesketch.io.writers import ExportOptions
+
+    return ExportOptions(
+        width=settings.width or None,
+        scale=settings.scale if not settings.width and settings.scale != 1.0 else None,
+        fps=settings.fps or None, background=settings.background or "#ffffff",
+        loop=settings.loop_count, precision=settings.svg_precision,
+    )
+
+
 def run_headless(args) -> int:
     """Render the example (or the project) to a file and print its path."""
     from livesketch.commands.progress import ProgressBar
@@ -68,7 +80,8 @@ def run_headless(args) -> int:
         project = example_project()
         print("Rendering the bundled example (a swimming fish) ...", file=sys.stderr)
     geometry = animation_from_project(project, progress=ProgressBar("animating"))
-    written = write_animation(geometry, out, progress=ProgressBar("writing"))
+    written = write_animation(geometry, out, options=export_options(project.export),
+                              progress=ProgressBar("writing"))
     print(Path(written if written is not None else out).resolve())
     return 0
 
