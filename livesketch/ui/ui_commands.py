@@ -78,7 +78,8 @@ class SetCanvas(Command):
     """Resize the drawing's canvas and move the drawing on it by ``(dx, dy)``.
 
     Everything placed on the drawing (strokes, mapped points, pins, joints) moves with it,
-    so the animation keeps its shape and only its frame changes.
+    so the animation keeps its shape and only its frame changes. Undo restores the exact
+    old coordinates (not a shift back, which would round).
     """
 
     width: float
@@ -92,23 +93,31 @@ class SetCanvas(Command):
         if not (self.width > 0 and self.height > 0):
             raise ValueError(f"the canvas must have a positive size, not {self.width} x "
                              f"{self.height}")
-        sketch = doc.project.sketch
-        self._old = (sketch.width, sketch.height)
+        project = doc.project
+        sketch = project.sketch
+        placed = (*project.bindings, *project.pins, *project.joints)
+        self._old = (sketch.width, sketch.height, [s.points for s in sketch.strokes],
+                     [(item.x, item.y) for item in placed])
         sketch.width, sketch.height = float(self.width), float(self.height)
-        self._shift(doc, self.dx, self.dy)
+        if self.dx or self.dy:
+            for s in sketch.strokes:
+                s.points = s.points + (self.dx, self.dy)
+            for item in placed:
+                item.x, item.y = item.x + self.dx, item.y + self.dy
+        self._emit(doc)
 
     def undo(self, doc: Document) -> None:
-        sketch = doc.project.sketch
-        sketch.width, sketch.height = self._old
-        self._shift(doc, -self.dx, -self.dy)
+        project = doc.project
+        sketch = project.sketch
+        sketch.width, sketch.height, points, places = self._old
+        for s, p in zip(sketch.strokes, points, strict=True):
+            s.points = p
+        for item, (x, y) in zip((*project.bindings, *project.pins, *project.joints), places,
+                                strict=True):
+            item.x, item.y = x, y
+        self._emit(doc)
 
     @staticmethod
-    def _shift(doc: Document, dx: float, dy: float) -> None:
-        project = doc.project
-        if dx or dy:
-            for s in project.sketch.strokes:
-                s.points = s.points + (dx, dy)
-            for item in (*project.bindings, *project.pins, *project.joints):
-                item.x, item.y = item.x + dx, item.y + dy
+    def _emit(doc: Document) -> None:
         for kind in ("strokes", "bindings", "pins", "joints"):
             doc.events.emit(kind)
