@@ -36,6 +36,7 @@ import numpy as np
 from livesketch.core.animation import AnimationGeometry, fit_canvas
 from livesketch.core.errors import Cancelled, TransferError
 from livesketch.core.model import ROLE_DECORATION, Binding, Motion, Project, Track
+from livesketch.transfer.folds import fold_report
 from livesketch.transfer.mapping import PointTransfer, transfer_points
 from livesketch.transfer.retarget import retarget
 from livesketch.transfer.similarity import fit_similarity
@@ -141,6 +142,27 @@ def motion_tracks(motion: Motion) -> np.ndarray:
     if not motion.points:
         raise TransferError(f"motion {motion.id} has no control points")
     return np.stack([p.track.positions for p in motion.points], axis=1)
+
+
+def fold_note(motion: Motion, ref_frame: int = 0) -> str | None:
+    """A warning when the tracked points turn over each other (the drawing would fold).
+
+    Tracks that cross are nearly always tracking mistakes (a point slid off a
+    textureless object, or swapped with a look-alike); naming the points and frames
+    tells the user where one drag on a keyframe will fix it.
+    """
+    if len(motion.points) < 3:
+        return None
+    report = fold_report(motion_tracks(motion), ref_frame=ref_frame)
+    if report.n_folded == 0:
+        return None
+    labels = ", ".join(motion.points[i].label for i in report.points_involved())
+    first = int(np.argmax(report.folded))
+    return (
+        f"motion {motion.id}: control points {labels} cross over each other on "
+        f"{report.n_folded} of {len(report.folded)} frames (from frame {first + 1}); the "
+        "drawing folds there: check those tracks and drag the points back where they drift"
+    )
 
 
 def driven_strokes(project: Project, motion_id: int) -> list:
@@ -366,6 +388,9 @@ def run_pipeline(
         mt = transfer_motion(project, motion, video_outline=outline)
         if mt.video_outline.fallback:
             result_notes.append(f"motion {motion.id}: {mt.video_outline.message}")
+        folded = fold_note(motion, project.reference_frame)
+        if folded:
+            result_notes.append(folded)
         if mt.moved_onto_drawing:
             labels = ", ".join(str(pid + 1) for pid in mt.moved_onto_drawing)
             result_notes.append(

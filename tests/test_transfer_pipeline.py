@@ -211,3 +211,22 @@ def test_two_motions_drive_their_own_layers(clip):
     expected = 41.0 / 30.0 * STEP * (T - 1)
     assert first.mean(axis=0) == pytest.approx([expected, 0.0], abs=0.15 * expected)
     assert second.mean(axis=0) == pytest.approx([0.0, expected], abs=0.15 * expected)
+
+
+def test_crossing_tracks_are_reported_by_point_and_frame():
+    from livesketch.core.model import ControlPoint, Keyframe, Motion, Track, VideoRef
+    from livesketch.pipeline import fold_note
+
+    T = 6
+    still = np.array([[0.0, 0.0], [10.0, 0.0], [5.0, 8.0]])
+    tracks = np.repeat(still[None], T, axis=0)
+    tracks[3:, 2] = [5.0, -8.0]  # point 3 swings through the line of points 1-2
+    points = [ControlPoint(i, keyframes={0: Keyframe(0, *still[i])},
+                           track=Track(tracks[:, i], np.ones(T, bool))) for i in range(3)]
+    motion = Motion(0, VideoRef("v.mp4", 24.0, 20, 20, T), points)
+    note = fold_note(motion)
+    assert note is not None
+    assert "control points 1, 2, 3 cross over each other on 3 of 6 frames (from frame 4)" in note
+    for p, row in zip(points, still, strict=True):
+        p.track = Track(np.repeat(row[None], T, axis=0), np.ones(T, bool))
+    assert fold_note(motion) is None
