@@ -306,6 +306,9 @@ class ExportDialog(QDialog):
         if not text:
             self.message.setText("Choose where to save the animation (Browse…).")
             return
+        if self.ending() == ".png" and not text.endswith(("/", "\\")) \
+                and Path(text).suffix.lower() != ".png":
+            text += "/"  # PNG frames go into a folder (or a name pattern ending in .png)
         path = text
         folder = Path(text.rstrip("/")).parent
         try:
