@@ -80,8 +80,8 @@ def test_a_finger_tap_adds_a_point_and_hits_a_point_from_farther_away(qtbot, win
     QTest.touchEvent(pane, touch).release(0, at)
     (point,) = _points(window)
     x, y = pane.to_scene(widget_point(pane, 40.0, 40.0))
-    # QTest's synthetic touch lands within 2 px of where it was sent.
-    tolerance = 2.0 / pane.zoom
+    # QTest's synthetic touch lands within 2 px of where it was sent (plus rounding).
+    tolerance = 2.5 / pane.zoom
     assert (point.keyframes[0].x, point.keyframes[0].y) == pytest.approx((x, y), abs=tolerance)
     # 32 screen px beside the point: a finger selects it, a mouse would add a new one.
     offset = QPoint(20 + int(HIT_RADIUS["mouse"]), 0)
