@@ -183,6 +183,11 @@ def _session(qtbot, tmp_path, svg_path):
     k = flow.engine._order.index(deco)
     a, b = flow.engine._offsets[k], flow.engine._offsets[k + 1]
     assert np.array_equal(geometry.frames[t, a:b], geometry.rest_points[a:b])
+    # The view holds the whole canvas the export will have (the drawing may swim out).
+    r = pane.scene_rect()
+    every = geometry.frames.reshape(-1, 2)
+    assert r.left() <= every[:, 0].min() and every[:, 0].max() <= r.right()
+    assert r.top() <= every[:, 1].min() and every[:, 1].max() <= r.bottom()
     area.set_preview(False)
 
     # -- export GIF and SVG: the files hold the preview's animation

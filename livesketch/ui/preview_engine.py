@@ -237,6 +237,23 @@ class PreviewEngine:
         self.solved[t] = True
         return t
 
+    def extent(self) -> tuple[float, float, float, float]:
+        """The canvas the export will have: (x, y, width, height) in sketch units.
+
+        Solves every frame (about a millisecond each) and grows the canvas over where the
+        drawing goes, as :func:`~livesketch.core.animation.fit_canvas` does for exports.
+        """
+        from livesketch.core.animation import fit_canvas
+
+        g = self.geometry
+        if g is None:
+            raise LiveSketchError(self.message or "there is no preview")
+        for t in np.flatnonzero(~self.solved):
+            self.frame(int(t))
+        fitted, offset = fit_canvas(g)
+        return (-float(offset[0]), -float(offset[1]), float(fitted.width),
+                float(fitted.height))
+
     def prepare_rigidity(self, stroke_indices: list[int]) -> None:
         """Warm the low-rank path for a slider on these strokes (indices in sketch order)."""
         if self.rig is not None and stroke_indices:

@@ -105,8 +105,10 @@ class SketchPane(Canvas):
         self.shown_frame = -1
         if cursor is not None:
             cursor.changed.connect(self._frame_changed)
+        self._extent: QRectF | None = None  # the animation's canvas, while previewing
+        self._extent_of = -1  # the rebuild it was computed for
         if sketch_flow is not None:
-            sketch_flow.preview_changed.connect(self.update)
+            sketch_flow.preview_changed.connect(self._preview_changed)
         self.set_document(document)
 
     def set_document(self, document: Document) -> None:
@@ -140,9 +142,33 @@ class SketchPane(Canvas):
     def set_preview(self, on: bool) -> None:
         self.preview = bool(on)
         self.tools.cancel()
+        self._update_extent()
+
+    def _preview_changed(self) -> None:
+        # A rebuild may send the drawing elsewhere: grow the view to it (targets and
+        # rigidity changes keep the view, so sliders stay fast).
+        if self.preview and self.flow.rebuilds != self._extent_of:
+            self._update_extent()
+        self.update()
+
+    def _update_extent(self) -> None:
+        """While previewing, show the whole canvas the export will have (it grows to hold
+        a drawing that swims out of its sketch's canvas); else the sketch's canvas."""
+        old = self._extent
+        self._extent = None
+        self._extent_of = self.flow.rebuilds if self.flow is not None else 0
+        if self.preview and self.flow is not None:
+            if self.flow._stale:
+                self.flow.refresh()
+            if self.flow.engine.ready:
+                self._extent = QRectF(*self.flow.engine.extent())
+        if self._extent != old and self._fitted:
+            self.fit()
         self.update()
 
     def scene_rect(self) -> QRectF:
+        if self._extent is not None:
+            return QRectF(self._extent)
         # Sketch coordinates are continuous (SVG user units): the canvas starts at 0.
         sketch = self.document.project.sketch
         return QRectF(0.0, 0.0, sketch.width, sketch.height)
@@ -220,6 +246,11 @@ class SketchPane(Canvas):
         if self.preview and self.flow is not None and self.cursor is not None:
             t = self.flow.animation_frame(self.cursor.frame)
             if t is not None:
+                if self._extent is not None:  # where the sketch's own canvas was
+                    painter.setPen(QPen(QColor(0, 0, 0, 40), 0, Qt.PenStyle.DashLine))
+                    painter.setBrush(Qt.BrushStyle.NoBrush)
+                    sketch = self.document.project.sketch
+                    painter.drawRect(QRectF(0, 0, sketch.width, sketch.height))
                 self._paint_preview(painter, t)
                 return
         self._paint_rest(painter)
@@ -248,13 +279,14 @@ class SketchPane(Canvas):
         tool = self.tools.tool
         color = qcolor(stroke.color)
         style = Qt.PenStyle.SolidLine
-        if tool == LAYER or len(layer_colors) > 1 and tool == JOINT:
-            color = QColor(layer_colors.get(stroke.layer_id, "#000000"))
-        if stroke.rigidity > 1.0:
-            color = RIGID_COLOR
         if stroke.role == ROLE_DECORATION:
             color = DECORATION_COLOR
             style = Qt.PenStyle.DashLine
+        elif stroke.rigidity > 1.0:
+            color = RIGID_COLOR
+        # The layer brush and the joint tool are about layers: their colours come first.
+        if tool == LAYER or len(layer_colors) > 1 and tool == JOINT:
+            color = QColor(layer_colors.get(stroke.layer_id, "#000000"))
         pen = QPen(color, stroke.width, style)
         pen.setCapStyle(Qt.PenCapStyle.RoundCap)
         pen.setJoinStyle(Qt.PenJoinStyle.RoundJoin)

@@ -58,6 +58,7 @@ class SketchWorkflow(QObject):
         self.window = window
         self.engine = PreviewEngine()
         self.mapping = False
+        self.rebuilds = 0  # counts rig rebuilds (the pane refits its view after one)
         self._unsubscribe = None
         self._stale = ""  # "" | "targets" | "rig"
         self._pending_adjust: dict = {}
@@ -120,6 +121,7 @@ class SketchWorkflow(QObject):
         project = self.document.project
         if stale == "rig":
             self.engine.rebuild(project)
+            self.rebuilds += 1
         elif stale == "targets":
             self.engine.retarget(project, self._pending_adjust)
         if stale:
