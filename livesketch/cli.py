@@ -19,6 +19,20 @@ from livesketch import __version__
 from livesketch.core.errors import Cancelled, LiveSketchError
 
 
+class _ParagraphFormatter(argparse.HelpFormatter):
+    """Wraps each paragraph of a description, but keeps indented examples as written."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        paragraphs = text.split("\n\n")
+        out = []
+        for para in paragraphs:
+            if para.startswith((" ", "\t")) or "\n  " in para:
+                out.append(para)  # an example: keep its layout
+            else:
+                out.append(super()._fill_text(para, width, indent))
+        return "\n\n".join(out)
+
+
 def _command_modules() -> dict[str, ModuleType]:
     import livesketch.commands as pkg
 
@@ -44,7 +58,8 @@ def build_parser(commands: dict[str, ModuleType]) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND")
     for name, module in commands.items():
         description = getattr(module, "DESCRIPTION", module.HELP)
-        p = sub.add_parser(name, help=module.HELP, description=description)
+        p = sub.add_parser(name, help=module.HELP, description=description,
+                           formatter_class=_ParagraphFormatter)
         module.add_arguments(p)
     return parser
 
