@@ -262,14 +262,16 @@ def test_a_quickdraw_file_asks_which_drawing(ex, tmp_path):
     records = [{"word": w, "drawing": [[[0, 50 + k, 100], [0, 40, 0]]]}
                for k, w in enumerate(("cat", "dog", "fish"))]
     path.write_text("\n".join(json.dumps(r) for r in records) + "\n")
-    ex.dialogs.answer(text="7").answer(text="2")
+    ex.dialogs.answer(number=2)
     ex.projects.import_sketch(str(path))
-    assert ex.dialogs.errors()[-1].message == "Type a number from 1 to 3."
+    asked = ex.dialogs.shown[-1]
+    assert asked.kind == "number" and "holds 3 drawings" in asked.message
     sketch = ex.document.project.sketch
     assert "dog" in sketch.source and len(sketch.strokes) == 1
     assert np.array_equal(sketch.strokes[0].points, [[0, 0], [51, 40], [100, 0]])
     before = ex.undo_stack.index()
     ex.projects.import_sketch(str(path))  # no answer: Cancel, nothing changes
+    assert ex.dialogs.shown[-1].kind == "number"
     assert ex.undo_stack.index() == before and "dog" in ex.document.project.sketch.source
 
 
@@ -288,3 +290,25 @@ def test_empty_states_say_what_to_do_next(ex):
     for tool, button in ex.sketch_area.tool_buttons.items():
         assert button.toolTip(), tool
     assert ex.sketch_area.map_button.toolTip() and ex.sketch_area.export_button.toolTip()
+
+
+def test_each_layer_chooses_its_motion_when_there_are_several_videos(ex):
+    import copy
+
+    from livesketch.core.model import Motion
+
+    area, project = ex.sketch_area, ex.document.project
+    assert not area.layer_motion_combo.isVisibleTo(area)  # one video: nothing to choose
+    first = project.motions[0]
+    project.motions.append(Motion(1, copy.copy(first.video), []))
+    ex.document.events.emit("motions")
+    area.new_layer_button.click()
+    assert area.layer_motion_combo.isVisibleTo(area)
+    assert area.layer_motion_combo.count() == 2
+    layer = project.sketch.layer(area.layer_id)
+    assert layer.motion_id == 0
+    steps = ex.undo_stack.index()
+    area.layer_motion_combo.setCurrentIndex(1)
+    assert layer.motion_id == 1 and ex.undo_stack.index() == steps + 1
+    ex.undo_stack.undo()
+    assert layer.motion_id == 0 and area.layer_motion_combo.currentIndex() == 0

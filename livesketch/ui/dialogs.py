@@ -62,6 +62,13 @@ class Dialogs:
         text, ok = QInputDialog.getText(parent, title, label, text=value)
         return text if ok else None
 
+    def number(self, parent: QWidget | None, title: str, label: str, value: int, low: int,
+               high: int) -> int | None:
+        """A whole number in ``low..high`` (a spin box: arrows work without a keyboard),
+        or None when the user cancels."""
+        number, ok = QInputDialog.getInt(parent, title, label, value, low, high)
+        return int(number) if ok else None
+
     def open_folder(self, parent: QWidget | None, folder: str) -> None:
         """Show ``folder`` in the desktop's file manager."""
         from PySide6.QtCore import QUrl

@@ -283,19 +283,10 @@ class ProjectActions:
         n = count_records(path)
         if n <= 1:
             return 0
-        while True:
-            answer = self.dialogs.text(
-                self.window, "Choose a drawing",
-                f"{Path(path).name} holds {n} drawings. Which one (1 to {n})?", "1")
-            if answer is None:
-                return None
-            try:
-                number = int(answer.strip())
-            except ValueError:
-                number = 0
-            if 1 <= number <= n:
-                return number - 1
-            self.window.error("Choose a drawing", f"Type a number from 1 to {n}.")
+        number = self.dialogs.number(self.window, "Choose a drawing",
+                                     f"{Path(path).name} holds {n} drawings. Which one?",
+                                     1, 1, n)
+        return None if number is None else number - 1
 
     # -------------------------------------------------------------- dropping files
     def open_any(self, path: str | Path) -> None:

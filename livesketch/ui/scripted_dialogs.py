@@ -28,15 +28,18 @@ class ScriptedDialogs:
     choices: deque = field(default_factory=deque)
     files: deque = field(default_factory=deque)
     texts: deque = field(default_factory=deque)
+    numbers: deque = field(default_factory=deque)
     shown: list[Shown] = field(default_factory=list)
 
-    def answer(self, *, choice=None, file=None, text=None) -> ScriptedDialogs:
+    def answer(self, *, choice=None, file=None, text=None, number=None) -> ScriptedDialogs:
         if choice is not None:
             self.choices.append(choice)
         if file is not None:
             self.files.append(str(file))
         if text is not None:
             self.texts.append(text)
+        if number is not None:
+            self.numbers.append(number)
         return self
 
     def errors(self) -> list[Shown]:
@@ -69,6 +72,16 @@ class ScriptedDialogs:
     def text(self, parent, title: str, label: str, value: str) -> str | None:
         self.shown.append(Shown("text", title, label))
         return self.texts.popleft() if self.texts else None
+
+    def number(self, parent, title: str, label: str, value: int, low: int,
+               high: int) -> int | None:
+        """The next scripted number (None = Cancel); out-of-range answers are clamped as
+        a spin box would."""
+        self.shown.append(Shown("number", title, label))
+        if not self.numbers:
+            return None
+        answer = self.numbers.popleft()
+        return None if answer is None else max(low, min(high, int(answer)))
 
     def open_folder(self, parent, folder: str) -> None:
         self.shown.append(Shown("open_folder", folder))
