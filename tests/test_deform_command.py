@@ -114,3 +114,17 @@ def test_one_handle_translates_the_drawing(tmp_path):
         off = d["stroke_offsets"]
         moved = d["frames"][1, : off[1]] - d["rest_points"][: off[1]]
         assert np.allclose(moved, [10.0, -5.0], atol=1e-9)
+
+
+def test_export_options_reach_the_writer(files):
+    from PIL import Image
+
+    tmp, svg, tgt = files
+    out = tmp / "a.gif"
+    args = ["deform", svg, "--targets", tgt, "--out", str(out), "--width", "200",
+            "--frames", "1:4", "--speed", "2"]
+    assert main(args) == 0
+    with Image.open(out) as gif:
+        assert gif.size == (200, 120) and gif.n_frames == 3
+        # 12 fps played at speed 2; GIF stores delays in 10 ms steps
+        assert gif.info["duration"] == pytest.approx(1000 / 24, abs=10)

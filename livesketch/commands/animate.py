@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from livesketch.commands.export_options import add_export_arguments, options_from_args
 from livesketch.core.errors import ExportError, PointsError, TransferError
 
 NAME = "animate"
@@ -41,9 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, metavar="OUT", help="output animation file")
     parser.add_argument("--project", metavar="OUT.livesketch",
                         help="also save the project it built")
-    parser.add_argument("--width", type=int, metavar="PX",
-                        help="width in pixels of raster output (.gif, .mp4, PNG frames); "
-                             "default: one pixel per sketch unit")
+    add_export_arguments(parser)
 
 
 def _check_out(out: str) -> None:
@@ -117,7 +116,7 @@ def apply_motion_file(project, motion_path: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.progress import ProgressBar
-    from livesketch.io.writers import ExportOptions, write_animation
+    from livesketch.io.writers import write_animation
     from livesketch.pipeline import run_pipeline
     from livesketch.project_builder import project_from_files
 
@@ -142,8 +141,7 @@ def run(args: argparse.Namespace) -> int:
     result = run_pipeline(project, stage_progress=stage_bar)
     for note in result.notes:
         print(f"note: {note}", file=sys.stderr)
-    options = ExportOptions(width=args.width) if args.width else None
-    written = write_animation(result.geometry, args.out, options=options,
+    written = write_animation(result.geometry, args.out, options=options_from_args(args),
                               progress=ProgressBar("writing"))
     if args.project:
         from livesketch.core.project_file import save_project

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from livesketch.commands.export_options import add_export_arguments, options_from_args
 from livesketch.core.errors import ExportError, PointsError, SketchError
 
 NAME = "deform"
@@ -48,6 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="most mesh vertices over all layers (default 2000)")
     parser.add_argument("--plain", action="store_true",
                         help="plain ARAP on the mesh, without stroke preservation")
+    add_export_arguments(parser)
 
 
 def _read_json(path: str, what: str) -> object:
@@ -219,5 +221,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         from livesketch.io.writers import write_animation
 
-        write_animation(geometry, args.out, progress=ProgressBar("writing"))
+        write_animation(geometry, args.out, options=options_from_args(args),
+                        progress=ProgressBar("writing"))
     return 0

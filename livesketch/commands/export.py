@@ -6,6 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
+from livesketch.commands.export_options import add_export_arguments, options_from_args
 from livesketch.core.errors import ExportError
 
 NAME = "export"
@@ -21,38 +22,10 @@ DESCRIPTION = (
 ORDER = 50
 
 
-def _frame_range(text: str) -> tuple[int | None, int | None]:
-    """Parse ``A:B``, ``A:`` or ``:B`` (0-based, end excluded, like a Python slice)."""
-    if ":" not in text:
-        raise argparse.ArgumentTypeError(f"{text!r}: write a frame range as START:STOP, e.g. 0:48")
-    a, b = text.split(":", 1)
-    try:
-        return (int(a) if a.strip() else None, int(b) if b.strip() else None)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: START and STOP must be whole frame numbers, e.g. 0:48"
-        ) from None
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("input", metavar="INPUT", help="geometry (.npz) or project (.livesketch)")
     parser.add_argument("output", metavar="OUT", help="output file; its ending picks the format")
-    size = parser.add_mutually_exclusive_group()
-    size.add_argument("--scale", type=float, help="output pixels per sketch unit (default 1)")
-    size.add_argument("--width", type=int, help="output width in pixels (height follows)")
-    parser.add_argument("--fps", type=float,
-                        help="output frame rate; the duration is kept (default: the animation's)")
-    parser.add_argument("--frames", type=_frame_range, metavar="START:STOP",
-                        help="export only frames START..STOP-1 (0-based)")
-    parser.add_argument("--speed", type=float, default=1.0,
-                        help="playback speed factor (2 = twice as fast; default 1)")
-    parser.add_argument("--background", default="#ffffff",
-                        help="'#rrggbb', '#rrggbbaa', a colour name, or 'transparent' "
-                             "(default white)")
-    parser.add_argument("--loop", type=int, default=0,
-                        help="times the animation plays; 0 = forever (default)")
-    parser.add_argument("--precision", type=float, default=0.1,
-                        help="SVG / Lottie coordinate rounding in sketch units (default 0.1)")
+    add_export_arguments(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -94,14 +67,9 @@ def load_animation_input(path: str | os.PathLike[str]):
 
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.progress import ProgressBar
-    from livesketch.io.writers import ExportOptions, plan_frames, write_animation
+    from livesketch.io.writers import plan_frames, write_animation
 
-    start, stop = args.frames if args.frames else (None, None)
-    options = ExportOptions(
-        scale=args.scale, width=args.width, fps=args.fps, start=start, stop=stop,
-        speed=args.speed, background=args.background, loop=args.loop,
-        precision=args.precision,
-    )
+    options = options_from_args(args)
     geometry = load_animation_input(args.input)
     progress = None if args.quiet else ProgressBar("exporting")
     written = write_animation(geometry, args.output, options=options, progress=progress)

@@ -1,0 +1,51 @@
+"""The export options every command that writes an animation takes (export, animate, deform)."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def _frame_range(text: str) -> tuple[int | None, int | None]:
+    """Parse ``A:B``, ``A:`` or ``:B`` (0-based, end excluded, like a Python slice)."""
+    if ":" not in text:
+        raise argparse.ArgumentTypeError(f"{text!r}: write a frame range as START:STOP, e.g. 0:48")
+    a, b = text.split(":", 1)
+    try:
+        return (int(a) if a.strip() else None, int(b) if b.strip() else None)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: START and STOP must be whole frame numbers, e.g. 0:48"
+        ) from None
+
+
+def add_export_arguments(parser: argparse.ArgumentParser) -> None:
+    """Output size, fps, frame range, speed, background, loop count and SVG precision."""
+    group = parser.add_argument_group("export options")
+    size = group.add_mutually_exclusive_group()
+    size.add_argument("--scale", type=float, help="output pixels per sketch unit (default 1)")
+    size.add_argument("--width", type=int, help="output width in pixels (height follows)")
+    group.add_argument("--fps", type=float,
+                       help="output frame rate; the duration is kept (default: the animation's)")
+    group.add_argument("--frames", type=_frame_range, metavar="START:STOP",
+                       help="export only frames START..STOP-1 (0-based)")
+    group.add_argument("--speed", type=float, default=1.0,
+                       help="playback speed factor (2 = twice as fast; default 1)")
+    group.add_argument("--background", default="#ffffff",
+                       help="'#rrggbb', '#rrggbbaa', a colour name, or 'transparent' "
+                            "(default white)")
+    group.add_argument("--loop", type=int, default=0,
+                       help="times the animation plays; 0 = forever (default)")
+    group.add_argument("--precision", type=float, default=0.1,
+                       help="SVG / Lottie coordinate rounding in sketch units (default 0.1)")
+
+
+def options_from_args(args: argparse.Namespace):
+    """The :class:`~livesketch.io.writers.ExportOptions` the parsed arguments ask for."""
+    from livesketch.io.writers import ExportOptions
+
+    start, stop = args.frames if args.frames else (None, None)
+    return ExportOptions(
+        scale=args.scale, width=args.width, fps=args.fps, start=start, stop=stop,
+        speed=args.speed, background=args.background, loop=args.loop,
+        precision=args.precision,
+    )
