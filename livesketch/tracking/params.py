@@ -70,6 +70,14 @@ class TrackerParams:
         Candidate trajectories of one point share at most this fraction of the frames.
     max_cost_ratio : float
         Candidate trajectories cost at most this multiple of the best one.
+    coherent_motion : bool
+        Measure the velocity term relative to the median motion of all points' local
+        tracker chains (an addition to the paper, see
+        :meth:`livesketch.tracking.session.TrackerSession._common_motion`); False is
+        Eq. 1 as written.
+    steady_update : float
+        Chain steps whose descriptor changes by more than this (squared distance) are
+        left out of that common motion.
     cache_bytes : int
         Memory budget of the per-frame cache (gray frames, pyramids, blurred frames).
     """
@@ -95,6 +103,8 @@ class TrackerParams:
     n_paths: int = 4
     max_overlap_fraction: float = 0.25
     max_cost_ratio: float = 4.0
+    coherent_motion: bool = True
+    steady_update: float = 0.3
     cache_bytes: int = 512 * 1024 * 1024
 
     def __post_init__(self) -> None:

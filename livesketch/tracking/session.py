@@ -102,6 +102,7 @@ class TrackerSession:
         self._lock = threading.RLock()
         self._solve_lock = threading.Lock()
         self._removed: set[int] = set()
+        self._reference = np.zeros((self.n_frames, 2))
 
     # ----------------------------------------------------------------- editing
     def _check_keyframe(self, point_id: int, frame: int, x: float, y: float) -> None:
@@ -254,6 +255,7 @@ class TrackerSession:
                            lambda done: report(float(done), total))
         for pid in sorted(snapshot):
             self._update_keyframes(pid, snapshot[pid], check)
+        self._reference = self._common_motion(snapshot)
         groups = self._groups(snapshot)
         affected = [g for g in groups if wanted & set(g)]
         results: dict[int, TrackResult] = {}
@@ -270,6 +272,56 @@ class TrackerSession:
                     self._dirty.discard(pid)
         report(total, total)
         return results
+
+    def _common_motion(self, snapshot: dict[int, dict]) -> np.ndarray:
+        """Cumulative median motion of the points' Lucas-Kanade chains, (T, 2).
+
+        An addition to the paper (its velocity term is ``||x_t - x_{t+1}||^2``, which
+        charges every pixel of motion): the points a user clicks on one object move
+        together, so the velocity term is measured relative to their common motion. Per
+        frame step t -> t+1 we take the median, over every chain step of every point,
+        of the local tracker's displacement (0 where no chain covers the step, which is
+        the paper's term), and accumulate it into a reference path ``R`` with
+        ``R[0] = 0``. The graph then sees positions ``x_t - R_t``: a candidate that moves
+        with the object pays nothing for it, still background behind a moving object
+        pays for standing still, and the frames of an occlusion are interpolated along
+        the object's motion instead of a straight line. With ``coherent_motion`` off,
+        ``R = 0`` (Eq. 1 as written).
+        """
+        n = self.n_frames
+        p = self.params
+        ref = np.zeros((n, 2))
+        if not p.coherent_motion or n < 2:
+            return ref
+        starts, steps = [], []
+        for pid in snapshot:
+            for chain in self._points[pid].chains.values():
+                direction, kf, xy = chain.key[:3]
+                frames = np.concatenate([[kf], chain.frames])
+                pos = np.concatenate([np.asarray(xy, dtype=np.float64)[None], chain.pos])
+                desc = np.concatenate([self._points[pid].kf_desc[kf][None], chain.desc])
+                step = np.diff(pos, axis=0)
+                # A step whose patch changes a lot (the point covered, the flow jumping to
+                # an occluder's edge) says nothing about the object's motion.
+                steady = np.sum((desc[1:] - desc[:-1]) ** 2, axis=1) <= p.steady_update
+                first = frames[:-1]
+                if direction == "b":  # frames descend: the step t+1 -> t, reversed
+                    first, step = frames[1:], -step
+                starts.append(first[steady])
+                steps.append(step[steady])
+        if not starts:
+            return ref
+        first = np.concatenate(starts)
+        step = np.concatenate(steps)
+        order = np.argsort(first, kind="stable")
+        first, step = first[order], step[order]
+        bounds = np.searchsorted(first, np.arange(n))
+        bounds = np.append(bounds, len(first))
+        med = np.zeros((n - 1, 2))
+        for t in np.flatnonzero(bounds[1:n] > bounds[:n - 1]):
+            med[t] = np.median(step[bounds[t]:bounds[t + 1]], axis=0)
+        ref[1:] = np.cumsum(med, axis=0)
+        return ref
 
     def _groups(self, snapshot: dict[int, dict]) -> list[list[int]]:
         pids = sorted(snapshot)
@@ -578,7 +630,13 @@ class TrackerSession:
     def _solve_group(self, group: list[int], snapshot: dict[int, dict],
                      versions: dict[int, int]) -> dict[int, TrackResult]:
         p = self.params
-        graphs = {pid: self._graph(pid, snapshot[pid]) for pid in group}
+        # Every position the graph and the selection see is relative to the common motion
+        # (see ``_common_motion``); tracks are returned in frame coordinates.
+        ref = self._reference
+        graphs = {}
+        for pid in group:
+            pos, desc, node_w, kf = self._graph(pid, snapshot[pid])
+            graphs[pid] = (pos - ref[:, None, :], desc, node_w, kf)
         need = [pid for pid in group if self._points[pid].best is None
                 or self._points[pid].best_version != versions[pid]]
         if need:
@@ -590,7 +648,8 @@ class TrackerSession:
                                  np.stack([s[3] for s in stacked]), **self._dp_args())
             for b, pid in enumerate(need):
                 pt = self._points[pid]
-                pt.best = TrackResult(res.positions[b], res.visible[b], float(res.cost[b]))
+                pt.best = TrackResult(res.positions[b] + ref, res.visible[b],
+                                      float(res.cost[b]))
                 pt.best_version = versions[pid]
         if len(group) == 1:
             pt = self._points[group[0]]
@@ -601,11 +660,11 @@ class TrackerSession:
             others = [self._points[q].best for q in group if q != pid]
             start = _first_encounter(pt.best, others, p.ambiguity_radius)
             if start is None:
-                options.append([(pt.best.cost, pt.best.positions, pt.best.visible)])
+                options.append([(pt.best.cost, pt.best.positions - ref, pt.best.visible)])
                 continue
             pos, desc, node_w, kf = graphs[pid]
             options.append(alternative_paths(
-                pos, desc, node_w, kf, pt.best.positions, pt.best.visible, pt.best.cost,
+                pos, desc, node_w, kf, pt.best.positions - ref, pt.best.visible, pt.best.cost,
                 n_paths=p.n_paths,
                 max_overlap=p.max_overlap_fraction * (self.n_frames - start),
                 max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
@@ -615,7 +674,7 @@ class TrackerSession:
         out = {}
         for pid, opts, c in zip(group, options, choice, strict=True):
             cost, positions, visible = opts[c]
-            out[pid] = TrackResult(positions, visible, cost)
+            out[pid] = TrackResult(positions + ref, visible, cost)
         return out
 
 

@@ -10,8 +10,8 @@ over (predecessor frame, predecessor node, node) and over a batch of independent
 problems (several points, or several penalty variants of one point).
 
 A path may also start up to m-1 frames late or end up to m-1 frames early (the point is
-hidden at the start or end of the clip), at the cost of one skip plus ``lambda_o / m``
-per hidden frame, but never skips a keyframe.
+hidden at the start or end of the clip), at the cost of one skip (``lambda_o``) per
+hidden frame (:func:`hidden_end_cost`), but never skips a keyframe.
 """
 
 from __future__ import annotations
@@ -43,6 +43,21 @@ class PathResult:
     cost: np.ndarray
 
 
+def hidden_end_cost(hidden: np.ndarray, lambda_o: float) -> np.ndarray:
+    """Cost of leaving ``hidden`` frames at the start or end of the clip hidden, (N,) -> (N,).
+
+    Each such frame costs a whole skip, ``lambda_o``. A skip edge between two visible
+    frames still pays the velocity term over the whole jump (``d`` of the total
+    displacement, which for a moving point exceeds the sum of its per-frame terms), but a
+    hidden end pays no velocity at all. At ``lambda_o / m`` per hidden frame (the earlier
+    rule) a point moving faster than about ``sqrt(lambda_o / (m * lambda_d))`` motion
+    scales per frame was cheaper hidden than followed: a disc moving 3 px/frame on a
+    160x120 clip (motion scale 2 px) was held still and hidden after frame 0.
+    """
+    hidden = np.asarray(hidden, dtype=np.float64)
+    return np.where(hidden > 0, lambda_o * hidden, 0.0)
+
+
 def _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u, lambda_o, skip,
                     motion_scale):
     """Cost-to-come (B, T, K) of every node (its own weight included) and back pointers
@@ -62,9 +77,7 @@ def _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u, lambda_o, 
     back_k = np.full((n_batch, n_frames, n_cand), -1, dtype=np.int64)
     # A late start at frame t skips frames 0..t-1 (one skip, allowed if none is a keyframe).
     start_ok = (frame_idx[None, :] < m) & (last_kf_before < 0)
-    # One skip's cost plus lambda_o / m per hidden frame: hiding the ends of the clip must
-    # not be cheaper than a skip edge over the same frames.
-    start_cost = np.where(frame_idx > 0, lambda_o * (1.0 + frame_idx / m), 0.0)[None, :]
+    start_cost = hidden_end_cost(frame_idx, lambda_o)[None, :]
     cost_start = np.where(start_ok, start_cost, np.inf)[:, :, None] + weight
     cost[:, 0] = cost_start[:, 0]
     desc_sq = np.sum(desc.astype(np.float64) ** 2, axis=-1)  # (B, T, K)
@@ -139,7 +152,7 @@ def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
     kf_after = np.concatenate([later_kf[:, 1:], np.zeros((n_batch, 1), bool)], axis=1)
     end_ok = (frame_idx[None, :] >= n_frames - m) & ~kf_after
     hidden_after = n_frames - 1 - frame_idx
-    end_cost = np.where(hidden_after > 0, lambda_o * (1.0 + hidden_after / m), 0.0)[None, :]
+    end_cost = hidden_end_cost(hidden_after, lambda_o)[None, :]
     final = cost + np.where(end_ok, end_cost, np.inf)[:, :, None]
     flat = final.reshape(n_batch, -1)
     best_end = np.argmin(flat, axis=1)
