@@ -312,3 +312,24 @@ def test_each_layer_chooses_its_motion_when_there_are_several_videos(ex):
     assert layer.motion_id == 1 and ex.undo_stack.index() == steps + 1
     ex.undo_stack.undo()
     assert layer.motion_id == 0 and area.layer_motion_combo.currentIndex() == 0
+
+
+def test_the_rig_is_rebuilt_in_the_background_and_the_newest_edit_wins(mapped, qtbot):
+    flow, area, pane = mapped.sketch_flow, mapped.sketch_area, mapped.sketch_pane
+    sketch = mapped.document.project.sketch
+    old = flow.engine
+    n_points = len(old.geometry.rest_points)
+    old_strokes = old.geometry.n_strokes
+    rebuilds = flow.rebuilds
+    area.set_tool(DRAW)
+    drag_path(pane, [(20.0 + 4 * k, 20.0) for k in range(10)])
+    drag_path(pane, [(20.0 + 4 * k, 30.0) for k in range(10)])  # while the first builds
+    assert flow.engine is old and old.ready  # the old preview stays until the new one lands
+    qtbot.waitUntil(lambda: flow._building is None and not flow._stale
+                    and flow.rebuilds > rebuilds, timeout=20_000)
+    new = flow.engine
+    assert new is not old and new.ready
+    drawn = sum(len(s.points) for s in sketch.strokes[-2:])
+    # Both new strokes are in (with the solver's samples inserted along them).
+    assert new.geometry.n_strokes == old_strokes + 2 == len(sketch.strokes)
+    assert len(new.geometry.rest_points) >= n_points + drawn

@@ -206,10 +206,12 @@ class SketchPane(Canvas):
         return [(k, float(p[0]), float(p[1]), True)
                 for k, (_a, _b, p) in enumerate(self.engine_joints())]
 
-    def engine_joints(self) -> list:
+    def engine_joints(self, current: bool = False) -> list:
+        """The rig's joints; ``current``: bring the rig up to date first (an edit needs
+        them exact, a paint shows the last ones while a rebuild runs)."""
         if self.flow is None:
             return []
-        if self.flow._stale:
+        if current and (self.flow._stale or self.flow._building is not None):
             self.flow.refresh()
         return self.flow.engine.joints()
 

@@ -244,7 +244,7 @@ class SketchTools:
         if project.joints or not project.auto_joints:
             return []
         return [AddJoint(a, b, float(pt[0]), float(pt[1]), auto=True, joint_id=k)
-                for k, (a, b, pt) in enumerate(self.pane.engine_joints())]
+                for k, (a, b, pt) in enumerate(self.pane.engine_joints(current=True))]
 
     def _joint_release(self, drag: Drag, end) -> None:
         p = self.panel

@@ -2,9 +2,12 @@
 
 :class:`SketchWorkflow` owns the :class:`~livesketch.ui.preview_engine.PreviewEngine`
 and keeps it in step with the model: a change event marks what is stale and one
-coalesced rebuild runs when the event loop is next idle (an undo of ten steps rebuilds
-once). "Map Points" runs the contour mapping in a worker thread and lands as one
-:class:`~livesketch.core.commands.SetBindings` step.
+coalesced update runs when the event loop is next idle (an undo of ten steps rebuilds
+once). A new rig (meshing and factoring, 0.1-0.3 s) is built from a copy of the model
+in a worker thread while the old preview stays on screen; new targets (the motion
+panel) and rigidity (the slider) are applied at once. "Map Points" runs the contour
+mapping in a worker thread and lands as one :class:`~livesketch.core.commands.SetBindings`
+step.
 """
 
 from __future__ import annotations
@@ -62,10 +65,12 @@ class SketchWorkflow(QObject):
         self._unsubscribe = None
         self._stale = ""  # "" | "targets" | "rig"
         self._pending_adjust: dict = {}
+        self._generation = 0  # bumped by every rebuild started; stale results are dropped
+        self._building: int | None = None  # generation of the background rebuild, if any
         self._timer = QTimer(self)
         self._timer.setSingleShot(True)
         self._timer.setInterval(0)
-        self._timer.timeout.connect(self.refresh)
+        self._timer.timeout.connect(self._update_soon)
 
     @property
     def document(self):
@@ -74,7 +79,9 @@ class SketchWorkflow(QObject):
     def set_document(self, document) -> None:
         if self._unsubscribe is not None:
             self._unsubscribe()
-        self.engine = PreviewEngine()
+        self._generation += 1  # a rebuild of the last document must not land here
+        self._building = None
+        self.engine = PreviewEngine(self.engine.vertex_budget)
         self._unsubscribe = document.events.subscribe(
             self._model_changed, ("project", "strokes", "layers", "bindings", "pins", "joints",
                                   "adjust", "points", "tracks", "motions"))
@@ -97,7 +104,7 @@ class SketchWorkflow(QObject):
         sketch = self.document.project.sketch
         index = {s.id: k for k, s in enumerate(sketch.strokes)}
         e = self.engine
-        if e.rig is None or len(e._rigidity) != len(sketch.strokes):
+        if e.rig is None or len(e._rigidity) != len(sketch.strokes) or self._building:
             self._mark("rig")
             return
         wanted = np.array([s.rigidity for s in sketch.strokes])
@@ -110,16 +117,63 @@ class SketchWorkflow(QObject):
         self.preview_changed.emit()
 
     def _mark(self, what: str) -> None:
+        if self._building is not None:
+            what = "rig"  # the rebuild running started from the model before this change
         if what == "rig" or not self._stale:
             self._stale = what
         self._timer.start()
 
+    def _update_soon(self) -> None:
+        """The coalescing timer: a new rig is built in a worker thread (the old preview
+        stays on screen and the window stays responsive meanwhile); targets at once."""
+        if self._building is not None:
+            return  # _built starts the next one
+        if self._stale == "rig":
+            self._build_in_background()
+        else:
+            self.refresh()
+
+    def _build_in_background(self) -> None:
+        self._stale = ""
+        self._generation += 1
+        generation = self._generation
+        snapshot = copy.deepcopy(self.document.project)
+        engine = PreviewEngine(self.engine.vertex_budget)
+        engine.transfers = dict(self.engine.transfers)
+        self._building = generation
+
+        def build() -> PreviewEngine:
+            engine.rebuild(snapshot)
+            return engine
+
+        self._build_task = run_in_background(
+            build, lambda e: self._built(e, generation),
+            lambda m: self._built(None, generation, m), "Updating the preview")
+
+    def _built(self, engine: PreviewEngine | None, generation: int, message: str = "") -> None:
+        if generation != self._generation:
+            return  # a later change or a refresh() made this one out of date
+        self._building = None
+        if engine is None:
+            self.engine.clear(f"The preview could not be updated: {message}")
+        else:
+            self.engine = engine
+        self.rebuilds += 1
+        self.preview_changed.emit()
+        if self._stale:
+            self._timer.start()
+
     def refresh(self) -> None:
-        """Bring the preview up to date now (also what the coalescing timer calls)."""
+        """Bring the preview up to date now, on this thread (tests, the export dialog)."""
         self._timer.stop()
         stale, self._stale = self._stale, ""
+        if self._building is not None:
+            self._building = None  # its result is dropped: rebuild from the model as it is
+            self._generation += 1
+            stale = "rig"
         project = self.document.project
         if stale == "rig":
+            self._generation += 1
             self.engine.rebuild(project)
             self.rebuilds += 1
         elif stale == "targets":
@@ -129,8 +183,11 @@ class SketchWorkflow(QObject):
 
     # -------------------------------------------------------------- preview frames
     def animation_frame(self, video_frame: int) -> int | None:
-        """The solved animation frame shown beside ``video_frame``; None without a preview."""
-        if self._stale:
+        """The solved animation frame shown beside ``video_frame``; None without a preview.
+
+        New targets are applied first; a new rig is not waited for (the last one shows
+        until the background rebuild lands)."""
+        if self._stale == "targets" and self._building is None:
             self.refresh()
         e = self.engine
         if not e.ready:
@@ -148,7 +205,7 @@ class SketchWorkflow(QObject):
     def preview_adjust(self, motion_id: int, adjust) -> None:
         """Show an adjustment the panel has not committed yet (a spin box being changed)."""
         self._pending_adjust[motion_id] = adjust
-        if self.engine.rig is not None and not self._stale:
+        if self.engine.rig is not None and not self._stale and self._building is None:
             self.engine.retarget(self.document.project, self._pending_adjust)
             self.preview_changed.emit()
         else:
