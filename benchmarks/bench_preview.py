@@ -34,7 +34,7 @@ if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
-from PySide6.QtCore import QSettings  # noqa: E402
+from PySide6.QtCore import QSettings, Qt, QTimer  # noqa: E402
 from PySide6.QtWidgets import QApplication  # noqa: E402
 
 from livesketch.pipeline import deform_project, track_motion  # noqa: E402
@@ -198,6 +198,33 @@ def main() -> int:
             return 1000 * (time.perf_counter() - t)
 
         point = [point_ms() for _ in range(3)]
+
+        # -- the same drop through the app: SetBinding, rebuilt in the worker thread; how
+        #    long until the new preview is painted, and the longest UI-thread stall meanwhile
+        from livesketch.core.commands import SetBinding
+
+        def drop_in_app(dx: float) -> tuple[float, float]:
+            b = project.bindings[0]
+            before = flow.rebuilds
+            ticks = [time.perf_counter()]
+            timer = QTimer()
+            timer.setTimerType(Qt.TimerType.PreciseTimer)
+            timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+            timer.start(2)
+            t = time.perf_counter()
+            window.undo.push(SetBinding(b.point_id, b.x + dx, b.y, motion_id=b.motion_id))
+            while flow.rebuilds == before or flow._building is not None:
+                app.processEvents()
+                time.sleep(0.001)
+            pane.repaint()
+            done = time.perf_counter()
+            timer.stop()
+            gaps = np.diff(np.array(ticks + [done]))
+            return 1000 * (done - t), 1000 * float(gaps.max())
+
+        drops = [drop_in_app(dx) for dx in (0.5, -0.5, 0.5)]
+        drop_latency = _median([d[0] for d in drops])
+        drop_stall = max(d[1] for d in drops)
         window.undo_stack.setClean()
         window.close()
 
@@ -213,6 +240,10 @@ def main() -> int:
          "retarget vs rebuild", False),
         ("mapped point dropped (rebuild), ms", _median(point), batch_s * 1000,
          "rebuild + 1 frame vs rebuild + every frame", False),
+        ("  in the app: new preview after, ms", drop_latency, _median(point),
+         "worker-thread rebuild vs on the UI thread", False),
+        ("  in the app: longest UI stall, ms", drop_stall, _median(point),
+         "worker-thread rebuild vs on the UI thread", False),
     ]
     print(f"Live preview: bundled example, {n_vertices} mesh vertices, {n_frames} frames, "
           f"Qt platform {QApplication.platformName()}, slider prepare {prepare_ms:.1f} ms")
