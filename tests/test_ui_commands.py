@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 
 import numpy as np
+import pytest
 from PySide6.QtGui import QUndoStack
 
 from livesketch.core.commands import AddPoint, SetKeyframe, SetTrack
@@ -83,3 +84,49 @@ def test_a_resolve_merges_into_the_drag_it_belongs_to_only(qtbot):
 def _applied(doc, command):
     command.do(doc)
     return command
+
+
+def test_set_canvas_do_undo_redo_moves_everything_on_the_drawing():
+    from livesketch.core.model import Binding, Joint, Layer, Pin
+    from livesketch.ui.ui_commands import SetCanvas
+
+    doc = _document()
+    p = doc.project
+    p.sketch.layers.append(Layer(1))
+    p.bindings.append(Binding(0, 0, 5.0, 6.0))
+    p.pins.append(Pin(0, 7.0, 8.0))
+    p.joints.append(Joint(0, 0, 1, 9.0, 1.0))
+    before = copy.deepcopy(p)
+    seen = _events(doc)
+    command = SetCanvas(300.0, 200.0, 10.0, -2.0)
+    command.do(doc)
+    assert (p.sketch.width, p.sketch.height) == (300.0, 200.0)
+    assert np.array_equal(p.sketch.strokes[0].points, [[10, -2], [20, 8]])
+    assert (p.bindings[0].x, p.bindings[0].y) == (15.0, 4.0)
+    assert (p.pins[0].x, p.pins[0].y) == (17.0, 6.0)
+    assert (p.joints[0].x, p.joints[0].y) == (19.0, -1.0)
+    assert {"strokes", "bindings", "pins", "joints"} <= set(seen)
+    command.undo(doc)
+    assert p == before
+    command.do(doc)
+    assert (p.pins[0].x, p.pins[0].y) == (17.0, 6.0) and p.sketch.width == 300.0
+    with pytest.raises(ValueError, match="positive size"):
+        SetCanvas(0.0, 10.0).do(doc)
+
+
+def test_set_layer_motion_do_undo_redo_and_refuses_an_unknown_motion():
+    from livesketch.ui.ui_commands import SetLayerMotion
+
+    doc = _document()
+    doc.project.motions.append(Motion(1, VideoRef("/b.mp4", 24.0, 64, 48, 10)))
+    layer = doc.project.sketch.layers[0]
+    command = SetLayerMotion(layer.id, 1)
+    command.do(doc)
+    assert layer.motion_id == 1
+    command.undo(doc)
+    assert layer.motion_id == 0
+    command.do(doc)
+    assert layer.motion_id == 1
+    with pytest.raises(KeyError, match="no motion 5"):
+        SetLayerMotion(layer.id, 5).do(doc)
+    assert layer.motion_id == 1
