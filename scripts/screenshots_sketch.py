@@ -12,8 +12,10 @@ present, through the file dialog) -> Map Points -> drag a mapped point -> draw a
 -> rigidity brush on one stroke and a slider drag -> decoration brush on another ->
 New Layer and the layer brush -> Preview, Play -> Export (GIF) -> undo everything.
 
-Screenshots: ``1-video-pane-tracked.png``, ``2-sketch-brushes.png``,
-``3-preview-mid-animation.png``, ``4-export-dialog.png`` (and ``0-mapped-points.png``).
+Screenshots: ``1-video-pane-tracked.png``, ``0-mapped-points.png``,
+``2a-rigid-and-decoration.png`` (rigid stroke green, decoration grey),
+``2-sketch-brushes.png`` (layer brush: layer colours), ``3-preview-mid-animation.png``,
+``4-export-dialog.png``.
 
 Usage: ``python scripts/screenshots_sketch.py [--out FOLDER]``; needs Xvfb, xdotool and
 ImageMagick's ``import``.
@@ -256,6 +258,9 @@ def session(s: Session, home: Path) -> list[str]:
     s.drag([dat, (dat[0] + 2, dat[1] + 1)])
     st = s.wait("decoration", lambda st: did in st["decoration"])
     check(True, f"decoration brush marked stroke {did}")
+    s.xdo("mousemove", int(st["canvas"][1][0] - 10), int(st["canvas"][0][1] + 10))
+    time.sleep(0.5)
+    s.shot("2a-rigid-and-decoration.png")
 
     s.click(st["buttons"]["new_layer"])
     st = s.wait("a new layer", lambda st: len(st["layers"]) == 2)
