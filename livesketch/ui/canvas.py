@@ -314,3 +314,20 @@ class Canvas(QWidget):
     def cancel_pointer(self) -> None:
         """Escape: cancel what the current press is doing."""
         self.pointer_event(PointerEvent(CANCEL, QPointF(), "mouse"))
+
+
+def draw_hint(painter: QPainter, widget: QWidget, text: str) -> None:
+    """The next-step hint at the bottom of a pane, wrapped onto more lines when long."""
+    if not text:
+        return
+    metrics = painter.fontMetrics()
+    avail = max(60, widget.width() - 36)
+    flags = Qt.AlignmentFlag.AlignLeft | Qt.AlignmentFlag.AlignVCenter | Qt.TextFlag.TextWordWrap
+    bound = metrics.boundingRect(0, 0, avail, 1000, int(flags), text)
+    box = QRectF(8, widget.height() - bound.height() - 18, bound.width() + 20,
+                 bound.height() + 10)
+    painter.setPen(Qt.PenStyle.NoPen)
+    painter.setBrush(QColor(0, 0, 0, 150))
+    painter.drawRoundedRect(box, 6, 6)
+    painter.setPen(QColor("#f0f0f0"))
+    painter.drawText(box.adjusted(10, 0, -10, 0), int(flags), text)

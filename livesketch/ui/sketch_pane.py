@@ -21,7 +21,7 @@ from PySide6.QtGui import QBrush, QColor, QFont, QPainter, QPen, QPolygonF
 from livesketch.core.document import Document
 from livesketch.core.model import ROLE_DECORATION
 from livesketch.render.colors import parse_color
-from livesketch.ui.canvas import Canvas
+from livesketch.ui.canvas import Canvas, draw_hint
 from livesketch.ui.pointer import PointerEvent
 from livesketch.ui.sketch_tools import (
     DECORATION,
@@ -425,19 +425,7 @@ class SketchPane(Canvas):
         return HINTS.get(self.tools.tool, "")
 
     def _draw_hint(self, painter: QPainter) -> None:
-        text = self.hint_text()
-        if not text:
-            return
-        metrics = painter.fontMetrics()
-        width = min(self.width() - 16, metrics.horizontalAdvance(text) + 28)
-        box = QRectF(8, self.height() - metrics.height() - 18, width, metrics.height() + 10)
-        painter.setPen(Qt.PenStyle.NoPen)
-        painter.setBrush(QColor(0, 0, 0, 150))
-        painter.drawRoundedRect(box, 6, 6)
-        painter.setPen(QColor("#f0f0f0"))
-        painter.drawText(box.adjusted(10, 0, -10, 0),
-                         Qt.AlignmentFlag.AlignVCenter | Qt.AlignmentFlag.AlignLeft,
-                         metrics.elidedText(text, Qt.TextElideMode.ElideRight, int(width) - 22))
+        draw_hint(painter, self, self.hint_text())
 
 
 def layer_color(document: Document, layer_id: int) -> str:

@@ -16,7 +16,7 @@ from PySide6.QtGui import QBrush, QColor, QFont, QImage, QPainter, QPen
 from livesketch.core.document import Document
 from livesketch.core.errors import VideoError
 from livesketch.core.model import ControlPoint, Motion, Track
-from livesketch.ui.canvas import Canvas
+from livesketch.ui.canvas import Canvas, draw_hint
 from livesketch.ui.outline_tool import OutlineTool
 from livesketch.ui.point_display import (
     KEYFRAME,
@@ -259,20 +259,7 @@ class VideoPane(Canvas):
                 "drag it back: its whole track is re-solved.")
 
     def _draw_hint(self, painter: QPainter) -> None:
-        text = self.hint_text()
-        if not text:
-            return
-        metrics = painter.fontMetrics()
-        width = min(self.width() - 16, metrics.horizontalAdvance(text) + 28)
-        box = QRectF(8, self.height() - metrics.height() - 18, width, metrics.height() + 10)
-        painter.setPen(Qt.PenStyle.NoPen)
-        painter.setBrush(QColor(0, 0, 0, 150))
-        painter.drawRoundedRect(box, 6, 6)
-        painter.setPen(QColor("#f0f0f0"))
-        painter.drawText(box.adjusted(10, 0, -10, 0),
-                         Qt.AlignmentFlag.AlignVCenter | Qt.AlignmentFlag.AlignLeft,
-                         metrics.elidedText(text, Qt.TextElideMode.ElideRight,
-                                            int(width) - 22))
+        draw_hint(painter, self, self.hint_text())
 
     def _draw_point(self, painter: QPainter, point: ControlPoint, at: QPointF,
                     state: str) -> None:
