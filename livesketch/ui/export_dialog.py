@@ -74,7 +74,7 @@ class ExportDialog(QDialog):
         super().__init__(window)
         self.window = window
         self.setWindowTitle("Export Animation")
-        self.setMinimumWidth(560)
+        self.setMinimumWidth(780)
         self.geometry_ = None
         self.written: Path | None = None
         self.error_message = ""
@@ -92,6 +92,7 @@ class ExportDialog(QDialog):
             self.format_combo.addItem(text, ending)
         self.path_edit = QLineEdit()
         self.path_edit.setToolTip("Where the animation is saved")
+        self.path_edit.setMinimumWidth(300)
         browse = QPushButton("Browse…")
         browse.setToolTip("Choose the file name and folder")
         browse.clicked.connect(self.browse)
