@@ -83,7 +83,7 @@ def _big_rig(window) -> int:
         budget = int(budget * MIN_VERTICES / max(n, 1) * 1.05) + 50
 
 
-def _play_all(window, app, uncached: bool) -> float:
+def _play_all(window, app, uncached: bool, with_video: bool = False) -> float:
     """Show every frame in turn (cursor + repaint); frames per second."""
     engine, pane, cursor = window.sketch_flow.engine, window.sketch_pane, window.cursor
     if uncached:
@@ -93,6 +93,8 @@ def _play_all(window, app, uncached: bool) -> float:
     for f in range(n):
         cursor.set(f)
         pane.repaint()
+        if with_video:
+            window.video_pane.repaint()
     app.processEvents()
     return n / (time.perf_counter() - t0)
 
@@ -130,6 +132,8 @@ def main() -> int:
         # -- playback
         fps_uncached = [_play_all(window, app, True) for _ in range(3)]
         fps_cached = [_play_all(window, app, False) for _ in range(3)]
+        fps_side = [_play_all(window, app, True, with_video=True) for _ in range(3)]
+        fps_side_cached = [_play_all(window, app, False, with_video=True) for _ in range(3)]
         # The batch way on the same rig size: mesh, factor and solve every frame first.
         batch_s = []
         for _ in range(2):
@@ -142,6 +146,7 @@ def main() -> int:
             batch_s.append(time.perf_counter() - t0)
         batch_s = _median(batch_s)
         batch_fps = n_frames / (batch_s + n_frames / _median(fps_cached))
+        batch_side_fps = n_frames / (batch_s + n_frames / _median(fps_side_cached))
         # deform_project (the export's own path, default budget) gives the same frames.
         check = deform_project(copy.deepcopy(project), flow.engine.current_transfers(project))
         assert check.n_frames == n_frames
@@ -232,6 +237,7 @@ def main() -> int:
         ("playback, frames/s (2,5k-vertex rig)", _median(fps_uncached), batch_fps,
          "solve + paint per frame vs deform whole clip first", True),
         ("  same, frames already solved", _median(fps_cached), batch_fps, "", True),
+        ("  side by side with the video frame", _median(fps_side), batch_side_fps, "", True),
         ("rigidity slider step, ms", _median(slider_ms), _median(rebuild_ms),
          "low-rank update vs rebuild the rig", False),
         ("  vs re-factoring without low rank, ms", _median(slider_ms), _median(refactor_ms),
@@ -251,10 +257,10 @@ def main() -> int:
     for name, ours, alt, what, higher_better in rows:
         ratio = ours / alt if higher_better else alt / ours
         print(f"{name:42s} {ours:10.1f} {alt:12.1f} {ratio:7.1f}x  {what}")
-    fps = _median(fps_uncached)
+    fps = min(_median(fps_uncached), _median(fps_side))
     worst = float(np.max(slider_ms))
     print(f"bar playback >= {FPS_BAR:.0f} fps: {'met' if fps >= FPS_BAR else 'MISSED'} "
-          f"({fps:.1f} fps uncached)")
+          f"({fps:.1f} fps, the slower of sketch pane alone and side by side)")
     print(f"bar slider <= {SLIDER_BAR_MS:.0f} ms: "
           f"{'met' if worst <= SLIDER_BAR_MS else 'MISSED'} (median "
           f"{_median(slider_ms):.1f} ms, worst {worst:.1f} ms over {len(slider_ms)} steps)")
