@@ -103,6 +103,7 @@ class TrackerParams:
     n_paths: int = 4
     max_overlap_fraction: float = 0.25
     max_cost_ratio: float = 4.0
+    chain_weight: float = 1.0
     coherent_motion: bool = True
     steady_update: float = 0.3
     cache_bytes: int = 512 * 1024 * 1024

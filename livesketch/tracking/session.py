@@ -282,11 +282,12 @@ class TrackerSession:
         frame step t -> t+1 we take the median, over every chain step of every point,
         of the local tracker's displacement (0 where no chain covers the step, which is
         the paper's term), and accumulate it into a reference path ``R`` with
-        ``R[0] = 0``. The graph then sees positions ``x_t - R_t``: a candidate that moves
-        with the object pays nothing for it, still background behind a moving object
-        pays for standing still, and the frames of an occlusion are interpolated along
-        the object's motion instead of a straight line. With ``coherent_motion`` off,
-        ``R = 0`` (Eq. 1 as written).
+        ``R[0] = 0``. An edge's velocity term is then the smaller of the paper's and the
+        one relative to ``R`` (:func:`livesketch.tracking.shortest_path.shortest_paths`):
+        a candidate moving with the points pays nothing for that motion, and one standing
+        still pays nothing either (chains can all drift onto a panning background, as on
+        DAVIS libby, so the reference alone is not trusted). With ``coherent_motion`` off
+        the paper's term is used alone.
         """
         n = self.n_frames
         p = self.params
@@ -612,6 +613,7 @@ class TrackerSession:
         q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
         node_w = squared_distances(desc.reshape(-1, DESCRIPTOR_SIZE), q).min(axis=1)
         node_w = node_w.reshape(n_frames, k).astype(np.float64)
+        node_w[:, n_app:] *= self.params.chain_weight
         node_w[~valid] = np.inf
         node_w = _appearance_gate(node_w, self.params.max_appearance, self.params.skip)
         for f, xy in keyframes.items():
@@ -625,18 +627,13 @@ class TrackerSession:
     def _dp_args(self) -> dict:
         p = self.params
         return dict(lambda_d=p.lambda_d, lambda_u=p.lambda_u, lambda_o=p.lambda_o,
-                    skip=p.skip, motion_scale=self.motion_scale)
+                    skip=p.skip, motion_scale=self.motion_scale,
+                    reference=self._reference if p.coherent_motion else None)
 
     def _solve_group(self, group: list[int], snapshot: dict[int, dict],
                      versions: dict[int, int]) -> dict[int, TrackResult]:
         p = self.params
-        # Every position the graph and the selection see is relative to the common motion
-        # (see ``_common_motion``); tracks are returned in frame coordinates.
-        ref = self._reference
-        graphs = {}
-        for pid in group:
-            pos, desc, node_w, kf = self._graph(pid, snapshot[pid])
-            graphs[pid] = (pos - ref[:, None, :], desc, node_w, kf)
+        graphs = {pid: self._graph(pid, snapshot[pid]) for pid in group}
         need = [pid for pid in group if self._points[pid].best is None
                 or self._points[pid].best_version != versions[pid]]
         if need:
@@ -648,8 +645,7 @@ class TrackerSession:
                                  np.stack([s[3] for s in stacked]), **self._dp_args())
             for b, pid in enumerate(need):
                 pt = self._points[pid]
-                pt.best = TrackResult(res.positions[b] + ref, res.visible[b],
-                                      float(res.cost[b]))
+                pt.best = TrackResult(res.positions[b], res.visible[b], float(res.cost[b]))
                 pt.best_version = versions[pid]
         if len(group) == 1:
             pt = self._points[group[0]]
@@ -660,11 +656,11 @@ class TrackerSession:
             others = [self._points[q].best for q in group if q != pid]
             start = _first_encounter(pt.best, others, p.ambiguity_radius)
             if start is None:
-                options.append([(pt.best.cost, pt.best.positions - ref, pt.best.visible)])
+                options.append([(pt.best.cost, pt.best.positions, pt.best.visible)])
                 continue
             pos, desc, node_w, kf = graphs[pid]
             options.append(alternative_paths(
-                pos, desc, node_w, kf, pt.best.positions - ref, pt.best.visible, pt.best.cost,
+                pos, desc, node_w, kf, pt.best.positions, pt.best.visible, pt.best.cost,
                 n_paths=p.n_paths,
                 max_overlap=p.max_overlap_fraction * (self.n_frames - start),
                 max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
@@ -674,7 +670,7 @@ class TrackerSession:
         out = {}
         for pid, opts, c in zip(group, options, choice, strict=True):
             cost, positions, visible = opts[c]
-            out[pid] = TrackResult(positions + ref, visible, cost)
+            out[pid] = TrackResult(positions, visible, cost)
         return out
 
 

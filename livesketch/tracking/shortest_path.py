@@ -59,7 +59,7 @@ def hidden_end_cost(hidden: np.ndarray, lambda_o: float) -> np.ndarray:
 
 
 def _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u, lambda_o, skip,
-                    motion_scale):
+                    motion_scale, reference=None):
     """Cost-to-come (B, T, K) of every node (its own weight included) and back pointers
     (predecessor frame, node; -1 for a path that starts there)."""
     n_batch, n_frames, n_cand = weight.shape
@@ -89,7 +89,13 @@ def _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u, lambda_o, 
         reach = np.arange(lo, t)[None, :] >= last_kf_before[:, t, None]  # (B, S)
         prev_pos = pos[:, lo:t]  # (B, S, K, 2)
         diff = prev_pos[:, :, :, None, :] - pos[:, t, None, None, :, :]
-        d = np.sum(diff * diff, axis=-1) * inv_scale2  # (B, S, K, K)
+        d = np.sum(diff * diff, axis=-1)  # (B, S, K, K)
+        if reference is not None:
+            # Moving with the points' common motion is as cheap as standing still.
+            shift = reference[:, t, None, :] - reference[:, lo:t]  # (B, S, 2)
+            rel = diff + shift[:, :, None, None, :]
+            d = np.minimum(d, np.sum(rel * rel, axis=-1))
+        d *= inv_scale2
         dots = np.einsum("bskd,bjd->bskj", desc[:, lo:t], desc[:, t])
         u = np.maximum(desc_sq[:, lo:t, :, None] + desc_sq[:, t, None, None, :] - 2.0 * dots,
                        0.0)
@@ -110,6 +116,7 @@ def _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u, lambda_o, 
 def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
                    keyframes: np.ndarray, *, lambda_d: float, lambda_u: float,
                    lambda_o: float, skip: int, motion_scale: float,
+                   reference: np.ndarray | None = None,
                    penalty: np.ndarray | None = None) -> PathResult:
     """Solve Eq. 1 for a batch of candidate graphs.
 
@@ -130,6 +137,11 @@ def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
         m, the longest jump of an edge in frames.
     motion_scale : float
         Pixels that make a velocity term of 1.
+    reference : ndarray, shape (T, 2) or (B, T, 2), optional
+        A common motion path (an addition to Eq. 1): the velocity term of an edge is the
+        smaller of the paper's ``||x_t - x_t'||^2`` and the same displacement measured
+        relative to the reference's displacement over the edge, so a point moving with
+        the others is not charged for it. None is Eq. 1 as written.
     penalty : ndarray, shape (B, T, K), optional
         Extra node cost used to find alternative paths; not counted in ``cost``.
 
@@ -144,8 +156,11 @@ def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
     n_batch, n_frames, n_cand = node_w.shape
     m = max(1, int(skip))
     weight = node_w if penalty is None else node_w + penalty
+    if reference is not None:
+        reference = np.broadcast_to(np.asarray(reference, dtype=np.float64),
+                                    (n_batch, n_frames, 2))
     cost, back_t, back_k = _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u,
-                                           lambda_o, m, motion_scale)
+                                           lambda_o, m, motion_scale, reference)
     frame_idx = np.arange(n_frames)
     # An early end at frame t skips t+1..T-1 (allowed if none of them is a keyframe).
     later_kf = np.flip(np.maximum.accumulate(np.flip(keyframes, axis=1), axis=1), axis=1)
@@ -216,7 +231,8 @@ class ViaNodes:
     pos, desc, node_w, keyframes
         One problem's arrays, shapes (T, K, 2), (T, K, D), (T, K), (T,).
     **dp
-        ``lambda_d, lambda_u, lambda_o, skip, motion_scale``.
+        ``lambda_d, lambda_u, lambda_o, skip, motion_scale`` and optionally
+        ``reference`` (T, 2), as for :func:`shortest_paths`.
 
     Attributes
     ----------
@@ -229,9 +245,13 @@ class ViaNodes:
         desc = np.asarray(desc, dtype=np.float32)
         node_w = np.asarray(node_w, dtype=np.float64)
         keyframes = np.asarray(keyframes, dtype=bool)
-        fwd = _forward_tables(self.pos[None], desc[None], node_w[None], keyframes[None], **dp)
+        ref = dp.pop("reference", None)
+        ref = None if ref is None else np.asarray(ref, dtype=np.float64)
+        fwd = _forward_tables(self.pos[None], desc[None], node_w[None], keyframes[None], **dp,
+                              reference=None if ref is None else ref[None])
         rev = _forward_tables(self.pos[None, ::-1], desc[None, ::-1], node_w[None, ::-1],
-                              keyframes[None, ::-1], **dp)
+                              keyframes[None, ::-1], **dp,
+                              reference=None if ref is None else ref[None, ::-1])
         self._fwd = (fwd[1][0], fwd[2][0])
         self._rev = (rev[1][0], rev[2][0])
         finite = np.isfinite(node_w)
