@@ -166,3 +166,10 @@ def test_subscribers_hear_only_the_kinds_they_asked_for():
     assert len(heard) == 1
     with pytest.raises(ValueError, match="unknown event kind"):
         doc.events.subscribe(heard.append, kinds=("colour",))
+
+
+def test_reading_an_adjustment_does_not_change_the_project():
+    project = make_project()
+    before = project_to_dict(project)
+    assert project.adjustment(5) == MotionAdjust()
+    assert project_to_dict(project) == before

@@ -343,7 +343,9 @@ class Project:
         raise KeyError(f"no motion {motion_id}")
 
     def adjustment(self, motion_id: int = 0) -> MotionAdjust:
-        return self.adjust.setdefault(motion_id, MotionAdjust())
+        """The motion's adjustment, or the identity adjustment; reading never adds one
+        (edits go through :class:`~livesketch.core.commands.SetAdjustment`)."""
+        return self.adjust.get(motion_id) or MotionAdjust()
 
     def binding(self, motion_id: int, point_id: int) -> Binding | None:
         for b in self.bindings:
