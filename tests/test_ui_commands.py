@@ -11,7 +11,7 @@ from PySide6.QtGui import QUndoStack
 from livesketch.core.commands import AddPoint, SetKeyframe, SetTrack
 from livesketch.core.document import Document
 from livesketch.core.model import Motion, Project, Sketch, Stroke, Track, VideoRef
-from livesketch.ui.ui_commands import RelocateVideo, ReplaceSketch
+from livesketch.core.project_commands import RelocateVideo, ReplaceSketch
 from livesketch.ui.undo import UndoController
 
 
@@ -88,7 +88,7 @@ def _applied(doc, command):
 
 def test_set_canvas_do_undo_redo_moves_everything_on_the_drawing():
     from livesketch.core.model import Binding, Joint, Layer, Pin
-    from livesketch.ui.ui_commands import SetCanvas
+    from livesketch.core.project_commands import SetCanvas
 
     doc = _document()
     p = doc.project
@@ -115,7 +115,7 @@ def test_set_canvas_do_undo_redo_moves_everything_on_the_drawing():
 
 
 def test_set_layer_motion_do_undo_redo_and_refuses_an_unknown_motion():
-    from livesketch.ui.ui_commands import SetLayerMotion
+    from livesketch.core.project_commands import SetLayerMotion
 
     doc = _document()
     doc.project.motions.append(Motion(1, VideoRef("/b.mp4", 24.0, 64, 48, 10)))

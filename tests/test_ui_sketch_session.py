@@ -199,7 +199,9 @@ def _session(qtbot, tmp_path, svg_path):
     assert np.allclose(exported.frames, geometry.frames + shift, atol=1e-6)
     with Image.open(tmp_path / "out" / "fish.gif") as im:
         assert im.n_frames == exported.n_frames
-        assert im.size == (round(exported.width), round(exported.height))
+        width = document.project.export.width or round(exported.width)  # 0 = as drawn
+        assert im.size[0] == width
+        assert abs(im.size[1] - width * exported.height / exported.width) <= 1
     _export(qtbot, window, tmp_path / "out" / "fish.svg")
     root = ET.parse(tmp_path / "out" / "fish.svg").getroot()
     paths = [e for e in root.iter() if e.tag.endswith("path")]

@@ -283,7 +283,7 @@ def test_empty_states_say_what_to_do_next(ex):
     assert "Map Points" in pane.hint_text()
     ex.sketch_area.set_preview(False)
     from livesketch.core.model import Sketch
-    from livesketch.ui.ui_commands import ReplaceSketch
+    from livesketch.core.project_commands import ReplaceSketch
 
     ex.undo.push(ReplaceSketch(Sketch()))
     assert flow.can_map() == "Import or draw a drawing first."

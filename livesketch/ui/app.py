@@ -8,32 +8,17 @@ from pathlib import Path
 
 from livesketch.core.document import Document
 from livesketch.core.errors import LiveSketchError
-from livesketch.core.model import ControlPoint, Keyframe, Motion, Project
 
 
 def example_document():
     """The bundled example as a new, unsaved project: the fish clip, its sketch and its
     points (keyframes on frame 0); returns ``(document, opened video)``."""
     from livesketch.examples import example_paths
-    from livesketch.io.points_file import check_fits_video, read_points
-    from livesketch.io.sketch_file import load_sketch
     from livesketch.io.video import open_video
-    from livesketch.ui.projects import DISPLAY_CACHE_BYTES, video_ref
+    from livesketch.project_builder import example_project
 
-    paths = example_paths()
-    video = open_video(paths["video"], cache_bytes=DISPLAY_CACHE_BYTES)
-    try:
-        sketch = load_sketch(paths["sketch"])
-        specs = read_points(paths["points"])
-        check_fits_video(specs, video.n_frames, video.width, video.height)
-    except LiveSketchError:
-        video.close()
-        raise
-    points = [ControlPoint(s.id, name=s.name or "",
-                           keyframes={f: Keyframe(f, x, y) for f, (x, y) in s.keyframes.items()})
-              for s in specs]
-    motion = Motion(0, video_ref(paths["video"], video), points)
-    return Document(Project(motions=[motion], sketch=sketch)), video
+    project = example_project()
+    return Document(project), open_video(example_paths()["video"])
 
 
 def build_main_window(document: Document | None = None, video=None, **options):

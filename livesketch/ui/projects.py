@@ -15,11 +15,11 @@ from pathlib import Path
 from livesketch.core.document import Document
 from livesketch.core.errors import LiveSketchError, SketchError
 from livesketch.core.model import Motion, Project, Sketch, VideoRef
+from livesketch.core.project_commands import RelocateVideo, ReplaceSketch
 from livesketch.core.project_file import load_project, save_project
 from livesketch.ui import autosave, save_worker
 from livesketch.ui.dialogs import PROJECT_FILTER, SKETCH_FILTER, VIDEO_FILTER
 from livesketch.ui.tasks import run_in_background
-from livesketch.ui.ui_commands import RelocateVideo, ReplaceSketch
 
 PROJECT_SUFFIX = ".livesketch"
 VIDEO_SUFFIXES = (".mp4", ".m4v", ".avi", ".mov", ".webm", ".mkv", ".gif")

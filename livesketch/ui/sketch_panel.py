@@ -38,6 +38,7 @@ from PySide6.QtWidgets import (
 
 from livesketch.core.commands import AddLayer, SetAdjustment, SetStrokeRigidity
 from livesketch.core.model import MotionAdjust
+from livesketch.core.project_commands import SetCanvas, SetLayerMotion
 from livesketch.ui.outline_tool import OutlineTool
 from livesketch.ui.sketch_pane import SketchPane
 from livesketch.ui.sketch_tools import (
@@ -51,7 +52,6 @@ from livesketch.ui.sketch_tools import (
     RIGID,
     SELECT,
 )
-from livesketch.ui.ui_commands import SetCanvas, SetLayerMotion
 
 TOOL_BUTTONS = (
     (DRAW, "Draw", "Draw strokes with a pen, a finger or the mouse"),

@@ -1,7 +1,9 @@
-"""Edits the app makes that the core command set does not have yet.
+"""Project-level edits: replace the sketch, relocate a moved video, pick a layer's
+motion, resize the canvas.
 
-They follow the core :class:`~livesketch.core.commands.Command` contract (``do`` /
-``undo``, ids not positions, an event per change) so the undo stack treats them alike.
+They follow the :class:`~livesketch.core.commands.Command` contract (``do`` / ``undo``,
+ids not positions, an event per change); kept apart from ``commands.py`` so each file
+stays readable in one sitting.
 """
 
 from __future__ import annotations
