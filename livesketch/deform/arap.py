@@ -157,6 +157,12 @@ class ArapSystem:
         self.N = len(X)
         self.C = sp.csr_matrix(C, shape=(C.shape[0], self.N))
         self.c = self.C.shape[0]
+        # The regulariser in K stays C0^T C0 for good: a constraint row moved later is an
+        # exact low-rank correction of K relative to C0, always recomputed from C0 (no drift).
+        self._C0 = self.C.copy()
+        self._moved = np.zeros(0, dtype=np.int64)  # rows of C that differ from C0
+        self._move_I = np.zeros(0, dtype=np.int64)  # unknowns those rows touch, old or new
+        self._move_Y = None  # (Y1, Y2) = K^-1 on _move_I for the current factors
         self.names = list(names) if names is not None else [str(i) for i in range(self.c)]
         self.n_groups = int(len(weights))
         P = X[self.tris]
@@ -270,8 +276,7 @@ class ArapSystem:
         if low_rank and getattr(self, "_base_w", None) is not None:
             changed = np.nonzero(w != self._base_w)[0]
             if changed.size == 0:
-                self._update = None
-                self._finish(self._Z1b, self._Z2b)
+                self._apply(w, None)
                 return
             if self._low_rank(w, changed):
                 return
@@ -282,11 +287,10 @@ class ArapSystem:
     def _refactor(self, w: np.ndarray) -> None:
         wg = np.append(w, 1.0)
         if not hasattr(self, "_C1t"):
-            Ct = self.C.T.tocsc()
+            Ct = self._C0.T.tocsc()
             self._C1t = sp.block_diag([Ct, Ct]).toarray()
             self._Ctd = Ct.toarray()
-            self._C1 = sp.block_diag([self.C, self.C]).tocsr()
-            self._Ct = self.C.T.tocsr()
+            self._use_constraints(self.C)
         try:
             self._K1f = SparseCholesky(self._K1.matrix(wg))
             self._Z1b = self._quarter_turned(self._K1f.solve(self._C1t[:, : self.c]))
@@ -298,9 +302,14 @@ class ArapSystem:
                 "check that every part of the drawing is connected"
             ) from exc
         self._base_w = w.copy()
-        self._update = None
         self._prepared: dict[tuple, _Prepared] = {}
-        self._finish(self._Z1b, self._Z2b)
+        self._move_Y = None
+        self._apply(w, None)
+
+    def _use_constraints(self, C: sp.csr_matrix) -> None:
+        self.C = C
+        self._C1 = sp.block_diag([C, C]).tocsr()
+        self._Ct = C.T.tocsr()
 
     def _quarter_turned(self, Yx: np.ndarray) -> np.ndarray:
         """``K1^-1 [Ex, Ey]`` from ``Yx = K1^-1 Ex``, where ``Ey`` is ``Ex`` moved to y.
@@ -358,19 +367,115 @@ class ArapSystem:
             if not self.prepare_groups(changed):
                 return False
             prep = self._find_prepared(changed)
-        dw = np.zeros(self.n_groups + 1)
-        dw[changed] = w[changed] - self._base_w[changed]
-        D1 = prep.block1.dense(dw)
-        D2 = prep.block2.dense(dw)
-        I1, I2, Y1, Y2 = prep.I1, prep.I2, prep.Y1, prep.Y2
-        # (K + P^T D P)^-1 = K^-1 - Y (I + D P Y)^-1 D Y^T, with P Y = Y[I]
-        W1 = np.linalg.solve(np.eye(I1.size) + D1 @ prep.Y1I, D1)
-        W2 = np.linalg.solve(np.eye(I2.size) + D2 @ prep.Y2I, D2)
-        Z1 = self._Z1b - Y1 @ (W1 @ self._Z1b[I1])
-        Z2 = self._Z2b - Y2 @ (W2 @ self._Z2b[I2])
+        self._apply(w, prep)
+        return True
+
+    def _apply(self, w: np.ndarray, prep: _Prepared | None) -> None:
+        """Solve maps for weights ``w`` and the current constraints from the base factors.
+
+        Both kinds of change are exact low-rank corrections of ``K`` on a few unknowns:
+        re-weighted groups (``prep``, the slider) and moved constraint rows (``C^T C -
+        C0^T C0`` on the unknowns those rows touch). They are stacked into one Woodbury
+        update ``(K + P^T D P)^-1 = K^-1 - Y (I + D P Y)^-1 D Y^T`` with ``Y = K^-1 P^T``.
+        """
+        parts1, parts2 = [], []
+        if prep is not None:
+            dw = np.zeros(self.n_groups + 1)
+            changed = np.nonzero(w != self._base_w)[0]
+            dw[changed] = w[changed] - self._base_w[changed]
+            parts1.append((prep.I1, prep.Y1, prep.block1.dense(dw)))
+            parts2.append((prep.I2, prep.Y2, prep.block2.dense(dw)))
+        Zb1, Zb2 = self._Z1b, self._Z2b
+        if self._moved.size:
+            I2 = self._move_I
+            if self._move_Y is None:
+                E1 = np.zeros((2 * self.N, I2.size))
+                E1[I2, np.arange(I2.size)] = 1.0
+                self._move_Y = (self._quarter_turned(self._K1f.solve(E1)),
+                                self._K2f.solve(E1[: self.N]))
+            Y1, Y2 = self._move_Y
+            rows = self._moved
+            new = self.C[rows][:, I2].toarray()  # (r, nI): the moved rows live on I2
+            old = self._C0[rows][:, I2].toarray()
+            D2 = new.T @ new - old.T @ old
+            parts1.append((np.concatenate([I2, I2 + self.N]), Y1, sla.block_diag(D2, D2)))
+            parts2.append((I2, Y2, D2))
+            # K^-1 C^T for the moved rows: their rows are combinations of the unit columns.
+            Zb1, Zb2 = Zb1.copy(), Zb2.copy()
+            n = I2.size
+            Zb1[:, rows] = Y1[:, :n] @ new.T
+            Zb1[:, rows + self.c] = Y1[:, n:] @ new.T
+            Zb2[:, rows] = Y2 @ new.T
+        if not parts2:
+            self._update = None
+            self._finish(Zb1, Zb2)
+            return
+        I1, Y1, W1 = self._woodbury(parts1)
+        I2, Y2, W2 = self._woodbury(parts2)
+        Z1 = Zb1 - Y1 @ (W1 @ Zb1[I1])
+        Z2 = Zb2 - Y2 @ (W2 @ Zb2[I2])
         self._update = (I2, Y2, W2)
         self._finish(Z1, Z2)
-        return True
+
+    @staticmethod
+    def _woodbury(parts):
+        """Stack ``(I, Y, D)`` corrections; returns ``I, Y, W = (I + D Y[I])^-1 D``."""
+        I = np.concatenate([p[0] for p in parts])
+        Y = np.hstack([p[1] for p in parts]) if len(parts) > 1 else parts[0][1]
+        D = sla.block_diag(*[p[2] for p in parts])
+        W = np.linalg.solve(np.eye(I.size) + D @ Y[I], D)
+        return I, Y, W
+
+    def move_constraints(self, rows, C_rows) -> None:
+        """Replace constraint rows (a control point dropped elsewhere) without re-factoring.
+
+        Parameters
+        ----------
+        rows : ndarray of int, shape (r,)
+            Which constraints change.
+        C_rows : scipy.sparse matrix, shape (r, N)
+            Their new rows (a barycentric combination, or a difference of two).
+
+        The result is the system built with these rows from the start (to rounding): the
+        factors keep ``C0^T C0`` and the difference is an exact low-rank correction on the
+        few unknowns the moved rows touch, old and new, recomputed from ``C0`` every time
+        so any number of moves stays exact. Costs a few back-substitutions and
+        ``(c, c)``-sized dense work. Raises DeformError (leaving the system unchanged)
+        when the new rows over-constrain the mesh.
+        """
+        rows = np.asarray(rows, dtype=np.int64).reshape(-1)
+        C_rows = sp.csr_matrix(C_rows, shape=(rows.size, self.N))
+        C = self.C.tolil()
+        C[rows] = C_rows
+        C = C.tocsr()
+        C.eliminate_zeros()
+        prep = None
+        if self.c >= 2 and getattr(self, "_base_w", None) is not None:
+            changed = np.nonzero(self.weights != self._base_w)[0]
+            prep = self._find_prepared(changed) if changed.size else None
+            if changed.size and prep is None:
+                self._refactor(self.weights)  # a slider change not prepared: fold it first
+        saved = {k: getattr(self, k, None) for k in (
+            "C", "_C1", "_Ct", "_moved", "_move_I", "_move_Y", "_update", "_Z2", "_M1",
+            "_S2inv", "_G1")}
+        diff = abs(C - self._C0).max(axis=1).toarray().ravel() > 0
+        moved = np.nonzero(diff)[0]
+        touched = np.union1d(C[moved].indices, self._C0[moved].indices)
+        if not np.array_equal(touched, self._move_I):
+            self._move_Y = None
+        self._moved, self._move_I = moved, touched.astype(np.int64)
+        self._use_constraints(C)
+        if self.c < 2 or getattr(self, "_base_w", None) is None:
+            return
+        try:
+            self._apply(self.weights, prep)
+        except (DeformError, np.linalg.LinAlgError) as exc:
+            for k, v in saved.items():
+                setattr(self, k, v)
+            if isinstance(exc, DeformError):
+                raise
+            raise DeformError("the control points over-constrain the mesh; move them apart"
+                              ) from exc
 
     def _finish(self, Z1: np.ndarray, Z2: np.ndarray) -> None:
         """Per-frame maps from the constraint solves ``Z = K^-1 C^T`` of both steps."""

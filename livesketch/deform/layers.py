@@ -137,7 +137,9 @@ class LayeredRig:
         if not np.all(np.isfinite(self.handles)):
             raise DeformError("control point rest positions must be finite numbers")
         self._build_layers()
-        self.anchors = [self._anchor_handle(h, handle_layers) for h in range(H)]
+        self._handle_layers = None if handle_layers is None else np.asarray(handle_layers)
+        self.anchors = [self._anchor_handle(h, self.handles[h], self._handle_layers)
+                        for h in range(H)]
         self.joints = [self._anchor_joint(j, a, b, p) for j, (a, b, p) in enumerate(joints)]
         self.joint_points = [np.asarray(p, dtype=np.float64) for _, _, p in joints]
         self._schedule()
@@ -186,8 +188,8 @@ class LayeredRig:
             self._tris.append(np.vstack(tris))
             self._groups.append(np.concatenate(groups))
 
-    def _anchor_handle(self, h: int, handle_layers) -> _Anchor:
-        p = self.handles[h : h + 1]
+    def _anchor_handle(self, h: int, point: np.ndarray, handle_layers) -> _Anchor:
+        p = np.asarray(point, dtype=np.float64).reshape(1, 2)
         order = range(len(self.layers) - 1, -1, -1)
         if handle_layers is not None:
             order = [int(handle_layers[h])]
@@ -298,6 +300,47 @@ class LayeredRig:
             if jb.layer == layer and ja.layer in solved:
                 return _Tier([layer], None, {layer: 0}, [("fixed", ja), jb])
         return _Tier([layer], None, {layer: 0}, [("none",)])
+
+    # -- moving a handle ------------------------------------------------------------
+    def move_handle(self, index: int, new_rest_xy) -> None:
+        """Drop control point (or pin) ``index`` at a new rest position, without a rebuild.
+
+        Only that handle's barycentric constraint row changes (same or another triangle
+        of its layer's mesh); each tier's factors stay and the change is an exact
+        low-rank correction (:meth:`ArapSystem.move_constraints`), so the rig solves
+        exactly as one built with the handle there on the same meshes.
+
+        Raises
+        ------
+        DeformError
+            The new position is outside the meshes or in a hole (the message
+            precompute gives), or a rebuild would put the handle on another layer (the
+            solve order would change: rebuild the rig); the rig is then unchanged.
+        """
+        h = int(index)
+        if not 0 <= h < len(self.handles):
+            raise DeformError(f"there is no control point {index} to move")
+        p = np.asarray(new_rest_xy, dtype=np.float64).reshape(2)
+        if not np.all(np.isfinite(p)):
+            raise DeformError("control point rest positions must be finite numbers")
+        old = self.anchors[h]
+        new = self._anchor_handle(h, p, self._handle_layers)
+        if new.layer != old.layer:
+            raise DeformError(
+                f"control point {self.names[h]} moved from layer {old.layer} to layer "
+                f"{new.layer}; the rig must be rebuilt for that"
+            )
+        for tier in self.tiers:
+            if tier.system is None or ("handle", h) not in tier.rows:
+                continue
+            r = tier.rows.index(("handle", h))
+            cols = new.verts + tier.offsets[new.layer]
+            row = sp.csr_matrix((new.bary, (np.zeros(3, dtype=np.int64), cols)),
+                                shape=(1, tier.system.N))
+            tier.system.move_constraints([r], row)
+        self.handles = self.handles.copy()
+        self.handles[h] = p
+        old.verts, old.bary = new.verts, new.bary  # in place: tiers hold this anchor
 
     # -- per frame -----------------------------------------------------------------
     def set_rigidity(self, rigidity) -> None:
