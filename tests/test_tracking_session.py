@@ -74,9 +74,11 @@ def test_keyframe_forces_the_track_and_resolves_only_its_group():
     np.testing.assert_allclose(again[0].positions, before[0].positions, atol=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="known miss: identical discs moving 3.5 px/frame on a "
-                   "160x120 clip; Eq. 1's velocity term makes both tracks lag and lose their "
-                   "discs before they cross (see the benchmark's look-alike rows)")
+@pytest.mark.xfail(strict=True, reason="known miss: identical 16 px discs moving 3.5 px/frame "
+                   "on a 160x120 clip with lambda_o = 1: Lucas-Kanade stalls on the static "
+                   "background, the two points are not grouped as look-alikes (so neither "
+                   "Eq. 2 nor the crossing check applies), and hiding costs less than "
+                   "following; the benchmark's look-alike pairs are not swapped")
 def test_lookalike_crossing_points_stay_apart():
     # Two copies of one textured disc cross; the second is drawn in front.
     frames, _ = translation_clip(n_frames=24, velocity=(0, 0))

@@ -210,3 +210,65 @@ def joint_selection(options: list[list], n_frames: int, beta: float,
         if not improved:
             break
     return choice
+
+
+def crossing_swaps(tracks: list[tuple[np.ndarray, np.ndarray]], radius: float,
+                   reach: int = 4) -> list[tuple[int, int, int]]:
+    """Pairs of trajectories that meet and part the wrong way round (an addition to the
+    paper's Eq. 2).
+
+    Eq. 1 has no term for a change of direction, and E_o of Eq. 2 only sees two tracks
+    on one spot: when two look-alikes cross, two tracks that each lag behind their part,
+    meet and turn back (each ends on the other's part) overlap on as few frames as the
+    right pair, and cost less (turning back is slower than crossing). So after each
+    meeting we compare the pair's two ways of parting: as they are, and with their tails
+    exchanged at the closest approach. The second-order term is the change of velocity
+    from before the meeting to after it, summed over both tracks; the exchange is
+    proposed when it is smaller.
+
+    Parameters
+    ----------
+    tracks : list of (positions (T, 2), visible (T,))
+    radius : float
+        Two tracks within this many px meet.
+    reach : int
+        Frames before and after the meeting over which the velocities are measured.
+
+    Returns
+    -------
+    swaps : list of (i, j, frame)
+        Exchange the tails of tracks ``i`` and ``j`` from ``frame`` on (the first frame
+        after the closest approach), earliest meeting first.
+    """
+    out = []
+    n_frames = len(tracks[0][0]) if tracks else 0
+    for i in range(len(tracks)):
+        for j in range(i + 1, len(tracks)):
+            pi, pj = tracks[i][0], tracks[j][0]
+            gap = np.linalg.norm(pi - pj, axis=1)
+            near = np.flatnonzero(gap < radius)
+            if len(near) == 0:
+                continue
+            # The first run of frames where they are near: the meeting.
+            a = int(near[0])
+            run_end = np.flatnonzero(np.diff(near) > 1)
+            b = int(near[run_end[0]]) if len(run_end) else int(near[-1])
+            lo, hi = a - reach, b + reach
+            if lo < 0 or hi >= n_frames:
+                continue  # met at the clip's edge: no before or after to compare
+            closest = a + int(np.argmin(gap[a:b + 1]))
+            window = (lo, a, b, hi)
+            kept = _turn(pi, pi, window) + _turn(pj, pj, window)
+            exchanged = _turn(pi, pj, window) + _turn(pj, pi, window)
+            if exchanged < kept:
+                out.append((i, j, closest + 1))
+    return sorted(out, key=lambda s: s[2])
+
+
+def _turn(before: np.ndarray, after: np.ndarray, window: tuple[int, int, int, int]) -> float:
+    """Squared change of velocity (px/frame) from ``before`` entering a meeting to
+    ``after`` leaving it; ``window`` is (lo, a, b, hi): frames lo..a before, b..hi after."""
+    lo, a, b, hi = window
+    v_in = (before[a] - before[lo]) / max(a - lo, 1)
+    v_out = (after[hi] - after[b]) / max(hi - b, 1)
+    return float(np.sum((v_out - v_in) ** 2))

@@ -78,6 +78,10 @@ class TrackerParams:
     steady_update : float
         Chain steps whose descriptor changes by more than this (squared distance) are
         left out of that common motion.
+    untangle_crossings : bool
+        After the joint selection, exchange the tails of two tracks of a group that meet
+        and turn back (an addition to the paper, see
+        :func:`livesketch.tracking.ambiguity.crossing_swaps`).
     cache_bytes : int
         Memory budget of the per-frame cache (gray frames, pyramids, blurred frames).
     """
@@ -106,6 +110,7 @@ class TrackerParams:
     chain_weight: float = 1.0
     coherent_motion: bool = True
     steady_update: float = 0.3
+    untangle_crossings: bool = True
     cache_bytes: int = 512 * 1024 * 1024
 
     def __post_init__(self) -> None:

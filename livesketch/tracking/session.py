@@ -24,7 +24,12 @@ import numpy as np
 
 from livesketch.core.errors import Cancelled, TrackingError
 from livesketch.tracking import candidates as cand
-from livesketch.tracking.ambiguity import alternative_paths, appearance_groups, joint_selection
+from livesketch.tracking.ambiguity import (
+    alternative_paths,
+    appearance_groups,
+    crossing_swaps,
+    joint_selection,
+)
 from livesketch.tracking.blas_threads import single_blas_thread
 from livesketch.tracking.descriptors import (
     DESCRIPTOR_SIZE,
@@ -34,7 +39,7 @@ from livesketch.tracking.descriptors import (
 )
 from livesketch.tracking.frame_cache import FrameCache
 from livesketch.tracking.params import TrackerParams
-from livesketch.tracking.shortest_path import shortest_paths
+from livesketch.tracking.shortest_path import path_energy, shortest_paths
 
 #: Previous-frame candidates of a point carried forward by Lucas-Kanade each frame.
 CARRIED = 2
@@ -255,7 +260,7 @@ class TrackerSession:
                            lambda done: report(float(done), total))
         for pid in sorted(snapshot):
             self._update_keyframes(pid, snapshot[pid], check)
-        self._reference = self._common_motion(snapshot)
+        self._reference = self._chain_motion(list(snapshot))
         groups = self._groups(snapshot)
         affected = [g for g in groups if wanted & set(g)]
         results: dict[int, TrackResult] = {}
@@ -273,7 +278,7 @@ class TrackerSession:
         report(total, total)
         return results
 
-    def _common_motion(self, snapshot: dict[int, dict]) -> np.ndarray:
+    def _chain_motion(self, pids: list[int]) -> np.ndarray:
         """Cumulative median motion of the points' Lucas-Kanade chains, (T, 2).
 
         An addition to the paper (its velocity term is ``||x_t - x_{t+1}||^2``, which
@@ -287,7 +292,9 @@ class TrackerSession:
         a candidate moving with the points pays nothing for that motion, and one standing
         still pays nothing either (chains can all drift onto a panning background, as on
         DAVIS libby, so the reference alone is not trusted). With ``coherent_motion`` off
-        the paper's term is used alone.
+        the paper's term is used alone. (Each point's own chains as a second reference
+        made every bench row worse: following a chain became free wherever Lucas-Kanade
+        stalled or jumped; synthetic delta_avg 0.900 -> 0.840.)
         """
         n = self.n_frames
         p = self.params
@@ -295,7 +302,7 @@ class TrackerSession:
         if not p.coherent_motion or n < 2:
             return ref
         starts, steps = [], []
-        for pid in snapshot:
+        for pid in pids:
             for chain in self._points[pid].chains.values():
                 direction, kf, xy = chain.key[:3]
                 frames = np.concatenate([[kf], chain.frames])
@@ -624,11 +631,14 @@ class TrackerSession:
             node_w[f, 0] = 0.0
         return pos, desc, node_w, kf
 
-    def _dp_args(self) -> dict:
+    def _dp_args(self, pid: int | None = None) -> dict:
+        """Weights of Eq. 1 for the solvers, with the point's references (R, T, 2)."""
         p = self.params
+        ref = None
+        if p.coherent_motion and pid is not None:
+            ref = self._reference[None]
         return dict(lambda_d=p.lambda_d, lambda_u=p.lambda_u, lambda_o=p.lambda_o,
-                    skip=p.skip, motion_scale=self.motion_scale,
-                    reference=self._reference if p.coherent_motion else None)
+                    skip=p.skip, motion_scale=self.motion_scale, reference=ref)
 
     def _solve_group(self, group: list[int], snapshot: dict[int, dict],
                      versions: dict[int, int]) -> dict[int, TrackResult]:
@@ -639,10 +649,14 @@ class TrackerSession:
         if need:
             kmax = max(graphs[pid][2].shape[1] for pid in need)
             stacked = [_pad_graph(graphs[pid], kmax) for pid in need]
+            refs = None
+            if p.coherent_motion:
+                refs = np.stack([self._dp_args(pid)["reference"] for pid in need])
             res = shortest_paths(np.stack([s[0] for s in stacked]),
                                  np.stack([s[1] for s in stacked]),
                                  np.stack([s[2] for s in stacked]),
-                                 np.stack([s[3] for s in stacked]), **self._dp_args())
+                                 np.stack([s[3] for s in stacked]),
+                                 **{**self._dp_args(), "reference": refs})
             for b, pid in enumerate(need):
                 pt = self._points[pid]
                 pt.best = TrackResult(res.positions[b], res.visible[b], float(res.cost[b]))
@@ -664,14 +678,56 @@ class TrackerSession:
                 n_paths=p.n_paths,
                 max_overlap=p.max_overlap_fraction * (self.n_frames - start),
                 max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
-                start=start, **self._dp_args()))
+                start=start, **self._dp_args(pid)))
         unit = max(p.lambda_o, 1e-9) * self.n_frames / p.skip
         choice = joint_selection(options, self.n_frames, p.beta, p.overlap_radius, unit)
         out = {}
         for pid, opts, c in zip(group, options, choice, strict=True):
             cost, positions, visible = opts[c]
             out[pid] = TrackResult(positions, visible, cost)
+        if p.untangle_crossings:
+            self._untangle(group, out, snapshot)
         return out
+
+    def _untangle(self, group: list[int], out: dict[int, TrackResult],
+                  snapshot: dict[int, dict]) -> None:
+        """Exchange the tails of two tracks that met and turned back (see
+        :func:`livesketch.tracking.ambiguity.crossing_swaps`, an addition to the paper),
+        when the exchanged pair's E_tr stays within ``max_cost_ratio`` of the kept one."""
+        p = self.params
+        tracks = [(out[pid].positions, out[pid].visible) for pid in group]
+        for i, j, frame in crossing_swaps(tracks, p.ambiguity_radius):
+            a, b = out[group[i]], out[group[j]]
+            new_a = _exchange(a, b, frame)
+            new_b = _exchange(b, a, frame)
+            if any(f in snapshot[group[i]] or f in snapshot[group[j]]
+                   for f in range(frame, self.n_frames)):
+                continue  # a keyframe after the meeting already decides the tails
+            new_a.cost = self._energy(group[i], new_a, snapshot[group[i]])
+            new_b.cost = self._energy(group[j], new_b, snapshot[group[j]])
+            if new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
+                out[group[i]], out[group[j]] = new_a, new_b
+
+    def _energy(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> float:
+        """E_tr of a given track of a point (descriptors read at its visible positions)."""
+        pt = self._points[pid]
+        frames = np.flatnonzero(track.visible)
+        desc = np.zeros((self.n_frames, DESCRIPTOR_SIZE), np.float32)
+        desc[frames] = descriptors_on_frames([self.cache.get(int(f)).blurred for f in frames],
+                                             (self.height, self.width),
+                                             track.positions[frames])
+        q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
+        node_w = np.zeros(self.n_frames)
+        node_w[frames] = squared_distances(desc[frames], q).min(axis=1)
+        return path_energy(track.positions, track.visible, desc, node_w,
+                           **self._dp_args(pid))
+
+
+def _exchange(head: TrackResult, tail: TrackResult, frame: int) -> TrackResult:
+    """``head`` up to ``frame - 1`` followed by ``tail`` from ``frame`` on (cost unset)."""
+    positions = np.concatenate([head.positions[:frame], tail.positions[frame:]])
+    visible = np.concatenate([head.visible[:frame], tail.visible[frame:]])
+    return TrackResult(positions, visible, float("nan"))
 
 
 def _appearance_gate(node_w: np.ndarray, limit: float | None, skip: int) -> np.ndarray:

@@ -91,10 +91,10 @@ def _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u, lambda_o, 
         diff = prev_pos[:, :, :, None, :] - pos[:, t, None, None, :, :]
         d = np.sum(diff * diff, axis=-1)  # (B, S, K, K)
         if reference is not None:
-            # Moving with the points' common motion is as cheap as standing still.
-            shift = reference[:, t, None, :] - reference[:, lo:t]  # (B, S, 2)
-            rel = diff + shift[:, :, None, None, :]
-            d = np.minimum(d, np.sum(rel * rel, axis=-1))
+            # Moving with a reference motion is as cheap as standing still.
+            shift = reference[:, :, t, None, :] - reference[:, :, lo:t]  # (B, R, S, 2)
+            rel = diff[:, None] + shift[:, :, :, None, None, :]
+            d = np.minimum(d, np.sum(rel * rel, axis=-1).min(axis=1))
         d *= inv_scale2
         dots = np.einsum("bskd,bjd->bskj", desc[:, lo:t], desc[:, t])
         u = np.maximum(desc_sq[:, lo:t, :, None] + desc_sq[:, t, None, None, :] - 2.0 * dots,
@@ -137,11 +137,11 @@ def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
         m, the longest jump of an edge in frames.
     motion_scale : float
         Pixels that make a velocity term of 1.
-    reference : ndarray, shape (T, 2) or (B, T, 2), optional
-        A common motion path (an addition to Eq. 1): the velocity term of an edge is the
-        smaller of the paper's ``||x_t - x_t'||^2`` and the same displacement measured
-        relative to the reference's displacement over the edge, so a point moving with
-        the others is not charged for it. None is Eq. 1 as written.
+    reference : ndarray, shape (R, T, 2) or (B, R, T, 2), optional
+        Reference motion paths (an addition to Eq. 1): the velocity term of an edge is
+        the smallest of the paper's ``||x_t - x_t'||^2`` and the same displacement
+        measured relative to each reference's displacement over the edge, so a point
+        moving like a reference is not charged for it. None is Eq. 1 as written.
     penalty : ndarray, shape (B, T, K), optional
         Extra node cost used to find alternative paths; not counted in ``cost``.
 
@@ -157,8 +157,8 @@ def shortest_paths(pos: np.ndarray, desc: np.ndarray, node_w: np.ndarray,
     m = max(1, int(skip))
     weight = node_w if penalty is None else node_w + penalty
     if reference is not None:
-        reference = np.broadcast_to(np.asarray(reference, dtype=np.float64),
-                                    (n_batch, n_frames, 2))
+        reference = np.asarray(reference, dtype=np.float64)
+        reference = np.broadcast_to(reference, (n_batch, *reference.shape[-3:]))
     cost, back_t, back_k = _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u,
                                            lambda_o, m, motion_scale, reference)
     frame_idx = np.arange(n_frames)
@@ -232,7 +232,7 @@ class ViaNodes:
         One problem's arrays, shapes (T, K, 2), (T, K, D), (T, K), (T,).
     **dp
         ``lambda_d, lambda_u, lambda_o, skip, motion_scale`` and optionally
-        ``reference`` (T, 2), as for :func:`shortest_paths`.
+        ``reference`` (R, T, 2), as for :func:`shortest_paths`.
 
     Attributes
     ----------
@@ -251,7 +251,7 @@ class ViaNodes:
                               reference=None if ref is None else ref[None])
         rev = _forward_tables(self.pos[None, ::-1], desc[None, ::-1], node_w[None, ::-1],
                               keyframes[None, ::-1], **dp,
-                              reference=None if ref is None else ref[None, ::-1])
+                              reference=None if ref is None else ref[None, :, ::-1])
         self._fwd = (fwd[1][0], fwd[2][0])
         self._rev = (rev[1][0], rev[2][0])
         finite = np.isfinite(node_w)
@@ -277,3 +277,48 @@ class ViaNodes:
         chosen = self.pos[np.arange(n_frames), np.maximum(nodes, 0)]
         positions = interpolate_hidden(chosen[None], visible[None])[0]
         return nodes, positions, visible
+
+
+def path_energy(positions: np.ndarray, visible: np.ndarray, desc: np.ndarray,
+                node_w: np.ndarray, *, lambda_d: float, lambda_u: float, lambda_o: float,
+                skip: int, motion_scale: float,
+                reference: np.ndarray | None = None) -> float:
+    """E_tr (Eq. 1, with the skip edges and hidden ends of :func:`shortest_paths`) of one
+    given trajectory.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (T, 2)
+    visible : ndarray of bool, shape (T,)
+    desc : ndarray, shape (T, D)
+        Descriptors at the positions (only visible frames are read).
+    node_w : ndarray, shape (T,)
+        ``min_k a`` at the positions (only visible frames are read).
+    reference : ndarray, shape (R, T, 2), optional
+        As for :func:`shortest_paths`.
+
+    Returns
+    -------
+    energy : float
+        ``inf`` when the trajectory has no visible frame or jumps further than ``skip``.
+    """
+    frames = np.flatnonzero(visible)
+    if len(frames) == 0:
+        return float("inf")
+    span = np.diff(frames)
+    if np.any(span > skip):
+        return float("inf")
+    pos = np.asarray(positions, dtype=np.float64)[frames]
+    diff = np.diff(pos, axis=0)
+    d = np.sum(diff * diff, axis=1)
+    if reference is not None:
+        ref = np.asarray(reference, dtype=np.float64)[:, frames]
+        rel = diff[None] - np.diff(ref, axis=1)
+        d = np.minimum(d, np.sum(rel * rel, axis=-1).min(axis=0))
+    dv = np.asarray(desc, dtype=np.float64)[frames]
+    u = np.sum(np.diff(dv, axis=0) ** 2, axis=1)
+    edges = (lambda_d * d / float(motion_scale) ** 2 + lambda_u * u * span
+             + np.where(span > 1, lambda_o, 0.0))
+    ends = hidden_end_cost(np.array([frames[0], len(visible) - 1 - frames[-1]]), lambda_o)
+    return float(edges.sum() + np.asarray(node_w, dtype=np.float64)[frames].sum()
+                 + ends.sum())

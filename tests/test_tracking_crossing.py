@@ -1,0 +1,72 @@
+"""The crossing check after Eq. 2 and the energy of a given trajectory (exact answers)."""
+
+import numpy as np
+
+from livesketch.io.video import ArrayVideo
+from livesketch.tracking import TrackerSession
+from livesketch.tracking.ambiguity import crossing_swaps
+from livesketch.tracking.shortest_path import path_energy, shortest_paths
+from livesketch.tracking.synthetic import object_clip
+
+T = 21
+
+
+def _lines():
+    t = np.arange(T, dtype=np.float64)
+    right = np.column_stack([10.0 + 2.0 * t, np.full(T, 50.0)])
+    left = np.column_stack([50.0 - 2.0 * t, np.full(T, 51.0)])
+    return right, left  # they meet at t = 10
+
+
+def test_tracks_that_meet_and_turn_back_are_exchanged_at_the_closest_approach():
+    right, left = _lines()
+    # Each track turns back where they meet: the first ends where the second started.
+    bounce_a = np.concatenate([right[:11], right[9::-1]])
+    bounce_b = np.concatenate([left[:11], left[9::-1]])
+    vis = np.ones(T, bool)
+    assert crossing_swaps([(bounce_a, vis), (bounce_b, vis)], radius=8.0) == [(0, 1, 11)]
+
+
+def test_tracks_that_cross_straight_are_kept():
+    right, left = _lines()
+    vis = np.ones(T, bool)
+    assert crossing_swaps([(right, vis), (left, vis)], radius=8.0) == []
+    # Never meeting: nothing to compare.
+    far = right + [0.0, 40.0]
+    assert crossing_swaps([(far, vis), (left, vis)], radius=8.0) == []
+
+
+def test_path_energy_equals_the_shortest_path_cost_of_a_one_candidate_graph():
+    rng = np.random.default_rng(3)
+    pos = np.cumsum(rng.normal(0, 0.7, (T, 2)), axis=0) + 50
+    desc = (1.0 + 0.02 * rng.normal(size=(T, 128))).astype(np.float32)
+    desc /= np.linalg.norm(desc, axis=1, keepdims=True)
+    node_w = rng.uniform(0, 1, T)
+    node_w[0] = 0.0
+    node_w[[7, 8, 9]] = np.inf  # no candidate there: the path must skip them
+    kf = np.zeros(T, bool)
+    kf[0] = True
+    ref = pos[None] + rng.normal(0, 0.5, (1, T, 2))
+    dp = dict(lambda_d=4.0, lambda_u=16.0, lambda_o=20.0, skip=10, motion_scale=2.0,
+              reference=ref)
+    res = shortest_paths(pos[None, :, None], desc[None, :, None], node_w[None, :, None],
+                         kf[None], **dp)
+    vis = res.visible[0]
+    assert not vis[[7, 8, 9]].any() and vis.sum() >= 5
+    energy = path_energy(pos, vis, desc, np.where(vis, node_w, 0.0), **dp)
+    assert np.isfinite(energy)
+    assert abs(energy - res.cost[0]) <= 1e-6 * energy  # the DP takes float32 dot products
+
+
+def test_lookalike_pair_crossing_in_a_small_clip_is_not_swapped():
+    # The benchmark's look-alike pair at 192x144: without the crossing check both tracks
+    # turned back where the discs met and each ended on the other disc.
+    sc = object_clip(192, 144, n_frames=36, n_points=2, occluder=False, seed=0)
+    pair = list(sc.lookalike)
+    s = TrackerSession(ArrayVideo(sc.frames))
+    for i, p in enumerate(sc.tracks[0, pair]):
+        s.add_point(i, {0: (float(p[0]), float(p[1]))})
+    res = s.solve()
+    for i, gt in enumerate(pair):
+        end = np.linalg.norm(res[i].positions[-1] - sc.tracks[-1, gt])
+        assert end < 8.0, (i, end)
