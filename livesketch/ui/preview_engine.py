@@ -3,8 +3,12 @@
 The preview must look like the export and answer within a frame or two of a change, so
 it keeps every stage's result and redoes only what a change touches:
 
-* strokes, roles, layers, pins, joints or a mapped point moved -> the rig is rebuilt
+* strokes, roles, layers, joints or the number of points changed -> the rig is rebuilt
   (:func:`~livesketch.deform.animate.build_rig`, a mesh and a factorisation, ~0.1-0.2 s);
+* only mapped points or pins were dropped elsewhere, each still inside its layer's mesh
+  -> :meth:`LayeredRig.move_handle` (an exact low-rank update, a few milliseconds; the
+  mesh is kept, as a rebuild would mesh it the same); anything else falls back to a
+  rebuild;
 * the motion adjustment changed -> only the per-frame targets are recomputed;
 * a rigidity slider moves -> :meth:`LayeredRig.set_rigidity` (a low-rank update of the
   cached factors on the strokes :meth:`LayeredRig.prepare_rigidity` was told about);
@@ -84,6 +88,8 @@ class PreviewEngine:
         self._order: list[int] = []
         self._offsets = np.zeros(1, dtype=np.int64)
         self._n_pins = 0
+        self._built_from: tuple | None = None  # what the rig was built from, but handles
+        self._handles = np.zeros((0, 2))  # the handle rest positions the rig has now
 
     # -------------------------------------------------------------- state
     @property
@@ -108,6 +114,7 @@ class PreviewEngine:
     def clear(self, message: str) -> None:
         self.geometry = None
         self.rig = None
+        self._built_from = None
         self.targets = None
         self.solved = np.zeros(0, dtype=bool)
         self.message = message
@@ -131,24 +138,69 @@ class PreviewEngine:
         pins = np.array([[p.x, p.y] for p in project.pins], dtype=np.float64).reshape(-1, 2)
         handles = np.vstack([rest, pins])
         strokes = sketch.strokes
+        names = names + [f"pin {i + 1}" for i in range(len(pins))]
+        built_from = self._build_inputs(project, names)
+        if self._move_handles(project, built_from, handles):
+            return
         try:
             rig, info = build_rig(
                 [s.points for s in strokes], handles, roles=[s.role for s in strokes],
                 rigidity=[s.rigidity for s in strokes], layers=[s.layer_id for s in strokes],
                 widths=[s.width for s in strokes], closed=[s.closed for s in strokes],
-                joints=project_joints(project),
-                handle_names=names + [f"pin {i + 1}" for i in range(len(pins))],
+                joints=project_joints(project), handle_names=names,
                 vertex_budget=self.vertex_budget,
             )
         except LiveSketchError as exc:
             self.clear(f"The drawing cannot be deformed: {exc}")
             return
         self.rig, self.info = rig, info
+        self._built_from, self._handles = built_from, handles.copy()
         self._n_pins = len(pins)
         self._rigidity = np.array([s.rigidity for s in strokes], dtype=np.float64)
         self._layout(project)
         self.message = ""
         self.retarget(project)
+
+    def _build_inputs(self, project: Project, names: list[str]) -> tuple:
+        """Everything the rig is built from except the handles' rest positions."""
+        strokes = project.sketch.strokes
+        joints = project_joints(project)
+        return (
+            tuple(np.asarray(s.points, dtype=np.float64).tobytes() for s in strokes),
+            tuple((s.role, s.layer_id, float(s.width), bool(s.closed)) for s in strokes),
+            joints if joints is None or isinstance(joints, str) else joints.tobytes(),
+            tuple(names), self.vertex_budget,
+        )
+
+    def _move_handles(self, project: Project, built_from: tuple, handles: np.ndarray) -> bool:
+        """The fast path: only handles moved, each inside its layer's mesh. Done or not.
+
+        The mesh is kept: a rebuild meshes the same region, since a point inside the mesh
+        fills no new hole. A point dropped outside, in a hole, or onto another layer
+        needs a new mesh or solve order: False, and the caller rebuilds.
+        """
+        from livesketch.deform.layers import LayeredRig
+
+        rig = self.rig
+        if (not isinstance(rig, LayeredRig) or built_from != self._built_from
+                or handles.shape != self._handles.shape):
+            return False
+        moved = np.nonzero(np.any(handles != self._handles, axis=1))[0]
+        try:
+            for h in moved:
+                rig.move_handle(int(h), handles[h])
+                self._handles[h] = handles[h]
+            wanted = np.array([s.rigidity for s in project.sketch.strokes], dtype=np.float64)
+            if not np.array_equal(wanted, self._rigidity):
+                rig.set_rigidity(wanted)  # exact, as a rebuild with these values
+                self._rigidity = wanted
+        except LiveSketchError:
+            self._built_from = None  # some handles moved: this rig is left for a rebuild
+            return False
+        self._layout(project)
+        self.message = ""
+        self.retarget(project)
+        return True
 
     def _layout(self, project: Project) -> None:
         """Strokes in z-order with their drawn points (samples inserted), as the export."""
