@@ -14,7 +14,9 @@ vertices. Then, in the real main window under Qt (offscreen when there is no dis
   beside rebuilding the rig for the new rigidity (what a non-incremental app would do),
   and beside re-factoring it without the low-rank path.
 * adjustment and mapped-point changes: targets recomputed (a spin box), rig rebuilt
-  (a point dropped), each followed by the repaint.
+  (a point dropped), and a point dropped by the fast path (the rig's handle moved,
+  ``LayeredRig.move_handle``, checked against a fresh rebuild), each followed by the
+  repaint.
 
 Run: ``python benchmarks/bench_preview.py``. Bars (issue 8): playback of a 2,500-vertex
 rig at >= 30 fps; a rigidity-slider drag updates the preview in <= 50 ms.
@@ -168,6 +170,7 @@ def main() -> int:
 
         def rebuild_with(value: float) -> float:
             longest.rigidity = float(value)
+            flow.engine._built_from = None  # no fast path: mesh and factor again
             t = time.perf_counter()
             flow.engine.rebuild(project)
             pane.repaint()
@@ -197,12 +200,38 @@ def main() -> int:
         adjust = [adjust_ms(s) for s in (1.1, 1.2, 1.3, 1.4, 1.5)]
 
         def point_ms() -> float:
+            flow.engine._built_from = None  # no fast path: mesh and factor again
             t = time.perf_counter()
             flow.engine.rebuild(project)
             pane.repaint()
             return 1000 * (time.perf_counter() - t)
 
         point = [point_ms() for _ in range(3)]
+
+        # -- a dropped mapped point, fast path: the rig's handle moved (move_handle)
+        def fast_point_ms(b, dx: float) -> float:
+            b.x += dx
+            t = time.perf_counter()
+            flow.engine.rebuild(project)
+            pane.repaint()
+            return 1000 * (time.perf_counter() - t)
+
+        shown = window.cursor.frame
+        fast = []
+        for k in range(12):
+            b = project.bindings[k % len(project.bindings)]
+            fast.append(fast_point_ms(b, 0.5 if k % 4 < 2 else -0.5))
+        fast_built = flow.engine._built_from is not None  # still the rig built above
+        # The fast path's frame is the rebuilt one (same mesh): compare with a fresh rig.
+        other = PreviewEngine(vertex_budget=flow.engine.vertex_budget)
+        other.set_transfers(list(flow.engine.transfers.values()))
+        other.rebuild(project)
+        f = flow.engine.frame(shown)
+        other.frame(f)
+        same_mesh = np.array_equal(other.geometry.mesh_vertices,
+                                   flow.engine.geometry.mesh_vertices)
+        fast_err = float(np.abs(other.geometry.frames[f] - flow.engine.geometry.frames[f]).max()
+                         / np.abs(other.geometry.frames[f]).max()) if same_mesh else np.nan
 
         # -- the same drop through the app: SetBinding, rebuilt in the worker thread; how
         #    long until the new preview is painted, and the longest UI-thread stall meanwhile
@@ -246,6 +275,8 @@ def main() -> int:
          "retarget vs rebuild", False),
         ("mapped point dropped (rebuild), ms", _median(point), batch_s * 1000,
          "rebuild + 1 frame vs rebuild + every frame", False),
+        ("mapped point moved (fast path), ms", _median(fast), _median(point),
+         "move_handle + 1 frame vs rebuild + 1 frame", False),
         ("  in the app: new preview after, ms", drop_latency, _median(point),
          "worker-thread rebuild vs on the UI thread", False),
         ("  in the app: longest UI stall, ms", drop_stall, _median(point),
@@ -257,6 +288,9 @@ def main() -> int:
     for name, ours, alt, what, higher_better in rows:
         ratio = ours / alt if higher_better else alt / ours
         print(f"{name:42s} {ours:10.1f} {alt:12.1f} {ratio:7.1f}x  {what}")
+    print(f"fast path: {len(fast)} drops, rig kept {fast_built}, same mesh as a rebuild "
+          f"{same_mesh}, frame {f} vs fresh rebuild: max rel. difference {fast_err:.1e}, "
+          f"worst drop {max(fast):.1f} ms")
     fps = min(_median(fps_uncached), _median(fps_side))
     worst = float(np.max(slider_ms))
     print(f"bar playback >= {FPS_BAR:.0f} fps: {'met' if fps >= FPS_BAR else 'MISSED'} "

@@ -121,27 +121,53 @@ class PreviewEngine:
 
     # -------------------------------------------------------------- building
     def rebuild(self, project: Project) -> None:
-        """Mesh and factor the drawing and compute the targets; frames are solved later."""
-        from livesketch.deform.animate import build_rig
+        """Mesh and factor the drawing and compute the targets; frames are solved later.
 
-        sketch = project.sketch
-        if not sketch.strokes:
+        When only mapped points or pins moved since the last build, the rig's handles
+        are moved instead (:meth:`move_points`): the same result, without a new mesh.
+        """
+        if not project.sketch.strokes:
             self.clear("Draw or import a drawing to see it move.")
             return
         transfers = self.current_transfers(project)
         if not transfers or len(transfers) != len(project.motions):
             self.clear("Press Map Points to place the video's points on the drawing.")
             return
+        handles, names = self._handles_of(project, transfers)
+        built_from = self._build_inputs(project, names)
+        if self._move_handles(project, built_from, handles):
+            return
+        self._build(project, handles, names, built_from)
+
+    def move_points(self, project: Project) -> bool:
+        """Bring the rig up to date by the fast path only, when it applies.
+
+        True when only mapped points or pins moved (each still inside its layer's mesh)
+        and the rig now has them there (a few milliseconds, no new mesh); False when a
+        :meth:`rebuild` is needed. Meant for the UI thread before starting a rebuild.
+        """
+        transfers = self.current_transfers(project)
+        if self.rig is None or not transfers or len(transfers) != len(project.motions):
+            return False
+        handles, names = self._handles_of(project, transfers)
+        return self._move_handles(project, self._build_inputs(project, names), handles)
+
+    @staticmethod
+    def _handles_of(project: Project, transfers) -> tuple[np.ndarray, list[str]]:
+        """Rest positions (H, 2) of the mapped points then the pins, and their names."""
         rest = np.vstack([t.sketch_points for t in transfers])
         names = [project.motion(t.motion_id).point(pid).label for t in transfers
                  for pid in t.point_ids]
         pins = np.array([[p.x, p.y] for p in project.pins], dtype=np.float64).reshape(-1, 2)
-        handles = np.vstack([rest, pins])
-        strokes = sketch.strokes
-        names = names + [f"pin {i + 1}" for i in range(len(pins))]
-        built_from = self._build_inputs(project, names)
-        if self._move_handles(project, built_from, handles):
-            return
+        names += [f"pin {i + 1}" for i in range(len(pins))]
+        return np.vstack([rest, pins]), names
+
+    def _build(self, project: Project, handles: np.ndarray, names: list[str],
+               built_from: tuple) -> None:
+        from livesketch.deform.animate import build_rig
+
+        strokes = project.sketch.strokes
+        n_pins = len(project.pins)
         try:
             rig, info = build_rig(
                 [s.points for s in strokes], handles, roles=[s.role for s in strokes],
@@ -155,7 +181,7 @@ class PreviewEngine:
             return
         self.rig, self.info = rig, info
         self._built_from, self._handles = built_from, handles.copy()
-        self._n_pins = len(pins)
+        self._n_pins = n_pins
         self._rigidity = np.array([s.rigidity for s in strokes], dtype=np.float64)
         self._layout(project)
         self.message = ""
