@@ -155,3 +155,28 @@ def test_bad_index_and_position():
     ref = precompute(V, F, np.array([[8.0, 3.0], [9.0, 9.0]]))
     D = np.array([[7.0, 4.0], [12.0, 8.0]])
     np.testing.assert_allclose(rig.solve(D)[0], ref.solve(D)[0], rtol=1e-10, atol=1e-10)
+
+
+# the joint as a row shared by both layers, as a row following the body, or the leg
+# translated with it (no row)
+@pytest.mark.parametrize("pick", [[0, 1, 2, 3], [0, 1, 3], [0, 1]])
+def test_moved_joint_matches_a_rebuild(built, pick):
+    rig0, info = built
+    joints = [(a, b, np.asarray(p, dtype=np.float64)) for a, b, p in info["joints"]]
+    handles, targets = H[pick], T[pick]
+    rig = LayeredRig(rig0.layers, handles, joints=joints)
+    kinds = {row[0] for tier in rig.tiers for row in tier.rows if isinstance(row, tuple)}
+    assert "pair" in kinds if len(pick) == 4 else "fixed" in kinds
+    assert (rig.tiers[-1].system is None) == (len(pick) == 2)
+    (a, b, p0), = joints
+    for step in ([1.5, -1.0], [-1.0, 2.0], [0.5, 0.5]):
+        p = p0 + np.array(step)
+        rig.move_joint(0, p)
+        ref = LayeredRig(rig0.layers, handles, joints=[(a, b, p)])
+        assert rel_err(rig.solve(targets), ref.solve(targets)) < 1e-8
+        U = rig.solve(targets)
+        assert rig.joint_gaps(U).max() < 1e-9
+    with pytest.raises(DeformError, match="joint 0 at .* is not inside layer"):
+        rig.move_joint(0, [0.0, 50.0])  # on the body, off the leg
+    np.testing.assert_array_equal(rig.joint_points[0], p)
+    assert rel_err(rig.solve(targets), ref.solve(targets)) < 1e-8

@@ -342,6 +342,48 @@ class LayeredRig:
         self.handles[h] = p
         old.verts, old.bary = new.verts, new.bary  # in place: tiers hold this anchor
 
+    def move_joint(self, index: int, new_xy) -> None:
+        """Move joint ``index`` to a new point of the same two layers, without a rebuild.
+
+        The joint's constraint row (the two layers' barycentric points coincide, or the
+        later layer's point follows the earlier one's) changes as in :meth:`move_handle`;
+        the result is that of a rig built with the joint there on the same meshes.
+
+        Raises
+        ------
+        DeformError
+            The point is outside one of the joint's two layers (the message precompute
+            gives), or it over-constrains the mesh; the rig is then unchanged.
+        """
+        j = int(index)
+        if not 0 <= j < len(self.joints):
+            raise DeformError(f"there is no joint {index} to move")
+        p = np.asarray(new_xy, dtype=np.float64).reshape(2)
+        if not np.all(np.isfinite(p)):
+            raise DeformError("joint positions must be finite numbers")
+        ja, jb = self.joints[j]
+        na, nb = self._anchor_joint(j, ja.layer, jb.layer, p)
+        name = f"joint {j}"
+        for tier in self.tiers:
+            if tier.system is None or name not in tier.system.names:
+                continue
+            r = tier.system.names.index(name)
+            cols, vals = [], []
+            for anchor, sign in ((na, 1.0), (nb, -1.0)):
+                if anchor.layer in tier.offsets and tier.rows[r][0] == "pair":
+                    cols.append(anchor.verts + tier.offsets[anchor.layer])
+                    vals.append(sign * anchor.bary)
+                elif anchor.layer in tier.offsets:  # "fixed": the other side is known
+                    cols.append(anchor.verts + tier.offsets[anchor.layer])
+                    vals.append(anchor.bary)
+            cols, vals = np.concatenate(cols), np.concatenate(vals)
+            row = sp.csr_matrix((vals, (np.zeros(cols.size, dtype=np.int64), cols)),
+                                shape=(1, tier.system.N))
+            tier.system.move_constraints([r], row)
+        self.joint_points[j] = p
+        ja.verts, ja.bary = na.verts, na.bary  # in place: tiers hold these anchors
+        jb.verts, jb.bary = nb.verts, nb.bary
+
     # -- per frame -----------------------------------------------------------------
     def set_rigidity(self, rigidity) -> None:
         """Change stroke rigidity multipliers (>= 1): a fast exact update of each tier.
