@@ -5,10 +5,10 @@ it keeps every stage's result and redoes only what a change touches:
 
 * strokes, roles, layers, joints or the number of points changed -> the rig is rebuilt
   (:func:`~livesketch.deform.animate.build_rig`, a mesh and a factorisation, ~0.1-0.2 s);
-* only mapped points or pins were dropped elsewhere, each still inside its layer's mesh
-  -> :meth:`LayeredRig.move_handle` (an exact low-rank update, a few milliseconds; the
-  mesh is kept, as a rebuild would mesh it the same); anything else falls back to a
-  rebuild;
+* only mapped points, pins or user joints were dropped elsewhere, each still inside its
+  layer's mesh (a joint: tying the same two layers) -> :meth:`LayeredRig.move_handle` /
+  :meth:`LayeredRig.move_joint` (exact low-rank updates, a few milliseconds; the mesh is
+  kept, as a rebuild would mesh it the same); anything else falls back to a rebuild;
 * the motion adjustment changed -> only the per-frame targets are recomputed;
 * a rigidity slider moves -> :meth:`LayeredRig.set_rigidity` (a low-rank update of the
   cached factors on the strokes :meth:`LayeredRig.prepare_rigidity` was told about);
@@ -90,6 +90,7 @@ class PreviewEngine:
         self._n_pins = 0
         self._built_from: tuple | None = None  # what the rig was built from, but handles
         self._handles = np.zeros((0, 2))  # the handle rest positions the rig has now
+        self._joint_points = np.zeros((0, 2))  # and the user's joints (none when automatic)
 
     # -------------------------------------------------------------- state
     @property
@@ -123,8 +124,8 @@ class PreviewEngine:
     def rebuild(self, project: Project) -> None:
         """Mesh and factor the drawing and compute the targets; frames are solved later.
 
-        When only mapped points or pins moved since the last build, the rig's handles
-        are moved instead (:meth:`move_points`): the same result, without a new mesh.
+        When only mapped points, pins or user joints moved since the last build, they
+        are moved on the rig instead (:meth:`move_points`): the same result, no new mesh.
         """
         if not project.sketch.strokes:
             self.clear("Draw or import a drawing to see it move.")
@@ -142,7 +143,7 @@ class PreviewEngine:
     def move_points(self, project: Project) -> bool:
         """Bring the rig up to date by the fast path only, when it applies.
 
-        True when only mapped points or pins moved (each still inside its layer's mesh)
+        True when only mapped points, pins or joints moved (each still inside its mesh)
         and the rig now has them there (a few milliseconds, no new mesh); False when a
         :meth:`rebuild` is needed. Meant for the UI thread before starting a rebuild.
         """
@@ -181,6 +182,7 @@ class PreviewEngine:
             return
         self.rig, self.info = rig, info
         self._built_from, self._handles = built_from, handles.copy()
+        self._joint_points = self._user_joints(project)
         self._n_pins = n_pins
         self._rigidity = np.array([s.rigidity for s in strokes], dtype=np.float64)
         self._layout(project)
@@ -194,7 +196,7 @@ class PreviewEngine:
         return (
             tuple(np.asarray(s.points, dtype=np.float64).tobytes() for s in strokes),
             tuple((s.role, s.layer_id, float(s.width), bool(s.closed)) for s in strokes),
-            joints if joints is None or isinstance(joints, str) else joints.tobytes(),
+            joints if joints is None or isinstance(joints, str) else ("points", len(joints)),
             tuple(names), self.vertex_budget,
         )
 
@@ -212,10 +214,14 @@ class PreviewEngine:
                 or handles.shape != self._handles.shape):
             return False
         moved = np.nonzero(np.any(handles != self._handles, axis=1))[0]
+        joints = self._user_joints(project)
+        moved_joints = np.nonzero(np.any(joints != self._joint_points, axis=1))[0]
         try:
             for h in moved:
                 rig.move_handle(int(h), handles[h])
                 self._handles[h] = handles[h]
+            for j in moved_joints:
+                self._move_joint(int(j), joints[j])
             wanted = np.array([s.rigidity for s in project.sketch.strokes], dtype=np.float64)
             if not np.array_equal(wanted, self._rigidity):
                 rig.set_rigidity(wanted)  # exact, as a rebuild with these values
@@ -227,6 +233,27 @@ class PreviewEngine:
         self.message = ""
         self.retarget(project)
         return True
+
+    @staticmethod
+    def _user_joints(project: Project) -> np.ndarray:
+        joints = project_joints(project)
+        if joints is None or isinstance(joints, str):
+            return np.zeros((0, 2))
+        return joints
+
+    def _move_joint(self, j: int, p: np.ndarray) -> None:
+        """Move a user joint on the rig, if a rebuild would tie the same two layers there."""
+        from livesketch.core.errors import DeformError
+        from livesketch.deform.locate import locate
+
+        a, b, _ = self.info["joints"][j]
+        inside = [li for li, L in enumerate(self.rig.layers)
+                  if locate(L.V, L.F, p[None])[0][0] >= 0]
+        if inside[-2:] != [a, b]:
+            raise DeformError(f"joint {j} now ties other layers: the rig must be rebuilt")
+        self.rig.move_joint(j, p)
+        self.info["joints"][j] = (a, b, p.copy())
+        self._joint_points[j] = p
 
     def _layout(self, project: Project) -> None:
         """Strokes in z-order with their drawn points (samples inserted), as the export."""
