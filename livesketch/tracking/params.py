@@ -73,7 +73,7 @@ class TrackerParams:
     coherent_motion : bool
         Measure the velocity term relative to the median motion of all points' local
         tracker chains (an addition to the paper, see
-        :meth:`livesketch.tracking.session.TrackerSession._common_motion`); False is
+        :meth:`livesketch.tracking.session.TrackerSession._chain_motion`); False is
         Eq. 1 as written.
     steady_update : float
         Chain steps whose descriptor changes by more than this (squared distance) are
@@ -107,7 +107,6 @@ class TrackerParams:
     n_paths: int = 4
     max_overlap_fraction: float = 0.25
     max_cost_ratio: float = 4.0
-    chain_weight: float = 1.0
     coherent_motion: bool = True
     steady_update: float = 0.3
     untangle_crossings: bool = True

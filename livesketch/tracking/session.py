@@ -9,6 +9,12 @@ removed) recomputes only that point's chains next to the edited frame, its node 
 (``min_k a`` over the new keyframe set) and its shortest path, then re-runs the joint
 selection of its ambiguity group: the other groups are not touched.
 
+Two additions to the paper, each switchable in :class:`TrackerParams`: the velocity term
+may also be measured relative to the points' common motion (``coherent_motion``, see
+``_chain_motion``), and after the joint selection two tracks of a group that meet and
+turn back have their tails exchanged (``untangle_crossings``, see
+:func:`livesketch.tracking.ambiguity.crossing_swaps`).
+
 Threading: ``solve`` may run in a worker thread (one at a time) while other threads edit
 points or read finished tracks; edits made during a solve mark the point for the next
 solve, and ``track``/``tracks`` return copies of the last published results.
@@ -620,7 +626,6 @@ class TrackerSession:
         q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
         node_w = squared_distances(desc.reshape(-1, DESCRIPTOR_SIZE), q).min(axis=1)
         node_w = node_w.reshape(n_frames, k).astype(np.float64)
-        node_w[:, n_app:] *= self.params.chain_weight
         node_w[~valid] = np.inf
         node_w = _appearance_gate(node_w, self.params.max_appearance, self.params.skip)
         for f, xy in keyframes.items():

@@ -11,7 +11,8 @@ problems (several points, or several penalty variants of one point).
 
 A path may also start up to m-1 frames late or end up to m-1 frames early (the point is
 hidden at the start or end of the clip), at the cost of one skip (``lambda_o``) per
-hidden frame (:func:`hidden_end_cost`), but never skips a keyframe.
+hidden frame (:func:`hidden_end_cost`), but never skips a keyframe. An optional reference
+motion (an addition to Eq. 1) lets the velocity term measure displacement relative to it.
 """
 
 from __future__ import annotations
