@@ -129,6 +129,12 @@ class SketchWorkflow(QObject):
         if self._building is not None:
             return  # _built starts the next one
         if self._stale == "rig":
+            # A dropped point, pin or joint that stays inside its mesh moves on the rig
+            # we have (a few ms, exact); only a real change of the mesh waits for a worker.
+            if self.engine.move_points(self.document.project):
+                self._stale = ""
+                self.preview_changed.emit()
+                return
             self._build_in_background()
         else:
             self.refresh()
