@@ -233,13 +233,14 @@ def main() -> int:
         fast_err = float(np.abs(other.geometry.frames[f] - flow.engine.geometry.frames[f]).max()
                          / np.abs(other.geometry.frames[f]).max()) if same_mesh else np.nan
 
-        # -- the same drop through the app: SetBinding, rebuilt in the worker thread; how
-        #    long until the new preview is painted, and the longest UI-thread stall meanwhile
+        # -- the same drop through the app: SetBinding, then the fast move on the window's
+        #    own rig (or a worker-thread rebuild when the mesh must change); how long until
+        #    the new preview is painted, and the longest UI-thread stall meanwhile
         from livesketch.core.commands import SetBinding
 
         def drop_in_app(dx: float) -> tuple[float, float]:
             b = project.bindings[0]
-            before = flow.rebuilds
+            before = flow.rebuilds + flow.moves
             ticks = [time.perf_counter()]
             timer = QTimer()
             timer.setTimerType(Qt.TimerType.PreciseTimer)
@@ -247,7 +248,7 @@ def main() -> int:
             timer.start(2)
             t = time.perf_counter()
             window.undo.push(SetBinding(b.point_id, b.x + dx, b.y, motion_id=b.motion_id))
-            while flow.rebuilds == before or flow._building is not None:
+            while flow.rebuilds + flow.moves == before or flow._building is not None:
                 app.processEvents()
                 time.sleep(0.001)
             pane.repaint()
@@ -278,9 +279,9 @@ def main() -> int:
         ("mapped point moved (fast path), ms", _median(fast), _median(point),
          "move_handle + 1 frame vs rebuild + 1 frame", False),
         ("  in the app: new preview after, ms", drop_latency, _median(point),
-         "worker-thread rebuild vs on the UI thread", False),
+         "drop in the window vs rebuild on the UI thread", False),
         ("  in the app: longest UI stall, ms", drop_stall, _median(point),
-         "worker-thread rebuild vs on the UI thread", False),
+         "drop in the window vs rebuild on the UI thread", False),
     ]
     print(f"Live preview: bundled example, {n_vertices} mesh vertices, {n_frames} frames, "
           f"Qt platform {QApplication.platformName()}, slider prepare {prepare_ms:.1f} ms")

@@ -62,6 +62,7 @@ class SketchWorkflow(QObject):
         self.engine = PreviewEngine()
         self.mapping = False
         self.rebuilds = 0  # counts rig rebuilds (the pane refits its view after one)
+        self.moves = 0  # counts handle moves done on the existing rig (no new mesh)
         self._unsubscribe = None
         self._stale = ""  # "" | "targets" | "rig"
         self._pending_adjust: dict = {}
@@ -133,6 +134,7 @@ class SketchWorkflow(QObject):
             # we have (a few ms, exact); only a real change of the mesh waits for a worker.
             if self.engine.move_points(self.document.project):
                 self._stale = ""
+                self.moves += 1
                 self.preview_changed.emit()
                 return
             self._build_in_background()
