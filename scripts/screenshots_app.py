@@ -16,8 +16,6 @@ ImageMagick's ``import``. Prints what it did and where the screenshots are.
 from __future__ import annotations
 
 import argparse
-import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -26,25 +24,10 @@ from pathlib import Path
 
 import numpy as np
 from PIL import Image
+from xvfb_session import REPO, missing_tool, run, virtual_display, wait_for_window
 
-REPO = Path(__file__).resolve().parents[1]
-SCREEN = (1440, 900)
 PANE_BACKGROUND = np.array([0x2B, 0x2B, 0x2B])
 NEW_POINTS = [(245.0, 110.0), (155.0, 135.0), (250.0, 170.0), (235.0, 140.0)]
-
-
-def run(*cmd: str, env=None, check: bool = True) -> str:
-    out = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60)
-    if check and out.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed: {out.stderr.strip()}")
-    return out.stdout
-
-
-def free_display() -> int:
-    for n in range(90, 140):
-        if not Path(f"/tmp/.X11-unix/X{n}").exists() and not Path(f"/tmp/.X{n}-lock").exists():
-            return n
-    raise RuntimeError("no free X display number between :90 and :139")
 
 
 class Session:
@@ -126,119 +109,95 @@ def main() -> int:
     parser.add_argument("--out", default=str(Path(tempfile.gettempdir()) /
                                              "livesketch-screenshots"))
     args = parser.parse_args()
-    for tool in ("Xvfb", "xdotool", "import"):
-        if shutil.which(tool) is None:
-            print(f"screenshots_app: {tool} is not installed", file=sys.stderr)
-            return 2
+    tool = missing_tool()
+    if tool is not None:
+        print(f"screenshots_app: {tool} is not installed", file=sys.stderr)
+        return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    home = Path(tempfile.mkdtemp(prefix="livesketch-xvfb-"))
-    display = free_display()
-    xvfb = subprocess.Popen(["Xvfb", f":{display}", "-screen", "0",
-                             f"{SCREEN[0]}x{SCREEN[1]}x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    env = {k: v for k, v in os.environ.items() if k != "QT_QPA_PLATFORM"}
-    env.update(DISPLAY=f":{display}", HOME=str(home), XDG_CONFIG_HOME=str(home / "config"),
-               XDG_DATA_HOME=str(home / "data"), PYTHONPATH=str(REPO))
-    app = None
-    try:
-        for _ in range(100):
-            if Path(f"/tmp/.X11-unix/X{display}").exists():
-                break
-            time.sleep(0.05)
+    with virtual_display(90, 139) as (env, home):
         # The user's own command: ``livesketch --example``.
         app = subprocess.Popen([sys.executable, "-m", "livesketch", "--example"],
                                env=env, cwd=str(home))
-        s = Session(env, out)
-        for _ in range(300):
-            if app.poll() is not None:
-                print(f"the app exited early (status {app.returncode}); on Linux Qt's xcb "
-                      "plugin needs libxcb-cursor0", file=sys.stderr)
-                return 1
-            found = run("xdotool", "search", "--onlyvisible", "--name", "Live Sketch",
-                        env=env, check=False).split()
-            if found:
-                s.window = found[0]
-                break
-            time.sleep(0.1)
-        else:
-            raise RuntimeError("the app window did not appear")
-        s.xdo("windowmove", s.window, "0", "0")
-        s.xdo("windowsize", s.window, str(SCREEN[0]), str(SCREEN[1]))
-        time.sleep(2.5)  # the example's video opens and the first frame paints
-        s.shot("1-example-opened.png")
-
-        rect = s.video_rect()
-        print(f"video on screen at ({rect[0]:.0f}, {rect[1]:.0f}), zoom {rect[2]:.2f}")
-        for x, y in NEW_POINTS:
-            s.click(*s.to_screen(rect, x, y))
-        print("added four points with clicks")
-        s.key("ctrl+t")
-        print("Track All (Ctrl+T) ...")
-        time.sleep(20)  # the tracker works in its own process; the UI stays live
-        for _ in range(40):
-            s.xdo("key", "Right")
-        time.sleep(0.8)
-        s.shot("2-tracked-later-frame.png")
-
-        # Drag point 9 (the first one added; its colour is the 9th of the palette).
-        x0, y0, zoom = rect
-        region = (int(x0), int(y0), int(x0 + 480 * zoom), int(y0 + 320 * zoom))
-        found = s.find_color((0xFA, 0xBE, 0xD4), region)
-        if found is None:
-            print("point 9 not found on screen: dragging where it was clicked")
-            found = s.to_screen(rect, *NEW_POINTS[0])
-        sx, sy = found
-        s.xdo("mousemove", str(sx), str(sy))
-        s.xdo("mousedown", "1")
-        for i in range(1, 11):
-            s.xdo("mousemove", str(sx + 2 * i), str(sy - i))
-            time.sleep(0.05)
-        time.sleep(2.0)  # hold: the live preview of the new trail arrives meanwhile
-        s.shot("3-dragging-a-point.png")
-        s.xdo("mouseup", "1")
-        time.sleep(2.0)
-        print("dragged point 9 on frame 41; undo, redo")
-        s.key("ctrl+z", "ctrl+shift+z")
-        saved = home / "fish-session.livesketch"
-        s.key("ctrl+s")
-        time.sleep(1.5)
-        s.xdo("type", "--delay", "20", str(saved))
-        s.key("Return")
-        for _ in range(50):
-            if saved.exists():
-                break
-            time.sleep(0.2)
-        print(f"saved through the Save As dialog: {saved.exists()} ({saved})")
-        time.sleep(0.5)
-        # Without a window manager the closed dialog leaves the X focus nowhere.
-        s.xdo("windowfocus", s.window)
-        time.sleep(0.3)
-        s.key("ctrl+q")
         try:
-            code = app.wait(15)
-        except subprocess.TimeoutExpired:
-            code = None
-        print(f"app exit status after Ctrl+Q: {code}")
-        if code is None:
-            s.shot("x-still-open-after-quit.png")
-        if not saved.exists():
-            return 1
-        sys.path.insert(0, str(REPO))
-        from livesketch.core.project_file import load_project
+            return _session(app, env, home, out)
+        finally:
+            if app.poll() is None:
+                app.kill()
 
-        points = load_project(saved).motions[0].points
-        dragged = next(p for p in points if p.id == 8)
-        print(f"saved project: {len(points)} points, {sum(p.track is not None for p in points)}"
-              f" tracked; point 9 keyframes on frames {sorted(dragged.keyframes)}")
-        ok = len(points) == 12 and sorted(dragged.keyframes) == [0, 40]
-        return 0 if ok and code == 0 else 1
-    finally:
-        if app is not None and app.poll() is None:
-            app.kill()
-        xvfb.terminate()
-        xvfb.wait(10)
-        shutil.rmtree(home, ignore_errors=True)
+
+def _session(app: subprocess.Popen, env: dict, home: Path, out: Path) -> int:
+    """The scripted session, with screenshots at three moments; 0 when it all held."""
+    s = Session(env, out)
+    s.window = wait_for_window(app, env)
+    time.sleep(2.5)  # the example's video opens and the first frame paints
+    s.shot("1-example-opened.png")
+
+    rect = s.video_rect()
+    print(f"video on screen at ({rect[0]:.0f}, {rect[1]:.0f}), zoom {rect[2]:.2f}")
+    for x, y in NEW_POINTS:
+        s.click(*s.to_screen(rect, x, y))
+    print("added four points with clicks")
+    s.key("ctrl+t")
+    print("Track All (Ctrl+T) ...")
+    time.sleep(20)  # the tracker works in its own process; the UI stays live
+    for _ in range(40):
+        s.xdo("key", "Right")
+    time.sleep(0.8)
+    s.shot("2-tracked-later-frame.png")
+
+    # Drag point 9 (the first one added; its colour is the 9th of the palette).
+    x0, y0, zoom = rect
+    region = (int(x0), int(y0), int(x0 + 480 * zoom), int(y0 + 320 * zoom))
+    found = s.find_color((0xFA, 0xBE, 0xD4), region)
+    if found is None:
+        print("point 9 not found on screen: dragging where it was clicked")
+        found = s.to_screen(rect, *NEW_POINTS[0])
+    sx, sy = found
+    s.xdo("mousemove", str(sx), str(sy))
+    s.xdo("mousedown", "1")
+    for i in range(1, 11):
+        s.xdo("mousemove", str(sx + 2 * i), str(sy - i))
+        time.sleep(0.05)
+    time.sleep(2.0)  # hold: the live preview of the new trail arrives meanwhile
+    s.shot("3-dragging-a-point.png")
+    s.xdo("mouseup", "1")
+    time.sleep(2.0)
+    print("dragged point 9 on frame 41; undo, redo")
+    s.key("ctrl+z", "ctrl+shift+z")
+    saved = home / "fish-session.livesketch"
+    s.key("ctrl+s")
+    time.sleep(1.5)
+    s.xdo("type", "--delay", "20", str(saved))
+    s.key("Return")
+    for _ in range(50):
+        if saved.exists():
+            break
+        time.sleep(0.2)
+    print(f"saved through the Save As dialog: {saved.exists()} ({saved})")
+    time.sleep(0.5)
+    # Without a window manager the closed dialog leaves the X focus nowhere.
+    s.xdo("windowfocus", s.window)
+    time.sleep(0.3)
+    s.key("ctrl+q")
+    try:
+        code = app.wait(15)
+    except subprocess.TimeoutExpired:
+        code = None
+    print(f"app exit status after Ctrl+Q: {code}")
+    if code is None:
+        s.shot("x-still-open-after-quit.png")
+    if not saved.exists():
+        return 1
+    sys.path.insert(0, str(REPO))
+    from livesketch.core.project_file import load_project
+
+    points = load_project(saved).motions[0].points
+    dragged = next(p for p in points if p.id == 8)
+    print(f"saved project: {len(points)} points, {sum(p.track is not None for p in points)}"
+          f" tracked; point 9 keyframes on frames {sorted(dragged.keyframes)}")
+    ok = len(points) == 12 and sorted(dragged.keyframes) == [0, 40]
+    return 0 if ok and code == 0 else 1
 
 
 if __name__ == "__main__":

@@ -26,16 +26,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+from xvfb_session import REPO, missing_tool, run, virtual_display, wait_for_window
+
 SHARED = Path(os.environ.get("LIVESKETCH_SHARED_DATA", REPO.parent / "shared" / "data"))
-SCREEN = (1440, 900)
 
 
 # ---------------------------------------------------------------------- inside the app
@@ -137,20 +136,6 @@ def inner(state_path: str) -> int:
 
 
 # ---------------------------------------------------------------------- outside: X input
-def run(*cmd: str, env=None, check: bool = True) -> str:
-    out = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60)
-    if check and out.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed: {out.stderr.strip()}")
-    return out.stdout
-
-
-def free_display() -> int:
-    for n in range(140, 190):
-        if not Path(f"/tmp/.X11-unix/X{n}").exists() and not Path(f"/tmp/.X{n}-lock").exists():
-            return n
-    raise RuntimeError("no free X display number between :140 and :189")
-
-
 class Session:
     def __init__(self, env: dict, out: Path, state: Path) -> None:
         self.env, self.out, self.state_path = env, out, state
@@ -308,54 +293,26 @@ def main() -> int:
     args = parser.parse_args()
     if args.inner:
         return inner(args.inner)
-    for tool in ("Xvfb", "xdotool", "import"):
-        if shutil.which(tool) is None:
-            print(f"screenshots_sketch: {tool} is not installed", file=sys.stderr)
-            return 2
+    tool = missing_tool()
+    if tool is not None:
+        print(f"screenshots_sketch: {tool} is not installed", file=sys.stderr)
+        return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    home = Path(tempfile.mkdtemp(prefix="livesketch-xvfb-"))
-    display = free_display()
-    xvfb = subprocess.Popen(["Xvfb", f":{display}", "-screen", "0",
-                             f"{SCREEN[0]}x{SCREEN[1]}x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    env = {k: v for k, v in os.environ.items() if k != "QT_QPA_PLATFORM"}
-    env.update(DISPLAY=f":{display}", HOME=str(home), XDG_CONFIG_HOME=str(home / "config"),
-               XDG_DATA_HOME=str(home / "data"), PYTHONPATH=str(REPO))
-    state = home / "state.json"
-    app = None
-    try:
-        for _ in range(100):
-            if Path(f"/tmp/.X11-unix/X{display}").exists():
-                break
-            time.sleep(0.05)
+    with virtual_display(140, 189) as (env, home):
+        state = home / "state.json"
         app = subprocess.Popen([sys.executable, __file__, "--inner", str(state)], env=env,
                                cwd=str(home))
-        s = Session(env, out, state)
-        found = ""
-        for _ in range(300):
-            if app.poll() is not None:
-                print(f"the app exited early (status {app.returncode})", file=sys.stderr)
-                return 1
-            found = run("xdotool", "search", "--onlyvisible", "--name", "Live Sketch",
-                        env=env, check=False).split()
-            if found:
-                break
-            time.sleep(0.1)
-        else:
-            raise RuntimeError("the app window did not appear")
-        s.xdo("windowmove", found[0], 0, 0)
-        s.xdo("windowsize", found[0], SCREEN[0], SCREEN[1])
-        time.sleep(2.5)
-        problems = session(s, home)
-        print("session finished" + (f" with {len(problems)} problem(s)" if problems else ""))
-        return 1 if problems else 0
-    finally:
-        if app is not None and app.poll() is None:
-            app.kill()
-        xvfb.terminate()
-        xvfb.wait(10)
-        shutil.rmtree(home, ignore_errors=True)
+        try:
+            s = Session(env, out, state)
+            wait_for_window(app, env)
+            time.sleep(2.5)
+            problems = session(s, home)
+            print("session finished" + (f" with {len(problems)} problem(s)" if problems else ""))
+            return 1 if problems else 0
+        finally:
+            if app.poll() is None:
+                app.kill()
 
 
 if __name__ == "__main__":
