@@ -36,13 +36,11 @@ def test_grid_equals_single_descriptors():
 
 
 def test_descriptors_on_several_frames_match_one_frame_calls():
-    from livesketch.tracking.descriptors import descriptors_on_frames
-
     gray = cv2.cvtColor(data.astronaut(), cv2.COLOR_RGB2GRAY)[:120, :160]
     b0 = blurred_frame(gray)
     b1 = blurred_frame(np.ascontiguousarray(gray[:, ::-1]))
     pts = np.array([[40.25, 50.5], [100.0, 30.0], [0.0, 119.0]])
-    both = descriptors_on_frames([b0, b1, b0], gray.shape, pts)
+    both = descriptors_at([b0, b1, b0], gray.shape, pts)
     np.testing.assert_allclose(both[0], descriptors_at(b0, gray.shape, pts[:1])[0], atol=1e-6)
     np.testing.assert_allclose(both[1], descriptors_at(b1, gray.shape, pts[1:2])[0], atol=1e-6)
     np.testing.assert_allclose(both[2], descriptors_at(b0, gray.shape, pts[2:])[0], atol=1e-6)

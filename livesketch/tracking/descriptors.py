@@ -192,8 +192,7 @@ def descriptor_grid(blurred, shape: tuple[int, int], centers: np.ndarray,
     return _normalise(raw).astype(np.float32)
 
 
-def descriptors_at(blurred: np.ndarray, shape: tuple[int, int],
-                   positions: np.ndarray) -> np.ndarray:
+def descriptors_at(blurred, shape: tuple[int, int], positions: np.ndarray) -> np.ndarray:
     """Descriptors at (sub-pixel) positions.
 
     At whole-pixel positions this is exactly OpenCV's descriptor. OpenCV would round a
@@ -203,36 +202,12 @@ def descriptors_at(blurred: np.ndarray, shape: tuple[int, int],
 
     Parameters
     ----------
-    blurred : ndarray, shape (H + 2*PAD, W + 2*PAD), float32
+    blurred : ndarray, shape (H + 2*PAD, W + 2*PAD), float32, or list of them
+        From :func:`blurred_frame`; a list of N frames puts each position on its own frame.
     shape : (int, int)
         ``(H, W)``.
     positions : ndarray, shape (N, 2)
         ``(x, y)``; clamped into the frame.
-
-    Returns
-    -------
-    desc : ndarray, shape (N, 128), float32
-    """
-    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
-    if len(positions) == 0:
-        return np.zeros((0, DESCRIPTOR_SIZE), np.float32)
-    height, width = shape
-    clamped = np.column_stack([np.clip(np.nan_to_num(positions[:, 0]), 0, width - 1),
-                               np.clip(np.nan_to_num(positions[:, 1]), 0, height - 1)])
-    return descriptor_grid(blurred, shape, clamped, 0)[:, 0, 0]
-
-
-def descriptors_on_frames(blurred: list, shape: tuple[int, int],
-                          positions: np.ndarray) -> np.ndarray:
-    """:func:`descriptors_at` for positions on different frames, in one vectorised pass.
-
-    Parameters
-    ----------
-    blurred : list of ndarray
-        One padded blurred frame per position.
-    shape : (int, int)
-        ``(H, W)``.
-    positions : ndarray, shape (N, 2)
 
     Returns
     -------

@@ -40,7 +40,6 @@ from livesketch.tracking.blas_threads import single_blas_thread
 from livesketch.tracking.descriptors import (
     DESCRIPTOR_SIZE,
     descriptors_at,
-    descriptors_on_frames,
     squared_distances,
 )
 from livesketch.tracking.frame_cache import FrameCache
@@ -600,7 +599,7 @@ class TrackerSession:
         if not frames:
             return None
         pos = np.asarray(pos)
-        desc = descriptors_on_frames(blurred, (self.height, self.width), pos)
+        desc = descriptors_at(blurred, (self.height, self.width), pos)
         return _Chain((*base, end), np.asarray(frames), pos, desc)
 
     # --------------------------------------------------------------- the graph
@@ -718,9 +717,8 @@ class TrackerSession:
         pt = self._points[pid]
         frames = np.flatnonzero(track.visible)
         desc = np.zeros((self.n_frames, DESCRIPTOR_SIZE), np.float32)
-        desc[frames] = descriptors_on_frames([self.cache.get(int(f)).blurred for f in frames],
-                                             (self.height, self.width),
-                                             track.positions[frames])
+        desc[frames] = descriptors_at([self.cache.get(int(f)).blurred for f in frames],
+                                      (self.height, self.width), track.positions[frames])
         q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
         node_w = np.zeros(self.n_frames)
         node_w[frames] = squared_distances(desc[frames], q).min(axis=1)
