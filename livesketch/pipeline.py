@@ -229,8 +229,8 @@ def transfer_motion(
         outline = drawn_contour(video_outline, width, height)
     else:
         outline = video_object_contour(frame_rgb, pts, neighbour_frame=neighbour)
+    strokes = driven_strokes(project, motion.id)
     if sketch_outline is None:
-        strokes = driven_strokes(project, motion.id)
         if not strokes:
             raise TransferError(
                 f"no strokes of the drawing are driven by motion {motion.id}: nothing to "
@@ -241,7 +241,6 @@ def transfer_motion(
             (project.sketch.width, project.sketch.height), [s.closed for s in strokes],
         )
     mapping = transfer_points(outline.contour, sketch_outline, pts)
-    strokes = driven_strokes(project, motion.id)
     placed, moved = keep_on_drawing(mapping.sketch_points, [s.points for s in strokes],
                                     [s.width for s in strokes], [s.closed for s in strokes])
     for k, p in enumerate(motion.points):
@@ -265,13 +264,14 @@ def motion_targets(project: Project, transfer: MotionTransfer) -> np.ndarray:
     # Displacements follow the outline similarity; with hand-placed points the points
     # themselves are the better evidence of how the drawing relates to the video.
     linear = transfer.mapping.similarity.linear
+    tracks = motion_tracks(motion)
     if any((b := project.binding(motion.id, pid)) is not None and b.user_set
            for pid in transfer.point_ids) and len(transfer.point_ids) >= 3:
-        ref = motion_tracks(motion)[project.reference_frame]
+        ref = tracks[project.reference_frame]
         if np.ptp(ref, axis=0).max() > 0:
             linear = fit_similarity(ref, transfer.sketch_points).linear
     return retarget(
-        motion_tracks(motion), int(project.reference_frame), transfer.sketch_points, linear,
+        tracks, int(project.reference_frame), transfer.sketch_points, linear,
         scale=adj.scale, rotation=adj.rotation, offset=tuple(adj.offset), start=adj.start,
         end=adj.end, speed=adj.speed, loop=adj.loop, loop_blend=adj.loop_blend,
         smoothing=adj.smoothing,
@@ -287,6 +287,23 @@ def _common_length(parts: list[np.ndarray], loops: list[bool]) -> list[np.ndarra
     return out
 
 
+def project_targets(project: Project, transfers: list[MotionTransfer]) -> np.ndarray:
+    """All motions' per-frame sketch targets side by side, (T, H, 2), brought to one
+    length (a shorter motion holds its last frame, or repeats when it loops)."""
+    parts = [motion_targets(project, t) for t in transfers]
+    loops = [project.adjustment(t.motion_id).loop for t in transfers]
+    return np.concatenate(_common_length(parts, loops), axis=1)
+
+
+def project_joints(project: Project) -> str | np.ndarray | None:
+    """The joints argument of the rig: "auto", the user's joints (J, 2), or None."""
+    if project.auto_joints and not project.joints:
+        return "auto"
+    if project.joints:
+        return np.array([[j.x, j.y] for j in project.joints], dtype=np.float64)
+    return None
+
+
 def deform_project(
     project: Project,
     transfers: list[MotionTransfer],
@@ -299,28 +316,20 @@ def deform_project(
     sketch = project.sketch
     if not sketch.strokes:
         raise TransferError("the drawing has no strokes to animate")
-    targets = [motion_targets(project, t) for t in transfers]
-    loops = [project.adjustment(t.motion_id).loop for t in transfers]
-    targets = _common_length(targets, loops)
+    targets = project_targets(project, transfers)
     rest = np.vstack([t.sketch_points for t in transfers])
     names = [f"{project.motion(t.motion_id).point(pid).label}" for t in transfers
              for pid in t.point_ids]
     pins = np.array([[p.x, p.y] for p in project.pins], dtype=np.float64).reshape(-1, 2)
-    if project.auto_joints and not project.joints:
-        joints = "auto"
-    elif project.joints:
-        joints = np.array([[j.x, j.y] for j in project.joints], dtype=np.float64)
-    else:
-        joints = None
     first = project.motion(transfers[0].motion_id)
     fps = first.video.fps or 24.0
     return deform_animation(
-        [s.points for s in sketch.strokes], rest, np.concatenate(targets, axis=1),
+        [s.points for s in sketch.strokes], rest, targets,
         roles=[s.role for s in sketch.strokes], rigidity=[s.rigidity for s in sketch.strokes],
         layers=[s.layer_id for s in sketch.strokes],
         layer_z={layer.id: layer.z for layer in sketch.layers},
         widths=[s.width for s in sketch.strokes], colors=[s.color for s in sketch.strokes],
-        closed=[s.closed for s in sketch.strokes], pins=pins, joints=joints,
+        closed=[s.closed for s in sketch.strokes], pins=pins, joints=project_joints(project),
         handle_names=names, fps=fps, width=sketch.width, height=sketch.height,
         progress=progress, cancelled=cancel,
     )

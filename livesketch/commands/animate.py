@@ -80,7 +80,7 @@ def apply_motion_file(project, motion_path: str) -> None:
     TransferError
         The motion was tracked on a video of another size or length, or lacks a point.
     """
-    from livesketch.core.model import ControlPoint, Keyframe, Track
+    from livesketch.core.model import Track
     from livesketch.io.motion_file import read_motion
 
     motion_file = read_motion(motion_path)
@@ -98,13 +98,7 @@ def apply_motion_file(project, motion_path: str) -> None:
             f"{Path(ref.path).name} has {ref.frames}: it belongs to another video"
         )
     by_id = {t.id: t for t in motion_file.points}
-    motion = project.motions[0]
-    if not motion.points:
-        motion.points = [
-            ControlPoint(t.id, name=t.name or "",
-                         keyframes={f: Keyframe(f, x, y) for f, (x, y) in t.keyframes.items()})
-            for t in motion_file.points
-        ]
+    motion = project.motions[0]  # --points is required: its points are here already
     for p in motion.points:
         if p.id not in by_id:
             raise TransferError(
