@@ -144,3 +144,18 @@ def test_a_failed_save_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatc
 def test_save_into_a_missing_folder_is_an_error_not_a_crash(tmp_path):
     with pytest.raises(ProjectError, match="could not save"):
         save_project(make_project(), tmp_path / "no" / "such" / "p.livesketch")
+
+
+def test_points_and_layers_without_a_colour_get_their_palette_colours(tmp_path):
+    from livesketch.core.model import LAYER_COLORS, POINT_COLORS
+
+    data = _saved_dict(tmp_path)
+    for p in data["motions"][0]["points"]:
+        del p["color"]
+    for la in data["sketch"]["layers"]:
+        del la["color"]
+    path = tmp_path / "plain.livesketch"
+    path.write_text(json.dumps(data))
+    project = load_project(path)
+    assert [p.color for p in project.motions[0].points] == list(POINT_COLORS[:2])
+    assert [la.color for la in project.sketch.layers] == list(LAYER_COLORS[:2])

@@ -224,7 +224,10 @@ class _Reader:
 
 
 def _color(r: _Reader) -> str:
+    """A ``#rrggbb`` / ``#rrggbbaa`` colour; "" (absent) lets the model pick its palette's."""
     c = r.str()
+    if c == "":
+        return c
     if not (c.startswith("#") and len(c) in (7, 9)):
         raise r.fail(f"expected a colour like #rrggbb, got {c!r}")
     try:
@@ -260,7 +263,7 @@ def _read_point(r: _Reader, n_frames: int) -> ControlPoint:
         if n_frames and len(positions) != n_frames:
             raise r["track"].fail(f"expected {n_frames} positions, one per video frame")
         track = Track(positions, np.array(visible, dtype=bool), r.get("cost", 0.0).float())
-    return ControlPoint(pid, name=r.get("name", "").str(), color=_color(r.get("color", "#e6194b")),
+    return ControlPoint(pid, name=r.get("name", "").str(), color=_color(r.get("color", "")),
                         keyframes=keyframes, track=track)
 
 
@@ -307,7 +310,7 @@ def project_from_dict(data: Any, project_path: Path | None = None) -> Project:
     sr = root["sketch"]
     layers_r = sr.get("layers", [{"id": 0}])
     layers = [Layer(lr["id"].int(0), name=lr.get("name", "").str(),
-                    color=_color(lr.get("color", "#1f77b4")), z=lr.get("z", 0).int(),
+                    color=_color(lr.get("color", "")), z=lr.get("z", 0).int(),
                     motion_id=lr.get("motion_id", 0).int(0)) for lr in layers_r.items()]
     if not layers:
         raise layers_r.fail("a drawing needs at least one layer")
