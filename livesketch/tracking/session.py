@@ -635,12 +635,11 @@ class TrackerSession:
             node_w[f, 0] = 0.0
         return pos, desc, node_w, kf
 
-    def _dp_args(self, pid: int | None = None) -> dict:
-        """Weights of Eq. 1 for the solvers, with the point's references (R, T, 2)."""
+    def _dp_args(self) -> dict:
+        """Weights of Eq. 1 for the solvers, with the common-motion reference (1, T, 2)
+        (the same for every point; the solvers broadcast it over a batch)."""
         p = self.params
-        ref = None
-        if p.coherent_motion and pid is not None:
-            ref = self._reference[None]
+        ref = self._reference[None] if p.coherent_motion else None
         return dict(lambda_d=p.lambda_d, lambda_u=p.lambda_u, lambda_o=p.lambda_o,
                     skip=p.skip, motion_scale=self.motion_scale, reference=ref)
 
@@ -653,14 +652,10 @@ class TrackerSession:
         if need:
             kmax = max(graphs[pid][2].shape[1] for pid in need)
             stacked = [_pad_graph(graphs[pid], kmax) for pid in need]
-            refs = None
-            if p.coherent_motion:
-                refs = np.stack([self._dp_args(pid)["reference"] for pid in need])
             res = shortest_paths(np.stack([s[0] for s in stacked]),
                                  np.stack([s[1] for s in stacked]),
                                  np.stack([s[2] for s in stacked]),
-                                 np.stack([s[3] for s in stacked]),
-                                 **{**self._dp_args(), "reference": refs})
+                                 np.stack([s[3] for s in stacked]), **self._dp_args())
             for b, pid in enumerate(need):
                 pt = self._points[pid]
                 pt.best = TrackResult(res.positions[b], res.visible[b], float(res.cost[b]))
@@ -682,7 +677,7 @@ class TrackerSession:
                 n_paths=p.n_paths,
                 max_overlap=p.max_overlap_fraction * (self.n_frames - start),
                 max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
-                start=start, **self._dp_args(pid)))
+                start=start, **self._dp_args()))
         unit = max(p.lambda_o, 1e-9) * self.n_frames / p.skip
         choice = joint_selection(options, self.n_frames, p.beta, p.overlap_radius, unit)
         out = {}
@@ -723,7 +718,7 @@ class TrackerSession:
         node_w = np.zeros(self.n_frames)
         node_w[frames] = squared_distances(desc[frames], q).min(axis=1)
         return path_energy(track.positions, track.visible, desc, node_w,
-                           **self._dp_args(pid))
+                           **self._dp_args())
 
 
 def _exchange(head: TrackResult, tail: TrackResult, frame: int) -> TrackResult:
