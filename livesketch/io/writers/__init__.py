@@ -25,7 +25,14 @@ from pathlib import Path
 
 from livesketch.core.animation import AnimationGeometry
 from livesketch.core.errors import ExportError
-from livesketch.io.writers.common import Cancel, Progress, check_cancel, check_geometry
+from livesketch.io.writers.common import (
+    Cancel,
+    Progress,
+    check_cancel,
+    check_geometry,
+    output_errors,
+    report,
+)
 from livesketch.io.writers.options import ExportOptions, FramePlan, plan_frames, validate_options
 from livesketch.io.writers.png_frames import is_frames_target
 
@@ -112,14 +119,11 @@ def _write_npz(geometry, path, options, progress=None, cancel=None) -> Path:
             "cannot write .npz: the geometry file module (livesketch.io.geometry_npz) is "
             "not part of this installation"
         ) from None
-    from livesketch.io.writers import common
-
     check_cancel(cancel)
     selected = _select(geometry, plan_frames(geometry, options))
-    with common.output_errors(path):
+    with output_errors(path):
         save_npz(selected, path)
-    if progress is not None:
-        progress(1, 1)
+    report(progress, 1, 1)
     return Path(path)
 
 

@@ -13,6 +13,7 @@ from typing import BinaryIO
 import numpy as np
 
 from livesketch.core.animation import AnimationGeometry
+from livesketch.core.atomic import atomic_path
 from livesketch.core.errors import Cancelled, ExportError
 
 Progress = Callable[[float, float], None] | None
@@ -105,3 +106,41 @@ def output_errors(path: str | os.PathLike[str]) -> Iterator[None]:
         else:
             why = describe_os_error(exc)
         raise ExportError(f"cannot write {path}: {why}; nothing was written") from exc
+
+
+def write_output(
+    path: str | os.PathLike[str],
+    write: Callable[[BinaryIO], None],
+    *,
+    total: int,
+    progress: Progress = None,
+    cancel: Cancel = None,
+) -> Path:
+    """Write one output file atomically, then report the export complete.
+
+    The single-file writers (SVG, Lottie, GIF) build their content first and hand it
+    over here: a last cancel check, the temporary name renamed only on success, OS
+    errors turned into words, and the final progress step ``total`` of ``total``.
+
+    Parameters
+    ----------
+    path : path-like
+        Destination.
+    write : callable(file)
+        Writes the content to the open binary (temporary) file.
+    total : int
+        Progress steps of the whole export; the last one is reported here.
+    progress, cancel : optional
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    dest = Path(path)
+    with output_errors(dest), atomic_path(dest) as tmp:
+        check_cancel(cancel)
+        with output_file(tmp) as fh:
+            write(fh)
+    report(progress, total, total)
+    return dest

@@ -13,9 +13,8 @@ import numpy as np
 from PIL import Image
 
 from livesketch.core.animation import AnimationGeometry
-from livesketch.core.atomic import atomic_path
 from livesketch.io.writers import common
-from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
+from livesketch.io.writers.common import Cancel, Progress
 from livesketch.io.writers.options import ExportOptions, FramePlan, plan_frames
 from livesketch.io.writers.raster import iter_rgba_frames
 from livesketch.render.colors import parse_color
@@ -183,10 +182,7 @@ def write_gif(
         # Disposal 2 clears each frame to transparent, so strokes never smear.
         save_args.update(transparency=TRANSPARENT_INDEX, disposal=2)
 
-    dest = Path(path)
-    with common.output_errors(dest), atomic_path(dest) as tmp:
-        check_cancel(cancel)
-        with common.output_file(tmp) as fh:
-            images[0].save(fh, **save_args)
-    report(progress, total, total)
-    return dest
+    return common.write_output(
+        path, lambda fh: images[0].save(fh, **save_args),
+        total=total, progress=progress, cancel=cancel,
+    )

@@ -14,11 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from livesketch.core.animation import AnimationGeometry
-from livesketch.core.atomic import atomic_path
 from livesketch.io.writers import common
 from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
 from livesketch.io.writers.numbers import format_grid_values, grid_integers
-from livesketch.io.writers.options import ExportOptions, plan_frames
+from livesketch.io.writers.options import ExportOptions, output_scale, plan_frames
 from livesketch.render.colors import parse_color
 
 LOTTIE_VERSION = "5.7.4"
@@ -86,9 +85,7 @@ def write_lottie(
     """
     plan = plan_frames(geometry, options)
     W, H = float(geometry.width), float(geometry.height)
-    scale = options.scale if options.scale is not None else 1.0
-    if options.width is not None:
-        scale = options.width / W
+    scale = output_scale(geometry, options)
     out_w, out_h = max(1, int(round(W * scale))), max(1, int(round(H * scale)))
     step = float(options.precision) * scale
     offsets = np.asarray(geometry.stroke_offsets, dtype=np.int64)
@@ -135,10 +132,7 @@ def write_lottie(
     check_cancel(cancel)
     text = re.sub(r'"@@KEYS(\d+)@@"', path_property, json.dumps(doc, separators=(",", ":")))
 
-    dest = Path(path)
-    with common.output_errors(dest), atomic_path(dest) as tmp:
-        check_cancel(cancel)
-        with common.output_file(tmp) as fh:
-            fh.write(text.encode("utf-8"))
-    report(progress, total, total)
-    return dest
+    return common.write_output(
+        path, lambda fh: fh.write(text.encode("utf-8")),
+        total=total, progress=progress, cancel=cancel,
+    )

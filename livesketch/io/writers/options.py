@@ -104,6 +104,17 @@ def validate_options(options: ExportOptions) -> None:
         raise ExportError(f"background: {exc}") from None
 
 
+def output_scale(geometry: AnimationGeometry, options: ExportOptions) -> float:
+    """Output units per sketch unit: ``options.width`` over the canvas width, else ``scale``.
+
+    The vector writers size their document with it (the raster writers go through
+    :func:`livesketch.render.render_size`, which rounds to whole pixels).
+    """
+    if options.width is not None:
+        return options.width / float(geometry.width)
+    return 1.0 if options.scale is None else float(options.scale)
+
+
 def plan_frames(geometry: AnimationGeometry, options: ExportOptions) -> FramePlan:
     """Turn the frame range, fps override and speed into output frames.
 

@@ -14,11 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from livesketch.core.animation import AnimationGeometry
-from livesketch.core.atomic import atomic_path
 from livesketch.io.writers import common
 from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
 from livesketch.io.writers.numbers import format_number, grid_integers, join_signed
-from livesketch.io.writers.options import ExportOptions, plan_frames
+from livesketch.io.writers.options import ExportOptions, output_scale, plan_frames
 from livesketch.render.colors import parse_color
 
 
@@ -139,9 +138,7 @@ def write_svg(
         report(progress, k + 1, total)
 
     W, H = float(geometry.width), float(geometry.height)
-    scale = options.scale if options.scale is not None else 1.0
-    if options.width is not None:
-        scale = options.width / W
+    scale = output_scale(geometry, options)
     w_txt, h_txt = format_number(W), format_number(H)
     vb = f"0 0 {w_txt} {h_txt}"
     width_txt, height_txt = format_number(W * scale, 3), format_number(H * scale, 3)
@@ -184,10 +181,7 @@ def write_svg(
     parts.append("</g>\n</svg>\n")
     data = "".join(parts).encode("utf-8")
 
-    dest = Path(path)
-    with common.output_errors(dest), atomic_path(dest) as tmp:
-        check_cancel(cancel)
-        with common.output_file(tmp) as fh:
-            fh.write(data)
-    report(progress, total, total)
-    return dest
+    return common.write_output(
+        path, lambda fh: fh.write(data),
+        total=total, progress=progress, cancel=cancel,
+    )
