@@ -526,17 +526,18 @@ class ArapSystem:
             raise DeformError(f"targets are not finite numbers for points {', '.join(bad)}")
         return D
 
-    def _few(self, D) -> np.ndarray | None:
+    def _targets(self, D) -> tuple[np.ndarray, np.ndarray | None]:
+        """Checked targets ``(c, 2)``, and the result itself when 0 or 1 constraints fix it."""
+        D = self._check(D)
         if self.c == 0:
-            return self.X.copy()
+            return D, self.X.copy()
         if self.c == 1:
-            return self.X + (D[0] - self.C @ self.X)[0]
-        return None
+            return D, self.X + (D[0] - self.C @ self.X)[0]
+        return D, None
 
     def step1(self, D) -> np.ndarray:
         """Scale-free similarity solve: ``U1 (N, 2)`` for targets ``D (c, 2)``."""
-        D = self._check(D)
-        few = self._few(D)
+        D, few = self._targets(D)
         if few is not None:
             return few
         u = self._M1 @ np.concatenate([D[:, 0], D[:, 1]])
@@ -544,18 +545,12 @@ class ArapSystem:
 
     def solve(self, D) -> np.ndarray:
         """Both steps: the deformed positions ``U (N, 2)`` for targets ``D (c, 2)``."""
-        D = self._check(D)
-        few = self._few(D)
+        D, few = self._targets(D)
         if few is not None:
             return few
         cs = self._G1 @ np.concatenate([D[:, 0], D[:, 1]])
         m = cs.size // 2
-        r = np.hypot(cs[:m], cs[m:])
-        flat = r < 1e-300  # a triangle collapsed to a point in step 1 keeps its rest turn
-        r[flat] = 1.0
-        cs[:m] /= r
-        cs[m:] /= r
-        cs[:m][flat], cs[m:][flat] = 1.0, 0.0
+        cs = np.concatenate(_unit_rotations(cs[:m], cs[m:]))
         b = (self._RHS @ cs).reshape(2, self.N).T + self._Ct @ D
         y = self._solve2(b)
         lam = self._S2inv @ (self.C @ y - D)
@@ -568,13 +563,8 @@ class ArapSystem:
         qy = qy - qy.mean(axis=1, keepdims=True)
         px, py = self._rest_centred_xy
         # best rotation of the centred rest triangle onto the centred result (2-D Procrustes)
-        c = (px * qx + py * qy).sum(axis=1)
-        s = (px * qy - py * qx).sum(axis=1)
-        r = np.hypot(c, s)
-        flat = r < 1e-300
-        r[flat] = 1.0
-        c = np.where(flat, 1.0, c / r)[:, None]
-        s = np.where(flat, 0.0, s / r)[:, None]
+        c, s = _unit_rotations((px * qx + py * qy).sum(axis=1), (px * qy - py * qx).sum(axis=1))
+        c, s = c[:, None], s[:, None]
         ex, ey = self._rest_edges_xy
         return np.column_stack([(c * ex - s * ey).ravel(), (s * ex + c * ey).ravel()])
 
@@ -588,3 +578,15 @@ class ArapSystem:
         e = np.array(_EDGES)
         cur = (U[self.tris[:, e[:, 1]]] - U[self.tris[:, e[:, 0]]]).reshape(-1, 2)
         return float(np.sum(self._edge_w * (cur - fitted) ** 2))
+
+
+def _unit_rotations(c: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Scale ``(cos, sin)`` pairs, shapes (m,), to unit rotations.
+
+    A triangle collapsed to a point (``|(c, s)| ~ 0``) has no direction; it keeps its
+    rest turn (the identity).
+    """
+    r = np.hypot(c, s)
+    flat = r < 1e-300
+    r = np.where(flat, 1.0, r)
+    return np.where(flat, 1.0, c / r), np.where(flat, 0.0, s / r)
