@@ -72,7 +72,7 @@ def to_gray(frame: np.ndarray) -> np.ndarray:
     raise VideoError(f"a video frame has shape {frame.shape}; expected (H, W, 3) RGB")
 
 
-def compute_features(frame: np.ndarray, lk_window: int, lk_levels: int) -> FrameFeatures:
+def compute_features(frame: np.ndarray) -> FrameFeatures:
     """Derive :class:`FrameFeatures` from one RGB (H, W, 3) uint8 frame."""
     gray = to_gray(frame)
     height, width = gray.shape
@@ -93,26 +93,14 @@ class FrameCache:
         Anything with ``len()`` and ``frame(k) -> (H, W, 3) uint8``.
     max_bytes : int
         The budget; the most recent frame is always kept even if it alone is larger.
-    lk_window, lk_levels : int
-        Pyramid parameters (must match the Lucas-Kanade calls).
     """
 
-    def __init__(self, video, max_bytes: int, lk_window: int, lk_levels: int) -> None:
+    def __init__(self, video, max_bytes: int) -> None:
         self.video = video
         self.max_bytes = int(max_bytes)
-        self.lk_window = lk_window
-        self.lk_levels = lk_levels
         self._items: OrderedDict[int, FrameFeatures] = OrderedDict()
         self._bytes = 0
         self._lock = threading.Lock()
-        self.misses = 0
-
-    def __len__(self) -> int:
-        return len(self._items)
-
-    @property
-    def nbytes(self) -> int:
-        return self._bytes
 
     def get(self, k: int) -> FrameFeatures:
         """Features of frame ``k``, decoding and computing them on a miss.
@@ -135,9 +123,8 @@ class FrameCache:
             raise VideoError(f"frame {k} of the video cannot be read ({exc})") from exc
         if frame is None:
             raise VideoError(f"frame {k} of the video cannot be read")
-        item = compute_features(frame, self.lk_window, self.lk_levels)
+        item = compute_features(frame)
         with self._lock:
-            self.misses += 1
             if k not in self._items:
                 self._items[k] = item
                 self._bytes += item.nbytes
@@ -145,8 +132,3 @@ class FrameCache:
                 _, old = self._items.popitem(last=False)
                 self._bytes -= old.nbytes
         return item
-
-    def clear(self) -> None:
-        with self._lock:
-            self._items.clear()
-            self._bytes = 0

@@ -104,7 +104,7 @@ class TrackerSession:
         self.width = int(video.width)
         self.height = int(video.height)
         p = self.params
-        self.cache = FrameCache(video, p.cache_bytes, p.lk_window, p.lk_levels)
+        self.cache = FrameCache(video, p.cache_bytes)
         self.motion_scale = p.scale_for(self.width, self.height)
         self._points: dict[int, _Point] = {}
         self._published: dict[int, TrackResult] = {}
