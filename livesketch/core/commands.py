@@ -496,22 +496,41 @@ class AddPin(Command):
         doc.events.emit("pins", (self.pin_id,))
 
 
-@dataclass
-class RemovePin(Command):
-    pin_id: int
-    _saved: tuple | None = field(default=None, repr=False)
-    text = "Remove pin"
+class _RemoveFromProject(Command):
+    """Remove one pin or joint by id; undo puts it back at its place in the list.
+
+    Subclasses name the project list (``collection``, also the event kind) and the id.
+    """
+
+    collection = ""
+
+    @property
+    @abc.abstractmethod
+    def item_id(self) -> int:
+        """The id of the pin or joint removed."""
 
     def do(self, doc: Document) -> None:
-        pins = doc.project.pins
-        index = _index_of(pins, self.pin_id, "pin")
-        self._saved = (index, pins.pop(index))
-        doc.events.emit("pins", (self.pin_id,))
+        items = getattr(doc.project, self.collection)
+        index = _index_of(items, self.item_id, self.collection[:-1])
+        self._saved = (index, items.pop(index))
+        doc.events.emit(self.collection, (self.item_id,))
 
     def undo(self, doc: Document) -> None:
-        index, pin = self._saved
-        doc.project.pins.insert(index, pin)
-        doc.events.emit("pins", (self.pin_id,))
+        index, item = self._saved
+        getattr(doc.project, self.collection).insert(index, item)
+        doc.events.emit(self.collection, (self.item_id,))
+
+
+@dataclass
+class RemovePin(_RemoveFromProject):
+    pin_id: int
+    _saved: tuple | None = field(default=None, repr=False)
+    collection = "pins"
+    text = "Remove pin"
+
+    @property
+    def item_id(self) -> int:
+        return self.pin_id
 
 
 @dataclass
@@ -565,21 +584,15 @@ class AddJoint(Command):
 
 
 @dataclass
-class RemoveJoint(Command):
+class RemoveJoint(_RemoveFromProject):
     joint_id: int
     _saved: tuple | None = field(default=None, repr=False)
+    collection = "joints"
     text = "Remove joint"
 
-    def do(self, doc: Document) -> None:
-        joints = doc.project.joints
-        index = _index_of(joints, self.joint_id, "joint")
-        self._saved = (index, joints.pop(index))
-        doc.events.emit("joints", (self.joint_id,))
-
-    def undo(self, doc: Document) -> None:
-        index, joint = self._saved
-        doc.project.joints.insert(index, joint)
-        doc.events.emit("joints", (self.joint_id,))
+    @property
+    def item_id(self) -> int:
+        return self.joint_id
 
 
 @dataclass
