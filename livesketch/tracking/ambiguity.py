@@ -29,6 +29,8 @@ Two choices the paper leaves open, decided here:
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
 
 from livesketch.tracking.descriptors import squared_distances
 from livesketch.tracking.shortest_path import ViaNodes
@@ -50,21 +52,13 @@ def appearance_groups(desc: np.ndarray, threshold: float) -> list[list[int]]:
         Indices into ``desc``; every point is in exactly one group, sorted.
     """
     n = len(desc)
-    parent = list(range(n))
-
-    def find(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    if n > 1:
-        close = squared_distances(desc, desc) < threshold
-        for i, j in zip(*np.nonzero(np.triu(close, 1)), strict=True):
-            parent[find(int(i))] = find(int(j))
+    if n == 0:
+        return []
+    close = squared_distances(desc, desc) < threshold
+    _, labels = connected_components(csr_matrix(close), directed=False)
     groups: dict[int, list[int]] = {}
-    for i in range(n):
-        groups.setdefault(find(i), []).append(i)
+    for i, label in enumerate(labels):
+        groups.setdefault(int(label), []).append(i)
     return sorted(groups.values())
 
 
