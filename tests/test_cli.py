@@ -19,10 +19,12 @@ def run_cli(*args: str) -> subprocess.CompletedProcess:
 
 
 def test_help_lists_every_subcommand():
+    import re
+
     out = run_cli("--help")
     assert out.returncode == 0
-    for name in ("info", "app"):
-        assert name in out.stdout
+    listed = set(re.findall(r"^    (\w+)\s", out.stdout, flags=re.MULTILINE))
+    assert {"app", "info", "track", "deform", "animate", "export"} <= listed
 
 
 def test_info_summarises_a_project(tmp_path, capsys):
