@@ -317,12 +317,8 @@ class LayeredRig:
             precompute gives), or a rebuild would put the handle on another layer (the
             solve order would change: rebuild the rig); the rig is then unchanged.
         """
-        h = int(index)
-        if not 0 <= h < len(self.handles):
-            raise DeformError(f"there is no control point {index} to move")
-        p = np.asarray(new_rest_xy, dtype=np.float64).reshape(2)
-        if not np.all(np.isfinite(p)):
-            raise DeformError("control point rest positions must be finite numbers")
+        h, p = _checked_move(index, len(self.handles), new_rest_xy, "control point",
+                             "control point rest positions")
         old = self.anchors[h]
         new = self._anchor_handle(h, p, self._handle_layers)
         if new.layer != old.layer:
@@ -334,10 +330,7 @@ class LayeredRig:
             if tier.system is None or ("handle", h) not in tier.rows:
                 continue
             r = tier.rows.index(("handle", h))
-            cols = new.verts + tier.offsets[new.layer]
-            row = sp.csr_matrix((new.bary, (np.zeros(3, dtype=np.int64), cols)),
-                                shape=(1, tier.system.N))
-            tier.system.move_constraints([r], row)
+            _move_row(tier, r, new.verts + tier.offsets[new.layer], new.bary)
         self.handles = self.handles.copy()
         self.handles[h] = p
         old.verts, old.bary = new.verts, new.bary  # in place: tiers hold this anchor
@@ -355,12 +348,7 @@ class LayeredRig:
             The point is outside one of the joint's two layers (the message precompute
             gives), or it over-constrains the mesh; the rig is then unchanged.
         """
-        j = int(index)
-        if not 0 <= j < len(self.joints):
-            raise DeformError(f"there is no joint {index} to move")
-        p = np.asarray(new_xy, dtype=np.float64).reshape(2)
-        if not np.all(np.isfinite(p)):
-            raise DeformError("joint positions must be finite numbers")
+        j, p = _checked_move(index, len(self.joints), new_xy, "joint", "joint positions")
         ja, jb = self.joints[j]
         na, nb = self._anchor_joint(j, ja.layer, jb.layer, p)
         name = f"joint {j}"
@@ -368,18 +356,13 @@ class LayeredRig:
             if tier.system is None or name not in tier.system.names:
                 continue
             r = tier.system.names.index(name)
-            cols, vals = [], []
-            for anchor, sign in ((na, 1.0), (nb, -1.0)):
-                if anchor.layer in tier.offsets and tier.rows[r][0] == "pair":
-                    cols.append(anchor.verts + tier.offsets[anchor.layer])
-                    vals.append(sign * anchor.bary)
-                elif anchor.layer in tier.offsets:  # "fixed": the other side is known
-                    cols.append(anchor.verts + tier.offsets[anchor.layer])
-                    vals.append(anchor.bary)
-            cols, vals = np.concatenate(cols), np.concatenate(vals)
-            row = sp.csr_matrix((vals, (np.zeros(cols.size, dtype=np.int64), cols)),
-                                shape=(1, tier.system.N))
-            tier.system.move_constraints([r], row)
+            # a "pair" row ties both layers (a - b = 0); a "fixed" row holds only this
+            # tier's side, its target being the other, already solved side
+            pair = tier.rows[r][0] == "pair"
+            mine = [(a, s if pair else 1.0) for a, s in ((na, 1.0), (nb, -1.0))
+                    if a.layer in tier.offsets]
+            _move_row(tier, r, np.concatenate([a.verts + tier.offsets[a.layer] for a, _ in mine]),
+                      np.concatenate([s * a.bary for a, s in mine]))
         self.joint_points[j] = p
         ja.verts, ja.bary = na.verts, na.bary  # in place: tiers hold these anchors
         jb.verts, jb.bary = nb.verts, nb.bary
@@ -483,3 +466,21 @@ class LayeredRig:
     def handle_positions(self, U: list[np.ndarray]) -> np.ndarray:
         """Where each handle's barycentric point ended up: (H, 2)."""
         return np.array([a.position(U[a.layer]) for a in self.anchors]).reshape(-1, 2)
+
+
+def _checked_move(index, count: int, xy, what: str, where: str) -> tuple[int, np.ndarray]:
+    """``(index, point (2,))`` of a handle or joint move, or DeformError for bad input."""
+    i = int(index)
+    if not 0 <= i < count:
+        raise DeformError(f"there is no {what} {index} to move")
+    p = np.asarray(xy, dtype=np.float64).reshape(2)
+    if not np.all(np.isfinite(p)):
+        raise DeformError(f"{where} must be finite numbers")
+    return i, p
+
+
+def _move_row(tier, r: int, cols: np.ndarray, vals: np.ndarray) -> None:
+    """Replace constraint row ``r`` of ``tier``'s system by ``vals`` at columns ``cols``."""
+    row = sp.csr_matrix((vals, (np.zeros(cols.size, dtype=np.int64), cols)),
+                        shape=(1, tier.system.N))
+    tier.system.move_constraints([r], row)
