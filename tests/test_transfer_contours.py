@@ -99,6 +99,15 @@ def test_sketch_outline_wraps_a_closed_stroke():
     assert radii.max() < 31.3
 
 
+def test_a_dropped_empty_stroke_keeps_the_widths_with_their_strokes():
+    # The empty first stroke is skipped; its width (40) must not pass to the circle.
+    outline = sketch_contour([np.zeros((0, 2)), circle(50, 50, 30)], [40.0, 2.0], (100, 100),
+                             [False, True])
+    radii = np.hypot(outline[:, 0] - 50, outline[:, 1] - 50)
+    assert radii.min() > 30.8
+    assert radii.max() < 31.3
+
+
 def test_sketch_outline_bridges_a_small_gap_and_ignores_inner_strokes():
     arc = circle(50, 50, 30)[:76]  # a circle with a gap of ~7 units
     eye = circle(45, 45, 3)

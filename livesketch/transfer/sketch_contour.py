@@ -61,13 +61,9 @@ def sketch_contour(
     TransferError
         When there are no strokes or they enclose no region.
     """
-    polylines = [np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes]
-    polylines = [p for p in polylines if len(p) > 0 and np.all(np.isfinite(p))]
+    polylines, widths, closed = _usable_strokes(strokes, widths, closed)
     if not polylines:
         raise TransferError("the sketch has no strokes to take an outline from")
-    n = len(polylines)
-    widths = np.full(n, 2.0) if widths is None else np.asarray(widths, dtype=np.float64)
-    closed = [False] * n if closed is None else list(closed)
     allpts = np.vstack(polylines)
     lo, hi = allpts.min(axis=0), allpts.max(axis=0)
     if size is not None:
@@ -163,13 +159,9 @@ def keep_on_drawing(
     moved : ndarray of bool, shape (P,)
     """
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    polylines = [np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes]
-    polylines = [p for p in polylines if len(p) > 0 and np.all(np.isfinite(p))]
+    polylines, widths, closed = _usable_strokes(strokes, widths, closed)
     if not polylines or len(pts) == 0:
         return pts.copy(), np.zeros(len(pts), dtype=bool)
-    n = len(polylines)
-    widths = np.full(n, 2.0) if widths is None else np.asarray(widths, dtype=np.float64)
-    closed = [False] * n if closed is None else list(closed)
     allpts = np.vstack(polylines)
     extent = max(float(np.max(np.ptp(allpts, axis=0))), 1e-6)
     px = (RESOLUTION - 1) / extent
@@ -190,6 +182,17 @@ def keep_on_drawing(
     r, c = rows[ij[moved, 1], ij[moved, 0]], cols[ij[moved, 1], ij[moved, 0]]
     out[moved] = np.column_stack([c, r]) / px + origin
     return out, moved
+
+
+def _usable_strokes(strokes, widths, closed) -> tuple[list[np.ndarray], np.ndarray, list[bool]]:
+    """The strokes as (n_s, 2) float arrays without empty or non-finite ones, with their
+    widths (default 2) and closed flags (default open) kept in step."""
+    polylines = [np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes]
+    n = len(polylines)
+    widths = np.full(n, 2.0) if widths is None else np.asarray(widths, dtype=np.float64)
+    closed = [False] * n if closed is None else list(closed)
+    keep = [k for k, p in enumerate(polylines) if len(p) > 0 and np.all(np.isfinite(p))]
+    return [polylines[k] for k in keep], widths[keep], [closed[k] for k in keep]
 
 
 def _enclosing_region(grown: np.ndarray, kernel: np.ndarray, min_enclosed: float):
