@@ -136,14 +136,10 @@ def propose(feat: FrameFeatures, templates: list[tuple[np.ndarray, np.ndarray]],
         x0 = min(max(2 * qc - step, 0), w - 1)
         y1 = min(max(2 * qr + 1 + step, 0), h - 1) + 1
         x1 = min(max(2 * qc + 1 + step, 0), w - 1) + 1
-        region = padded[y0:y1 + 2 * r, x0:x1 + 2 * r]
-        local = None
-        for tmpl in halves:
-            sc = cv2.matchTemplate(region, tmpl, cv2.TM_CCOEFF_NORMED)
-            local = sc if local is None else np.maximum(local, sc)
+        local = _best_score(padded[y0:y1 + 2 * r, x0:x1 + 2 * r], halves)
         _, best_val, _, (lx, ly) = cv2.minMaxLoc(local)
         found.append((2.0 * (x0 + lx) + 0.5, 2.0 * (y0 + ly) + 0.5))
-        scores.append(best_val if np.isfinite(best_val) else -1.0)
+        scores.append(best_val)
     if not found:
         return np.zeros((0, 2))
     found = np.asarray(found)
