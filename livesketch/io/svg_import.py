@@ -238,20 +238,20 @@ def _child_context(
 
 # -- geometry ------------------------------------------------------------------------------------
 
-def _shape_path_data(el: ET.Element, tag: str) -> tuple[str, bool] | None:
-    """Path data of a basic shape and whether it is closed; None when it has no area."""
+def _shape_path_data(el: ET.Element, tag: str) -> str | None:
+    """Path data of a basic shape (closed ones end in ``Z``); None when it has no area."""
     g = el.get
     if tag == "path":
-        return g("d", ""), False
+        return g("d", "")
     if tag == "line":
         x1, y1, x2, y2 = (_length(g(k)) for k in ("x1", "y1", "x2", "y2"))
-        return f"M{x1},{y1} L{x2},{y2}", False
+        return f"M{x1},{y1} L{x2},{y2}"
     if tag in ("polyline", "polygon"):
         nums = _NUMBER_RE.findall(g("points", ""))
         if len(nums) < 4:
             return None
         pairs = [f"{nums[i]},{nums[i + 1]}" for i in range(0, len(nums) - 1, 2)]
-        return "M" + " L".join(pairs) + (" Z" if tag == "polygon" else ""), tag == "polygon"
+        return "M" + " L".join(pairs) + (" Z" if tag == "polygon" else "")
     if tag == "rect":
         x, y, w, h = (_length(g(k)) for k in ("x", "y", "width", "height"))
         if w <= 0 or h <= 0:
@@ -261,11 +261,11 @@ def _shape_path_data(el: ET.Element, tag: str) -> tuple[str, bool] | None:
         ry_v = _length(ry if ry not in (None, "auto") else rx)
         rx_v, ry_v = min(max(rx_v, 0.0), w / 2), min(max(ry_v, 0.0), h / 2)
         if rx_v == 0 or ry_v == 0:
-            return f"M{x},{y} H{x + w} V{y + h} H{x} Z", True
+            return f"M{x},{y} H{x + w} V{y + h} H{x} Z"
         a = f"A{rx_v},{ry_v} 0 0 1"
         return (f"M{x + rx_v},{y} H{x + w - rx_v} {a} {x + w},{y + ry_v} V{y + h - ry_v} "
                 f"{a} {x + w - rx_v},{y + h} H{x + rx_v} {a} {x},{y + h - ry_v} V{y + ry_v} "
-                f"{a} {x + rx_v},{y} Z"), True
+                f"{a} {x + rx_v},{y} Z")
     if tag in ("circle", "ellipse"):
         cx, cy = _length(g("cx")), _length(g("cy"))
         if tag == "circle":
@@ -275,7 +275,7 @@ def _shape_path_data(el: ET.Element, tag: str) -> tuple[str, bool] | None:
         if rx <= 0 or ry <= 0:
             return None
         a = f"A{rx},{ry} 0 1 1"
-        return f"M{cx + rx},{cy} {a} {cx - rx},{cy} {a} {cx + rx},{cy} Z", True
+        return f"M{cx + rx},{cy} {a} {cx - rx},{cy} {a} {cx + rx},{cy} Z"
     return None
 
 
@@ -527,10 +527,9 @@ def load_svg(path: str | os.PathLike[str], tolerance: float = 0.25) -> Sketch:
             active.pop()
 
     def _add_shape(el: ET.Element, tag: str, ctx: _Context) -> None:
-        shape = _shape_path_data(el, tag)
-        if shape is None:
+        d = _shape_path_data(el, tag)
+        if d is None:
             return
-        d, _ = shape
         style = ctx.style
         stroke_paint = _parse_color(style.get("stroke", "none"), style.get("color", "black"))
         fill_paint = _parse_color(style.get("fill", "black"), style.get("color", "black"))
