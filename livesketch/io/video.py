@@ -436,7 +436,6 @@ class _GifVideo(VideoSource):
         # A GIF gives each frame its own duration; the mean rate keeps the clip's length.
         total_ms = sum(durations)
         self.fps = 1000.0 * n / total_ms if total_ms > 0 else DEFAULT_FPS
-        self.frame_durations = np.asarray(durations) / 1000.0
         self.cache.put(0, _read_only(first))
 
     def _decode(self, k: int) -> np.ndarray:
