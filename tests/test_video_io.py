@@ -173,11 +173,15 @@ def test_two_threads_reading_at_random_get_the_right_frames(small_mp4):
         errors = []
 
         def reader(seed):
-            rng = random.Random(seed)
-            for _ in range(60):
-                k = rng.randrange(src.n_frames)
-                if _digest(src.frame(k)) != seq[k]:
-                    errors.append(k)
+            # An exception in a thread would not fail the test by itself: record it.
+            try:
+                rng = random.Random(seed)
+                for _ in range(60):
+                    k = rng.randrange(src.n_frames)
+                    if _digest(src.frame(k)) != seq[k]:
+                        errors.append(k)
+            except Exception as exc:
+                errors.append(repr(exc))
 
         threads = [threading.Thread(target=reader, args=(s,)) for s in range(2)]
         for t in threads:
