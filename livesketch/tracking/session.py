@@ -696,12 +696,11 @@ class TrackerSession:
         p = self.params
         tracks = [(out[pid].positions, out[pid].visible) for pid in group]
         for i, j, frame in crossing_swaps(tracks, p.ambiguity_radius):
+            if max(snapshot[group[i]]) >= frame or max(snapshot[group[j]]) >= frame:
+                continue  # a keyframe after the meeting already decides the tails
             a, b = out[group[i]], out[group[j]]
             new_a = _exchange(a, b, frame)
             new_b = _exchange(b, a, frame)
-            if any(f in snapshot[group[i]] or f in snapshot[group[j]]
-                   for f in range(frame, self.n_frames)):
-                continue  # a keyframe after the meeting already decides the tails
             new_a.cost = self._energy(group[i], new_a, snapshot[group[i]])
             new_b.cost = self._energy(group[j], new_b, snapshot[group[j]])
             if new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
