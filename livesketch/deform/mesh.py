@@ -25,6 +25,7 @@ from scipy.spatial import cKDTree
 
 from livesketch.core.errors import DeformError
 from livesketch.deform.contours import iso_loops
+from livesketch.deform.strokes import resample_stroke
 
 
 def build_mesh(
@@ -127,24 +128,12 @@ def _rasterise(pts, lo, hi, r, raster_size):
              int(np.ceil((hi[0] - lo[0] + 2 * pad) / px)) + 1)
     seed = np.zeros(shape, dtype=bool)
     for p in pts:
-        dense = _densify(p, 0.5 * px)
+        dense = resample_stroke(p, 0.5 * px)
         c = np.rint((dense - origin) / px).astype(np.int64)
         c = np.clip(c, 0, [shape[1] - 1, shape[0] - 1])
         seed[c[:, 1], c[:, 0]] = True
     dist = ndimage.distance_transform_edt(~seed) * px
     return dist <= r, origin, px
-
-
-def _densify(p: np.ndarray, step: float) -> np.ndarray:
-    """Points along polyline ``p`` no farther apart than ``step``."""
-    if len(p) < 2:
-        return p
-    seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    if s[-1] <= 0:
-        return p[:1]
-    t = np.linspace(0.0, s[-1], int(np.ceil(s[-1] / step)) + 1)
-    return np.column_stack([np.interp(t, s, p[:, 0]), np.interp(t, s, p[:, 1])])
 
 
 def _to_pixels(points, origin, px) -> np.ndarray:
@@ -169,15 +158,14 @@ def _fill_holes(region: np.ndarray, max_pixels: float, must: np.ndarray):
     fill[border] = False
     fill[0] = False
     out = region | fill[labels]
-    kept = [lab for lab in range(1, n + 1) if not fill[lab] and lab not in set(border.tolist())]
-    seeds = []
-    if kept:
-        inside = ndimage.distance_transform_edt(labels > 0)
-        for lab in kept:
-            idx = np.argmax(np.where(labels == lab, inside, -1.0))
-            row, col = np.unravel_index(idx, labels.shape)
-            seeds.append((col, row))
-    return out, seeds
+    keep = ~fill
+    keep[0] = keep[border] = False  # label 0 is the region itself
+    kept = np.flatnonzero(keep)
+    if not kept.size:
+        return out, []
+    # the deepest pixel of each kept hole: well inside it after the outline is resampled
+    inside = ndimage.distance_transform_edt(labels > 0)
+    return out, [(col, row) for row, col in ndimage.maximum_position(inside, labels, kept)]
 
 
 def _join_parts(region: np.ndarray, half_width: float) -> np.ndarray:
