@@ -43,7 +43,6 @@ OUTLINE_WIDTH = 1.0
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _NUMBER_RE = re.compile(_NUMBER)
-_TRANSFORM_RE = re.compile(r"\s*(matrix|translate|scale|rotate|skewX|skewY)\s*\(([^)]*)\)\s*,?")
 _SKIPPED = {
     "defs", "symbol", "clipPath", "mask", "marker", "pattern", "title", "desc", "metadata",
     "style", "script", "text", "image", "linearGradient", "radialGradient", "filter",
@@ -122,40 +121,17 @@ def _opacity(text: str | None) -> float:
 
 
 def _parse_transform(text: str) -> np.ndarray:
-    """A ``transform`` attribute as a 3x3 affine matrix (raises ValueError when malformed)."""
-    out = np.eye(3)
-    pos = 0
-    text = text.strip()
-    while pos < len(text):
-        m = _TRANSFORM_RE.match(text, pos)
-        if not m:
-            raise ValueError(f"cannot read {text[pos:pos + 30]!r}")
-        name, args = m.group(1), [float(v) for v in _NUMBER_RE.findall(m.group(2))]
-        pos = m.end()
-        t = np.eye(3)
-        if name == "matrix" and len(args) == 6:
-            t[:2] = np.array(args).reshape(3, 2).T
-        elif name == "translate" and len(args) in (1, 2):
-            t[0, 2], t[1, 2] = args[0], (args[1] if len(args) == 2 else 0.0)
-        elif name == "scale" and len(args) in (1, 2):
-            t[0, 0], t[1, 1] = args[0], (args[1] if len(args) == 2 else args[0])
-        elif name == "rotate" and len(args) in (1, 3):
-            a = math.radians(args[0])
-            r = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0],
-                          [0, 0, 1]])
-            if len(args) == 3:
-                cx, cy = args[1], args[2]
-                r = (np.array([[1, 0, cx], [0, 1, cy], [0, 0, 1]]) @ r
-                     @ np.array([[1, 0, -cx], [0, 1, -cy], [0, 0, 1]]))
-            t = r
-        elif name == "skewX" and len(args) == 1:
-            t[0, 1] = math.tan(math.radians(args[0]))
-        elif name == "skewY" and len(args) == 1:
-            t[1, 0] = math.tan(math.radians(args[0]))
-        else:
-            raise ValueError(f"{name}() cannot take {len(args)} numbers")
-        out = out @ t
-    return out
+    """A ``transform`` attribute as a 3x3 affine matrix (raises ValueError when malformed).
+
+    svgpathtools parses it, but skips a malformed part with a warning; a drawing placed
+    wrongly without a word is worse than a clear refusal, so the warning becomes an error.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", svgpathtools.parser.SVGSyntaxWarning)
+        try:
+            return svgpathtools.parser.parse_transform(text)
+        except svgpathtools.parser.SVGSyntaxWarning:
+            raise ValueError(f"cannot read {text.strip()[:40]!r}") from None
 
 
 # -- styles ------------------------------------------------------------------------------------
