@@ -123,10 +123,9 @@ def synthetic_section(rows, quick):
                  o[0] >= 0.90 and o[0] >= k[0] + 0.30))
     rows.append((label, "median error px", o[1], k[1], None))
     rows.append((label, "occlusion accuracy", o[2], k[2], None))
-    rows.append((label, "look-alikes (never swap/collapse)",
-                 lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike),
-                 lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike),
-                 lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike) == "ok"))
+    ours_pair = lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike)
+    rows.append((label, "look-alikes (never swap/collapse)", ours_pair,
+                 lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike), ours_pair == "ok"))
 
 
 def lookalike_section(rows, quick):
@@ -169,17 +168,16 @@ def davis_section(rows, quick):
         klt, kvis, _ = run_klt(video, q)
         n = len(video)
         n_masks = len(list((DATA / "masks" / clip).glob("*.png")))
-        counts = []
-        for pred, vis in ((ours, ovis), (klt, kvis)):
-            inside = total = 0
-            for t in range(1, min(n, n_masks)):
-                dil = cv2.dilate(_mask(clip, t).astype(np.uint8), np.ones((11, 11), np.uint8))
+        counts = [[0, 0], [0, 0]]
+        for t in range(1, min(n, n_masks)):
+            # Each mask is read and dilated once, for both trackers.
+            dil = cv2.dilate(_mask(clip, t).astype(np.uint8), np.ones((11, 11), np.uint8))
+            for c, (pred, vis) in enumerate(((ours, ovis), (klt, kvis))):
                 p = np.rint(pred[t][vis[t]]).astype(int)
                 p[:, 0] = np.clip(p[:, 0], 0, dil.shape[1] - 1)
                 p[:, 1] = np.clip(p[:, 1], 0, dil.shape[0] - 1)
-                inside += int(dil[p[:, 1], p[:, 0]].sum())
-                total += len(p)
-            counts.append((inside, total))
+                counts[c][0] += int(dil[p[:, 1], p[:, 0]].sum())
+                counts[c][1] += len(p)
         per.append(f"{clip} {counts[0][0] / max(counts[0][1], 1):.3f}/"
                    f"{counts[1][0] / max(counts[1][1], 1):.3f}")
         tot_o += counts[0][0]
