@@ -110,29 +110,21 @@ def build_rig(
                           fill_points=fill, closed=[bool(cl[s]) for s in members])
         h = SAMPLE_SPACING_EDGES * mean_edge_length(V, F)
         samples = []
+        first = len(V)  # a layer's unknowns: its mesh vertices, then its strokes' samples
         for s in members:
             smp = resample_stroke(pts[s], h, bool(cl[s]))
             drawn = merge_with_samples(pts[s], smp, bool(cl[s]))
             if preserve_strokes:
                 samples.append(smp)
-                frames = segment_frames(drawn, smp, bool(cl[s]))
-                mapping[s] = ("segments", len(meshes), frames, drawn)
+                seg, coords = segment_frames(drawn, smp, bool(cl[s]))
+                mapping[s] = ("segments", len(meshes), (seg + first, coords), drawn)
+                first += len(smp)
             else:
                 t, b, _ = nearest_in_mesh(V, F, drawn)
                 mapping[s] = ("mesh", len(meshes), (F[t], b), drawn)
         meshes.append(LayerMesh(V, F, samples, members if preserve_strokes else [],
                                 [bool(cl[s]) for s in members] if preserve_strokes else [],
                                 contact=radius))
-    # Sample offsets inside each layer's unknowns, for the "segments" mapping.
-    starts = {}
-    for L in meshes:
-        off = L.n_mesh
-        for s, smp in zip(L.stroke_ids, L.samples, strict=True):
-            starts[s] = off
-            off += len(smp)
-    for s, (kind, li, data, drawn) in list(mapping.items()):
-        if kind == "segments":
-            mapping[s] = (kind, li, (data[0] + starts[s], data[1]), drawn)
 
     if isinstance(joints, str):
         if joints != "auto":
