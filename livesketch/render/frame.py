@@ -194,8 +194,6 @@ def render_frame(
             raise ValueError(f"the image size must be positive, not {size}")
         if scale is None:
             scale = min(w / float(geometry.width), h / float(geometry.height))
-    if isinstance(background, str) and background.strip().lower() in ("transparent", "none"):
-        background = None
 
     image = QImage(w, h, QImage.Format.Format_ARGB32_Premultiplied)
     _fill_background(image, background)
