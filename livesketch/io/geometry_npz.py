@@ -50,7 +50,7 @@ def geometry_arrays(geometry: AnimationGeometry) -> dict[str, np.ndarray]:
     }
 
 
-def _check(arrays: dict[str, np.ndarray], where: str, error=ExportError) -> None:
+def _check(arrays: dict[str, np.ndarray], where: str) -> None:
     a = arrays
     N = len(a["rest_points"])
     T = a["frames"].shape[0] if a["frames"].ndim == 3 else -1
@@ -74,7 +74,7 @@ def _check(arrays: dict[str, np.ndarray], where: str, error=ExportError) -> None
     if a["fps"].shape != () or not np.isfinite(a["fps"]) or float(a["fps"]) <= 0:
         problems.append("fps must be one positive number")
     if problems:
-        raise error(f"{where}: " + "; ".join(problems))
+        raise ExportError(f"{where}: " + "; ".join(problems))
 
 
 def save_npz(geometry: AnimationGeometry, path: str | os.PathLike[str]) -> Path:
