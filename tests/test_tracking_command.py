@@ -83,3 +83,12 @@ def test_video_failing_mid_way_writes_nothing(tmp_path, clip, capsys, monkeypatc
     assert main(["track", str(folder), "--points", str(pts), "--out", str(out)]) == 2
     assert "stopped decoding at frame 6" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_missing_output_folder_is_refused_before_tracking(tmp_path, clip, capsys):
+    folder, _ = clip
+    out = tmp_path / "absent" / "motion.json"
+    pts = _points(tmp_path, [{"id": 0, "frame": 0, "x": 50, "y": 40}])
+    assert main(["track", str(folder), "--points", str(pts), "--out", str(out)]) == 2
+    assert f"the folder {out.parent} does not exist" in capsys.readouterr().err
+    assert not out.parent.exists()

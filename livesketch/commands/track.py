@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise TrackingError(str(exc)) from None
     out = Path(args.out)
-    if not out.parent.is_dir() and str(out.parent):
+    if not out.parent.is_dir():
         raise PointsError(f"cannot write {out}: the folder {out.parent} does not exist")
     points = read_points(args.points)
     with open_video(args.video) as video:

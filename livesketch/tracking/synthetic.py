@@ -15,8 +15,8 @@ import numpy as np
 
 @dataclass
 class Scene:
-    """frames (T, H, W, 3) uint8; tracks (T, P, 2) ground truth; visible (T, P) bool;
-    queries (P, 2) positions on frame 0; lookalike: indices of the two crossing points."""
+    """frames (T, H, W, 3) uint8; tracks (T, P, 2) ground truth (``tracks[0]`` are the
+    query positions); visible (T, P) bool; lookalike: indices of the two crossing points."""
 
     frames: np.ndarray
     tracks: np.ndarray
