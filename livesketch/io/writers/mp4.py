@@ -71,15 +71,12 @@ def write_mp4(
                     done += 1
                     report(progress, done, total)
             check_cancel(cancel)
+            writer.close()  # waits for ffmpeg to finish the file
         except (BrokenPipeError, RuntimeError) as exc:
-            writer.close()
+            writer.close()  # a no-op once the generator is closed
             raise OSError(f"the video encoder stopped: {exc}") from exc
         except BaseException:
             writer.close()
             raise
-        try:
-            writer.close()  # waits for ffmpeg to finish the file
-        except (BrokenPipeError, RuntimeError) as exc:
-            raise OSError(f"the video encoder stopped: {exc}") from exc
     report(progress, total, total)
     return dest
