@@ -170,12 +170,8 @@ def _check_output(out: str) -> None:
         raise ExportError(f"cannot write {out}: the folder {folder} does not exist")
     if out.lower().endswith(".npz"):
         return
-    try:
-        from livesketch.io.writers import writer_for
-    except ImportError:
-        raise ExportError(
-            f"cannot write {out}: no export writers are installed; supported ending: .npz"
-        ) from None
+    from livesketch.io.writers import writer_for
+
     writer_for(out)
 
 
@@ -185,10 +181,8 @@ def run(args: argparse.Namespace) -> int:
 
     _check_output(args.out)
     fps, ids, rest, tracks = load_targets(args.targets)
-    try:
-        from livesketch.io.svg_import import load_svg
-    except ImportError:
-        raise SketchError("cannot read SVG drawings: the SVG importer is not installed") from None
+    from livesketch.io.svg_import import load_svg
+
     sketch = load_svg(args.sketch)
     strokes = list(sketch.strokes)
     if not strokes:
@@ -198,9 +192,8 @@ def run(args: argparse.Namespace) -> int:
     rigidity = [roles["rigidity"].get(i, float(getattr(s, "rigidity", 1.0)))
                 for i, s in enumerate(strokes)]
     layers = [roles["layer"].get(i, int(getattr(s, "layer_id", 0))) for i, s in enumerate(strokes)]
+    # a layer the drawing does not list is drawn at z = its id (deform_animation's default)
     layer_z = {int(layer.id): int(layer.z) for layer in getattr(sketch, "layers", [])}
-    for lid in set(layers) - set(layer_z):
-        layer_z[lid] = lid
     geometry = deform_animation(
         [np.asarray(s.points, dtype=np.float64) for s in strokes], rest, tracks,
         roles=role, rigidity=rigidity, layers=layers, layer_z=layer_z,
