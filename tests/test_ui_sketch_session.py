@@ -20,6 +20,7 @@ from test_ui_support import wait_idle
 
 from livesketch.core.model import ROLE_DECORATION
 from livesketch.io.sketch_file import load_sketch
+from livesketch.render.frame import image_to_array
 from livesketch.ui.preview_engine import PreviewEngine
 from livesketch.ui.sketch_tools import BRUSH_PX, DECORATION, DRAW, LAYER, POINTS, RIGID
 
@@ -188,6 +189,19 @@ def _session(qtbot, tmp_path, svg_path):
     every = geometry.frames.reshape(-1, 2)
     assert r.left() <= every[:, 0].min() and every[:, 0].max() <= r.right()
     assert r.top() <= every[:, 1].min() and every[:, 1].max() <= r.bottom()
+    # The points shown on the preview are keyed as the targets were built.
+    transfers = flow.engine.current_transfers(project)
+    assert flow.engine.target_keys == [(t.motion_id, pid) for t in transfers
+                                       for pid in t.point_ids]
+    # The mesh overlay draws the deformed mesh's edges (blue) over the drawing.
+    plain = image_to_array(pane.grab().toImage()).astype(int)
+    pane.show_mesh = True
+    meshed = image_to_array(pane.grab().toImage()).astype(int)
+    pane.show_mesh = False
+    changed = np.any(plain != meshed, axis=-1)
+    assert changed.sum() > 100
+    bluer = (meshed[changed, 2] - meshed[changed, 0]) - (plain[changed, 2] - plain[changed, 0])
+    assert np.median(bluer) > 20  # the overlay's blue (30, 110, 220) over the drawing
     area.set_preview(False)
 
     # -- export GIF and SVG: the files hold the preview's animation

@@ -333,3 +333,12 @@ def test_the_rig_is_rebuilt_in_the_background_and_the_newest_edit_wins(mapped, q
     # Both new strokes are in (with the solver's samples inserted along them).
     assert new.geometry.n_strokes == old_strokes + 2 == len(sketch.strokes)
     assert len(new.geometry.rest_points) >= n_points + drawn
+
+
+def test_mesh_edges_lists_each_edge_once():
+    from livesketch.ui.sketch_pane import mesh_edges
+
+    # Two triangles sharing the edge 1-2: five edges, the shared one once.
+    edges = mesh_edges(np.array([[0, 1, 2], [2, 1, 3]]))
+    assert edges.tolist() == [[0, 1], [0, 2], [1, 2], [1, 3], [2, 3]]
+    assert mesh_edges(np.zeros((0, 3), dtype=np.int64)).shape == (0, 2)

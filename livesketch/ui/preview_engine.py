@@ -82,10 +82,12 @@ class PreviewEngine:
         self.rig = None
         self.info: dict = {}
         self.targets: np.ndarray | None = None  # (T, H, 2), control points then pins
+        self.target_keys: list[tuple[int, int]] = []  # (motion id, point id) of those points
         self.solved = np.zeros(0, dtype=bool)
         self.message = "Press Map Points to place the video's points on the drawing."
         self._rigidity = np.zeros(0)
         self._order: list[int] = []
+        self._position: dict[int, int] = {}  # stroke index -> its place in ``_order``
         self._offsets = np.zeros(1, dtype=np.int64)
         self._n_pins = 0
         self._built_from: tuple | None = None  # what the rig was built from, but handles
@@ -265,6 +267,7 @@ class PreviewEngine:
         z = {layer.id: layer.z for layer in sketch.layers}
         layer_of = [s.layer_id for s in sketch.strokes]
         self._order = sorted(range(n), key=lambda s: (z.get(layer_of[s], layer_of[s]), s))
+        self._position = {s: k for k, s in enumerate(self._order)}
         self._offsets = np.concatenate(
             [[0], np.cumsum([len(pts[s]) for s in self._order])]).astype(np.int64)
         self._rest = np.concatenate([pts[s] for s in self._order])
@@ -306,6 +309,7 @@ class PreviewEngine:
         pins = np.array([[p.x, p.y] for p in project.pins], dtype=np.float64).reshape(-1, 2)
         T = len(targets)
         self.targets = np.concatenate([targets, np.broadcast_to(pins, (T, *pins.shape))], axis=1)
+        self.target_keys = [(t.motion_id, pid) for t in transfers for pid in t.point_ids]
         first = project.motion(transfers[0].motion_id)
         V, F = self._mesh
         colors, widths, closed = self._styles
@@ -334,10 +338,9 @@ class PreviewEngine:
             return t
         U = self.rig.solve(self.targets[t])
         g.mesh_frames[t] = np.vstack([U[i][: L.n_mesh] for i, L in enumerate(self.rig.layers)])
-        pos = {s: k for k, s in enumerate(self._order)}
         off = self._offsets
         for s in self.info["deform"]:
-            k = pos[s]
+            k = self._position[s]
             g.frames[t, off[k]: off[k + 1]] = stroke_points(self.rig, self.info, U, s)
         self.solved[t] = True
         return t

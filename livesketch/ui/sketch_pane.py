@@ -15,7 +15,7 @@ so what plays here is what gets exported; the mesh can be drawn over it.
 from __future__ import annotations
 
 import numpy as np
-from PySide6.QtCore import QPointF, QRectF, Qt, Signal
+from PySide6.QtCore import QLineF, QPointF, QRectF, Qt, Signal
 from PySide6.QtGui import QBrush, QColor, QFont, QPainter, QPen, QPolygonF
 
 from livesketch.core.document import Document
@@ -72,6 +72,14 @@ def qcolor(text: str) -> QColor:
     return QColor(r, g, b, a)
 
 
+def mesh_edges(triangles: np.ndarray) -> np.ndarray:
+    """Each edge of a triangle mesh once, shape (E, 2), from its triangles (F, 3): the
+    mesh overlay draws a shared edge once, in one call, instead of a polygon per triangle."""
+    F = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    edges = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    return np.unique(edges, axis=0)
+
+
 def _polygon(points: np.ndarray) -> QPolygonF:
     return QPolygonF([QPointF(float(x), float(y)) for x, y in np.asarray(points)])
 
@@ -107,6 +115,8 @@ class SketchPane(Canvas):
             cursor.changed.connect(self._frame_changed)
         self._extent: QRectF | None = None  # the animation's canvas, while previewing
         self._extent_of = -1  # the rebuild it was computed for
+        self._edges_of = None  # the mesh triangles ``_edges`` were taken from
+        self._edges = np.zeros((0, 2), dtype=np.int64)
         if sketch_flow is not None:
             sketch_flow.preview_changed.connect(self._preview_changed)
         self.set_document(document)
@@ -273,9 +283,11 @@ class SketchPane(Canvas):
             pen = QPen(QColor(30, 110, 220, 120), 0)
             painter.setPen(pen)
             painter.setBrush(Qt.BrushStyle.NoBrush)
-            V = g.mesh_frames[t]
-            for tri in g.mesh_triangles:
-                painter.drawPolygon(_polygon(V[tri]))
+            if self._edges_of is not g.mesh_triangles:  # the mesh's edges, once per rig
+                self._edges_of = g.mesh_triangles
+                self._edges = mesh_edges(g.mesh_triangles)
+            ends = g.mesh_frames[t][self._edges].reshape(-1, 4)  # (E, 4): x0, y0, x1, y1
+            painter.drawLines([QLineF(*row) for row in ends.tolist()])
 
     def _stroke_pen(self, stroke, layer_colors: dict) -> QPen:
         tool = self.tools.tool
@@ -390,10 +402,10 @@ class SketchPane(Canvas):
         drag = self.tools.drag
         targets = None
         if self.preview and self.shown_frame >= 0:
-            targets = self.flow.engine.targets[self.shown_frame]
-            transfers = self.flow.engine.current_transfers(project)
-            keys = [(t.motion_id, pid) for t in transfers for pid in t.point_ids]
-            where = {k: targets[i] for i, k in enumerate(keys)}
+            # The keys were recorded with the targets: no per-paint lookup of the bindings.
+            engine = self.flow.engine
+            targets = engine.targets[self.shown_frame]
+            where = dict(zip(engine.target_keys, targets, strict=False))
         for b in project.bindings:
             color, label = colors.get((b.motion_id, b.point_id), ("#808080", "?"))
             x, y = b.x, b.y
