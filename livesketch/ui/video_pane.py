@@ -138,14 +138,16 @@ class VideoPane(Canvas):
         return [] if motion is None else motion.points
 
     def shown_point(self, point_id: int) -> ShownPoint:
-        point = next(p for p in self._points() if p.id == point_id)
-        return shown_position(point, self.cursor.frame, self.preview_tracks.get(point_id))
+        return self._shown(next(p for p in self._points() if p.id == point_id))
+
+    def _shown(self, point: ControlPoint) -> ShownPoint:
+        return shown_position(point, self.cursor.frame, self.preview_tracks.get(point.id))
 
     def point_at(self, pos: QPointF, radius: float) -> int | None:
         """The point nearest ``pos`` (widget px) within ``radius`` screen px, or None."""
         best, best_d = None, radius + POINT_RADIUS
         for p in self._points():
-            shown = self.shown_point(p.id)
+            shown = self._shown(p)
             w = self.to_widget(shown.x, shown.y)
             d = math.hypot(w.x() - pos.x(), w.y() - pos.y())
             if d <= best_d:
@@ -225,7 +227,7 @@ class VideoPane(Canvas):
         font.setPointSizeF(9.5)
         painter.setFont(font)
         for p in self._points():
-            shown = self.shown_point(p.id)
+            shown = self._shown(p)
             x, y = shown.x, shown.y
             if drag is not None and drag.point_id == p.id and drag.moved:
                 x, y = drag.x, drag.y
