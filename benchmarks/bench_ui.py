@@ -86,14 +86,18 @@ def spin_for(app, seconds: float) -> None:
         time.sleep(0.001)
 
 
-def fresh_window(tmp: Path):
-    document, video = example_document()
+def shown_window(tmp: Path, document, video):
+    """A shown main window on ``document`` and ``video``, its settings and autosave in ``tmp``."""
     settings = QSettings(str(tmp / "settings.ini"), QSettings.Format.IniFormat)
     window = build_main_window(document, video, settings=settings, dialogs=ScriptedDialogs(),
                                autosave_dir=tmp / "autosave")
     window.resize(1280, 760)
     window.show()
     return window
+
+
+def fresh_window(tmp: Path):
+    return shown_window(tmp, *example_document())
 
 
 def tracking_stalls(app, tmp: Path) -> tuple[float, float, float, float, int, int]:
@@ -215,12 +219,7 @@ def clip_window(tmp: Path, path: Path):
 
     video = open_video_source(path)
     document = Document(Project(motions=[Motion(0, video_ref(path, video))]))
-    settings = QSettings(str(tmp / "settings.ini"), QSettings.Format.IniFormat)
-    window = build_main_window(document, video, settings=settings, dialogs=ScriptedDialogs(),
-                               autosave_dir=tmp / "autosave")
-    window.resize(1280, 760)
-    window.show()
-    return window
+    return shown_window(tmp, document, video)
 
 
 def playback_fps(app, tmp: Path, seconds: float = 3.0, clip: Path | None = None
