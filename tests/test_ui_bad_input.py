@@ -43,27 +43,23 @@ def _one_plain_error(dialogs, title_part: str, *words: str) -> str:
     return message
 
 
-def test_a_corrupt_video_is_refused_and_the_project_kept(qtbot, tmp_path, window_with_work):
+@pytest.mark.parametrize(("name", "content", "how"), [
+    ("broken.mp4", b"\x00\x00\x00\x18ftypmp42" + bytes(range(256)) * 40, "new project"),
+    ("empty.mov", b"", "dropped"),
+])
+def test_a_corrupt_video_is_refused_and_the_project_kept(qtbot, tmp_path, window_with_work,
+                                                          name, content, how):
     window, dialogs = window_with_work
-    bad = tmp_path / "broken.mp4"
-    bad.write_bytes(b"\x00\x00\x00\x18ftypmp42" + bytes(range(256)) * 40)
+    bad = tmp_path / name
+    bad.write_bytes(content)
     before = _state(window)
     dialogs.answer(choice="Don't Save")
-    window.projects.new_project(str(bad))
+    if how == "new project":
+        window.projects.new_project(str(bad))
+    else:
+        window.projects.open_any(bad)
     wait_idle(qtbot, window)
-    _one_plain_error(dialogs, "video", "broken.mp4")
-    assert _state(window) == before
-
-
-def test_a_dropped_corrupt_video_is_refused_too(qtbot, tmp_path, window_with_work):
-    window, dialogs = window_with_work
-    bad = tmp_path / "empty.mov"
-    bad.write_bytes(b"")
-    before = _state(window)
-    dialogs.answer(choice="Don't Save")
-    window.projects.open_any(bad)
-    wait_idle(qtbot, window)
-    _one_plain_error(dialogs, "video", "empty.mov")
+    _one_plain_error(dialogs, "video", name)
     assert _state(window) == before
 
 

@@ -52,6 +52,12 @@ def _stylus() -> QPointingDevice:
     return _DEVICES[0]
 
 
+def _tap(pane, touch: QPointingDevice, at: QPoint) -> None:
+    """One finger down and up at ``at`` (window coordinates, see ``touch_point``)."""
+    QTest.touchEvent(pane, touch).press(0, at)
+    QTest.touchEvent(pane, touch).release(0, at)
+
+
 def _tablet(kind, pos: QPointF, pressure: float, buttons) -> QTabletEvent:
     button = Qt.MouseButton.LeftButton if kind != QTabletEvent.Type.TabletMove \
         else Qt.MouseButton.NoButton
@@ -76,8 +82,7 @@ def test_a_finger_tap_adds_a_point_and_hits_a_point_from_farther_away(qtbot, win
     pane = window.video_pane
     touch = QTest.createTouchDevice()
     at = touch_point(pane, 40.0, 40.0)
-    QTest.touchEvent(pane, touch).press(0, at)
-    QTest.touchEvent(pane, touch).release(0, at)
+    _tap(pane, touch, at)
     (point,) = _points(window)
     x, y = pane.to_scene(widget_point(pane, 40.0, 40.0))
     # QTest's synthetic touch lands within 2 px of where it was sent (plus rounding).
@@ -88,8 +93,7 @@ def test_a_finger_tap_adds_a_point_and_hits_a_point_from_farther_away(qtbot, win
     assert HIT_RADIUS["mouse"] + 9 < offset.x() < HIT_RADIUS["touch"] + 9
     pane.select(None)
     qtbot.wait(450)  # not a double tap
-    QTest.touchEvent(pane, touch).press(0, at + offset)
-    QTest.touchEvent(pane, touch).release(0, at + offset)
+    _tap(pane, touch, at + offset)
     assert len(_points(window)) == 1 and pane.selected == point.id
     QTest.mouseClick(pane, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier,
                      widget_point(pane, 40.0, 40.0) + offset)
@@ -248,8 +252,7 @@ def test_a_long_press_opens_the_point_menu_and_a_double_tap_renames(qtbot, windo
     pane = window.video_pane
     touch = QTest.createTouchDevice()
     at = touch_point(pane, 40.0, 40.0)
-    QTest.touchEvent(pane, touch).press(0, at)
-    QTest.touchEvent(pane, touch).release(0, at)
+    _tap(pane, touch, at)
     (point,) = _points(window)
     QTest.touchEvent(pane, touch).press(0, at)
     qtbot.waitUntil(lambda: window.workflow.menu is not None, timeout=3000)
@@ -261,8 +264,7 @@ def test_a_long_press_opens_the_point_menu_and_a_double_tap_renames(qtbot, windo
     qtbot.wait(450)  # not a double tap with the press before
     window.dialogs.answer(text="tail")
     for _ in range(2):
-        QTest.touchEvent(pane, touch).press(0, at)
-        QTest.touchEvent(pane, touch).release(0, at)
+        _tap(pane, touch, at)
     assert point.name == "tail" and len(_points(window)) == 1
 
 
