@@ -646,12 +646,20 @@ class TrackerSession:
     def _solve_group(self, group: list[int], snapshot: dict[int, dict],
                      versions: dict[int, int]) -> dict[int, TrackResult]:
         p = self.params
-        graphs = {pid: self._graph(pid, snapshot[pid]) for pid in group}
+        graphs: dict[int, tuple] = {}
+
+        def graph(pid: int) -> tuple:
+            # Built on first use: a point whose best path is current and that meets no
+            # other member needs none.
+            if pid not in graphs:
+                graphs[pid] = self._graph(pid, snapshot[pid])
+            return graphs[pid]
+
         need = [pid for pid in group if self._points[pid].best is None
                 or self._points[pid].best_version != versions[pid]]
         if need:
-            kmax = max(graphs[pid][2].shape[1] for pid in need)
-            stacked = [_pad_graph(graphs[pid], kmax) for pid in need]
+            kmax = max(graph(pid)[2].shape[1] for pid in need)
+            stacked = [_pad_graph(graph(pid), kmax) for pid in need]
             res = shortest_paths(np.stack([s[0] for s in stacked]),
                                  np.stack([s[1] for s in stacked]),
                                  np.stack([s[2] for s in stacked]),
@@ -671,7 +679,7 @@ class TrackerSession:
             if start is None:
                 options.append([(pt.best.cost, pt.best.positions, pt.best.visible)])
                 continue
-            pos, desc, node_w, kf = graphs[pid]
+            pos, desc, node_w, kf = graph(pid)
             options.append(alternative_paths(
                 pos, desc, node_w, kf, pt.best.positions, pt.best.visible, pt.best.cost,
                 n_paths=p.n_paths,
