@@ -311,10 +311,6 @@ class Canvas(QWidget):
             self.zoom_about(1.0 + event.value(), event.position())
         event.accept()
 
-    def cancel_pointer(self) -> None:
-        """Escape: cancel what the current press is doing."""
-        self.pointer_event(PointerEvent(CANCEL, QPointF(), "mouse"))
-
 
 def draw_hint(painter: QPainter, widget: QWidget, text: str) -> None:
     """The next-step hint at the bottom of a pane, wrapped onto more lines when long."""
