@@ -19,9 +19,12 @@ a full disk or any error leaves nothing half-written.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Callable
 from pathlib import Path
+
+import numpy as np
 
 from livesketch.core.animation import AnimationGeometry
 from livesketch.core.errors import ExportError
@@ -97,28 +100,20 @@ def writer_for(path: str | os.PathLike[str]) -> Callable:
 def _select(geometry: AnimationGeometry, plan: FramePlan) -> AnimationGeometry:
     """The geometry restricted to the planned frames (for the raw npz export)."""
     idx = plan.indices
-    mesh_frames = geometry.mesh_frames
-    targets = geometry.handle_targets
-    return AnimationGeometry(
-        rest_points=geometry.rest_points, stroke_offsets=geometry.stroke_offsets,
-        frames=geometry.frames[idx], fps=plan.playback_fps,
-        width=geometry.width, height=geometry.height, colors=list(geometry.colors),
-        widths=geometry.widths, closed=geometry.closed, mesh_vertices=geometry.mesh_vertices,
-        mesh_triangles=geometry.mesh_triangles,
-        mesh_frames=mesh_frames[idx] if len(mesh_frames) == geometry.n_frames else mesh_frames,
-        handle_vertices=geometry.handle_vertices,
-        handle_targets=targets[idx] if len(targets) == geometry.n_frames else targets,
+
+    def per_frame(a: np.ndarray) -> np.ndarray:  # mesh arrays may be empty: kept as they are
+        return a[idx] if len(a) == geometry.n_frames else a
+
+    return dataclasses.replace(
+        geometry, frames=geometry.frames[idx], fps=plan.playback_fps,
+        colors=list(geometry.colors), mesh_frames=per_frame(geometry.mesh_frames),
+        handle_targets=per_frame(geometry.handle_targets),
     )
 
 
 def _write_npz(geometry, path, options, progress=None, cancel=None) -> Path:
-    try:
-        from livesketch.io.geometry_npz import save_npz
-    except ImportError:
-        raise ExportError(
-            "cannot write .npz: the geometry file module (livesketch.io.geometry_npz) is "
-            "not part of this installation"
-        ) from None
+    from livesketch.io.geometry_npz import save_npz
+
     check_cancel(cancel)
     selected = _select(geometry, plan_frames(geometry, options))
     with output_errors(path):
