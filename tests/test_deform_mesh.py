@@ -44,6 +44,44 @@ def test_iso_loops_of_a_disc_has_the_disc_area():
     assert abs(area - np.pi * 400) / (np.pi * 400) < 0.02
 
 
+def _sk_loops(field, level, connected):
+    """scikit-image's closed contours of ``field`` padded as iso_loops pads it, in (x, y)."""
+    from skimage import measure
+
+    padded = np.pad(field, 1, constant_values=level - 1.0)
+    loops = measure.find_contours(padded, level, fully_connected=connected)
+    assert all(np.array_equal(c[0], c[-1]) for c in loops)  # every one closed
+    return [c[:-1, ::-1] - 1.0 for c in loops]
+
+
+def _loop_keys(loops):
+    return sorted(tuple(map(tuple, np.round(np.unique(lp, axis=0), 9))) for lp in loops)
+
+
+def test_iso_loops_match_scikit_image_contours_loop_by_loop():
+    # Deformation may not import scikit-image (DESIGN.md), so iso_loops is its own
+    # marching squares; it must trace the same closed loops through the same sub-pixel
+    # crossings. On a 0/1 field every saddle centre equals the level, which iso_loops
+    # resolves as scikit-image's default (low values connected).
+    rng = np.random.default_rng(3)
+    field = (rng.random((30, 40)) > 0.6).astype(float)
+    ours = iso_loops(field, 0.5)
+    assert len(ours) > 50
+    assert _loop_keys(ours) == _loop_keys(_sk_loops(field, 0.5, "low"))
+    for lp in ours:  # consecutive points are neighbours along the loop (one cell apart)
+        step = np.abs(np.diff(np.vstack([lp, lp[:1]]), axis=0))
+        assert step.max() <= 1.0 + 1e-12
+
+
+@pytest.mark.parametrize("high, low, connected, count", [(0.9, 0.3, "high", 1),
+                                                         (0.6, 0.1, "low", 2)])
+def test_iso_loops_resolve_a_saddle_by_its_centre(high, low, connected, count):
+    field = np.array([[high, low], [low, high]])  # centre above 0.5 joins the two highs
+    ours = iso_loops(field, 0.5)
+    assert len(ours) == count
+    assert _loop_keys(ours) == _loop_keys(_sk_loops(field, 0.5, connected))
+
+
 def test_mesh_contains_every_stroke_point_and_respects_budget():
     strokes = [
         np.column_stack([np.linspace(0, 100, 30), 20 * np.sin(np.linspace(0, 4, 30))]),  # open
