@@ -57,15 +57,16 @@ def precompute(
     """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)
+    edge = mean_edge_length(V, F)
     samples, ids, cl = [], [], []
     if strokes:
-        h = sample_spacing or SAMPLE_SPACING_EDGES * mean_edge_length(V, F)
+        h = sample_spacing or SAMPLE_SPACING_EDGES * edge
         closed = closed or [False] * len(strokes)
         for s, (p, c) in enumerate(zip(strokes, closed, strict=True)):
             samples.append(resample_stroke(p, h, c))
             ids.append(s)
             cl.append(bool(c))
-    contact = 2.0 * mean_edge_length(V, F) if contact_radius is None else float(contact_radius)
+    contact = 2.0 * edge if contact_radius is None else float(contact_radius)
     layer = LayerMesh(V, F, samples, ids, cl, contact=contact)
     return LayeredRig([layer], handles, rigidity=rigidity, gamma_link=gamma_link,
                       gamma_sketch=gamma_sketch)
