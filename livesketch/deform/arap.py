@@ -196,6 +196,7 @@ class ArapSystem:
                                  shape=(m3, m))
         self._E0x = (self._Bt @ sp.diags(ex.ravel()) @ to_edges).tocsc()
         self._E0y = (self._Bt @ sp.diags(ey.ravel()) @ to_edges).tocsc()
+        self._base_w = None  # the weights of the last full factorisation (none below 2 rows)
         self.set_weights(weights)
 
     # -- precompute -------------------------------------------------------------------
@@ -273,7 +274,7 @@ class ArapSystem:
         self._edge_w = np.repeat(w[self.groups], 3)[:, None]
         if self.c < 2:
             return
-        if low_rank and getattr(self, "_base_w", None) is not None:
+        if low_rank and self._base_w is not None:
             changed = np.nonzero(w != self._base_w)[0]
             if changed.size == 0:
                 self._apply(w, None)
@@ -335,7 +336,7 @@ class ArapSystem:
         the next full factorisation. Returns False when the groups touch too many
         unknowns (changes will re-factor).
         """
-        if self.c < 2 or getattr(self, "_base_w", None) is None:
+        if self.c < 2 or self._base_w is None:
             return False
         earlier = np.nonzero(self.weights != self._base_w)[0]
         key = tuple(np.union1d(np.asarray(groups, dtype=np.int64), earlier).tolist())
@@ -345,12 +346,9 @@ class ArapSystem:
         if I2.size == 0 or I2.size > self.LOW_RANK_MAX:
             return False
         I1 = np.concatenate([I2, I2 + self.N])
-        E1 = np.zeros((2 * self.N, I2.size))
-        E1[I2, np.arange(I2.size)] = 1.0
-        E2 = np.zeros((self.N, I2.size))
-        E2[I2, np.arange(I2.size)] = 1.0
+        E1 = _unit_columns(2 * self.N, I2)
         self._prepared[key] = _Prepared(
-            I1, I2, self._quarter_turned(self._K1f.solve(E1)), self._K2f.solve(E2),
+            I1, I2, self._quarter_turned(self._K1f.solve(E1)), self._K2f.solve(E1[: self.N]),
             self._K1.block(key, I1, 2 * self.N), self._K2.block(key, I2, self.N),
         )
         return True
@@ -389,8 +387,7 @@ class ArapSystem:
         if self._moved.size:
             I2 = self._move_I
             if self._move_Y is None:
-                E1 = np.zeros((2 * self.N, I2.size))
-                E1[I2, np.arange(I2.size)] = 1.0
+                E1 = _unit_columns(2 * self.N, I2)
                 self._move_Y = (self._quarter_turned(self._K1f.solve(E1)),
                                 self._K2f.solve(E1[: self.N]))
             Y1, Y2 = self._move_Y
@@ -450,7 +447,7 @@ class ArapSystem:
         C = C.tocsr()
         C.eliminate_zeros()
         prep = None
-        if self.c >= 2 and getattr(self, "_base_w", None) is not None:
+        if self.c >= 2 and self._base_w is not None:
             changed = np.nonzero(self.weights != self._base_w)[0]
             prep = self._find_prepared(changed) if changed.size else None
             if changed.size and prep is None:
@@ -465,7 +462,7 @@ class ArapSystem:
             self._move_Y = None
         self._moved, self._move_I = moved, touched.astype(np.int64)
         self._use_constraints(C)
-        if self.c < 2 or getattr(self, "_base_w", None) is None:
+        if self.c < 2 or self._base_w is None:
             return
         try:
             self._apply(self.weights, prep)
@@ -590,3 +587,10 @@ def _unit_rotations(c: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarra
     flat = r < 1e-300
     r = np.where(flat, 1.0, r)
     return np.where(flat, 1.0, c / r), np.where(flat, 0.0, s / r)
+
+
+def _unit_columns(n: int, I: np.ndarray) -> np.ndarray:
+    """Dense ``(n, len(I))`` matrix whose column ``k`` is the unit vector of unknown ``I[k]``."""
+    E = np.zeros((n, I.size))
+    E[I, np.arange(I.size)] = 1.0
+    return E
