@@ -51,13 +51,17 @@ def locate(
         Its barycentric coordinates (zeros where ``tri`` is -1).
     """
     points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if len(points) == 0 or len(F) == 0:
+        return np.full(len(points), -1, dtype=np.int64), np.zeros((len(points), 3))
+    centroids = V[F].mean(axis=1)
+    return _locate(V, F, points, tol, centroids, cKDTree(centroids))
+
+
+def _locate(V, F, points, tol, centroids, tree) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`locate` with the triangle centroids ``(m, 2)`` and their KD-tree given."""
     k = len(points)
     tri = np.full(k, -1, dtype=np.int64)
     bary = np.zeros((k, 3))
-    if k == 0 or len(F) == 0:
-        return tri, bary
-    centroids = V[F].mean(axis=1)
-    tree = cKDTree(centroids)
     nn = min(12, len(F))
     _, cand = tree.query(points, k=nn)
     cand = cand.reshape(k, nn)
@@ -103,12 +107,16 @@ def nearest_in_mesh(
     distance : ndarray, shape (k,)
         How far each point was from the mesh (0 inside).
     """
-    tri, bary = locate(V, F, points)
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if len(points) == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0)
+    centroids = V[F].mean(axis=1)
+    tree = cKDTree(centroids)
+    tri, bary = _locate(V, F, points, 1e-9, centroids, tree)
     dist = np.zeros(len(tri))
     out = np.nonzero(tri < 0)[0]
     if out.size:
-        centroids = V[F].mean(axis=1)
-        _, cand = cKDTree(centroids).query(points[out], k=min(12, len(F)))
+        _, cand = tree.query(points[out], k=min(12, len(F)))
         cand = cand.reshape(out.size, -1)
         best = np.full(out.size, np.inf)
         for c in range(cand.shape[1]):
