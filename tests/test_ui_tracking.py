@@ -45,10 +45,14 @@ def test_cancel_keeps_the_tracks_that_finished_as_one_step(qtbot, tmp_path):
 
 def test_escape_cancels_a_running_track(qtbot, tmp_path):
     window, dialogs = _window(qtbot, tmp_path)
+    finished = []
+    window.runner.job_finished.connect(lambda kind, job, status, message:
+                                       finished.append(status))
     window.track_all_action.trigger()
     window.escape()
     wait_idle(qtbot, window)
     assert window.workflow.track_job is None and dialogs.errors() == []
+    assert finished == ["cancelled"]  # stopped by Escape, not run to the end
 
 
 def test_a_result_for_keyframes_that_changed_meanwhile_is_dropped(qtbot, tmp_path):

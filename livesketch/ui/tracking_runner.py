@@ -125,6 +125,7 @@ class TrackingRunner(QObject):
         self._video = None
         self._video_generation = 0
         self._current: Job | None = None
+        self._waiting: dict[int, Job] = {}  # submitted jobs the worker has not taken yet
         self._pending_preview: Job | None = None
         self._helper: _Helper | None = None
         self._thread = threading.Thread(target=self._work, daemon=True, name="tracking")
@@ -153,6 +154,7 @@ class TrackingRunner(QObject):
                 self._pending_preview = None
             if kind == PREVIEW:
                 self._pending_preview = job
+            self._waiting[job.id] = job
             current = self._current
         if kind != PREVIEW and current is not None and current.kind == PREVIEW:
             self._cancel_job(current)
@@ -160,10 +162,19 @@ class TrackingRunner(QObject):
         return job.id
 
     def cancel(self, job_id: int | None = None) -> None:
-        """Cancel the running job (or the one with ``job_id``) at its next check."""
+        """Cancel the running job (or the one with ``job_id``) at its next check.
+
+        A job with ``job_id`` still waiting in the queue (the worker busy opening the
+        video) is cancelled at once: it will not start, and it finishes "cancelled" now.
+        """
         with self._lock:
             current = self._current
-        if current is not None and (job_id is None or current.id == job_id):
+            waiting = self._waiting.pop(job_id, None) if job_id is not None else None
+            if waiting is not None:
+                waiting.cancel.set()  # under the lock: the worker skips it when taken
+        if waiting is not None:
+            self.job_finished.emit(waiting.kind, waiting.id, "cancelled", "")
+        elif current is not None and (job_id is None or current.id == job_id):
             self._cancel_job(current)
 
     def _cancel_job(self, job: Job) -> None:
@@ -179,8 +190,11 @@ class TrackingRunner(QObject):
                 drained.append(self._queue.get_nowait())
             except queue.Empty:
                 break
+        with self._lock:  # a job cancel() already finished is not finished twice
+            drained = [job for job in drained
+                       if job is not None and self._waiting.pop(job.id, None) is job]
         for job in drained:
-            if job is not None and job.kind != "video":
+            if job.kind != "video":
                 job.cancel.set()
                 self.job_finished.emit(job.kind, job.id, "cancelled", "")
         self.cancel()
@@ -206,6 +220,7 @@ class TrackingRunner(QObject):
             if job is None:
                 return
             with self._lock:
+                self._waiting.pop(job.id, None)
                 if job is self._pending_preview:
                     self._pending_preview = None
                 if job.cancel.is_set():
