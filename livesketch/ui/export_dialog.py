@@ -197,8 +197,7 @@ class ExportDialog(QDialog):
         self.path_edit.setText(start)
         self._select_format_for(start)
         self.format_combo.currentIndexChanged.connect(self._format_changed)
-        for w in (self.width_spin,):
-            w.valueChanged.connect(self._show_preview)
+        self.width_spin.valueChanged.connect(self._show_preview)
         self.transparent_box.toggled.connect(self._show_preview)
         self._format_changed()
         self._prepare()

@@ -431,8 +431,9 @@ class SketchPane(Canvas):
                 return self.flow.engine.message
             return "Preview: press Play (or drag the timeline). Switch Preview off to edit."
         if project.sketch.strokes and not project.bindings:
-            if self.flow is not None and self.flow.can_map():
-                return self.flow.can_map()
+            blocked = self.flow.can_map() if self.flow is not None else ""
+            if blocked:
+                return blocked
             return "Press Map Points to place the video's points on the drawing."
         return HINTS.get(self.tools.tool, "")
 

@@ -82,8 +82,7 @@ class Playback(QObject):
         if self.cursor.frame >= self.cursor.n_frames - 1 and not self.loop:
             self.cursor.set(0)
         self._restart_clock()
-        # Tick at twice the frame rate so no frame waits a whole period for its turn.
-        self._timer.start(max(1, int(500 / (self.cursor.fps * self.speed))))
+        self._timer.start(self._interval_ms())
         self.playing_changed.emit(True)
 
     def pause(self) -> None:
@@ -98,7 +97,11 @@ class Playback(QObject):
         self.speed = float(speed)
         if self.playing:
             self._restart_clock()
-            self._timer.setInterval(max(1, int(500 / (self.cursor.fps * self.speed))))
+            self._timer.setInterval(self._interval_ms())
+
+    def _interval_ms(self) -> int:
+        # Tick at twice the frame rate so no frame waits a whole period for its turn.
+        return max(1, int(500 / (self.cursor.fps * self.speed)))
 
     def _restart_clock(self) -> None:
         self._start_time = time.perf_counter()
