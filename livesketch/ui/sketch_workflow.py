@@ -103,14 +103,13 @@ class SketchWorkflow(QObject):
 
     def _rigidity_changed(self, stroke_ids) -> None:
         sketch = self.document.project.sketch
-        index = {s.id: k for k, s in enumerate(sketch.strokes)}
         e = self.engine
         if e.rig is None or len(e._rigidity) != len(sketch.strokes) or self._building:
             self._mark("rig")
             return
         wanted = np.array([s.rigidity for s in sketch.strokes])
-        changed = [index[i] for i in stroke_ids if i in index]
-        if changed and not np.array_equal(wanted, e._rigidity):
+        present = {s.id for s in sketch.strokes}
+        if any(i in present for i in stroke_ids) and not np.array_equal(wanted, e._rigidity):
             # Set exactly (an undo may restore several values), then fresh factors.
             e.rig.set_rigidity(wanted)
             e._rigidity = wanted
