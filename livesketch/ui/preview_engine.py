@@ -28,7 +28,7 @@ import numpy as np
 from livesketch.core.animation import AnimationGeometry
 from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Project
-from livesketch.pipeline import MotionTransfer, _common_length, motion_targets
+from livesketch.pipeline import MotionTransfer, project_joints, project_targets
 
 
 def with_current_bindings(project: Project, transfer: MotionTransfer) -> MotionTransfer:
@@ -39,15 +39,6 @@ def with_current_bindings(project: Project, transfer: MotionTransfer) -> MotionT
         if b is not None:
             pts[k] = (b.x, b.y)
     return dataclasses.replace(transfer, sketch_points=pts)
-
-
-def project_joints(project: Project):
-    """The joints argument the pipeline gives the rig: "auto", None or an array (J, 2)."""
-    if project.auto_joints and not project.joints:
-        return "auto"
-    if project.joints:
-        return np.array([[j.x, j.y] for j in project.joints], dtype=np.float64)
-    return None
 
 
 def preview_frame_index(video_frame: int, n_frames: int, start: int, speed: float) -> int:
@@ -297,15 +288,13 @@ class PreviewEngine:
         try:
             if adjust:
                 project.adjust.update(adjust)
-            parts = [motion_targets(project, t) for t in transfers]
-            loops = [project.adjustment(t.motion_id).loop for t in transfers]
+            targets = project_targets(project, transfers)
         except LiveSketchError as exc:
             self.clear(f"The motion cannot be used: {exc}")
             return
         finally:
             project.adjust.clear()
             project.adjust.update(saved)
-        targets = np.concatenate(_common_length(parts, loops), axis=1)
         pins = np.array([[p.x, p.y] for p in project.pins], dtype=np.float64).reshape(-1, 2)
         T = len(targets)
         self.targets = np.concatenate([targets, np.broadcast_to(pins, (T, *pins.shape))], axis=1)
