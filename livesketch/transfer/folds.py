@@ -20,6 +20,13 @@ from scipy.spatial import Delaunay, QhullError
 
 from livesketch.core.errors import TransferError
 
+#: Reference triangles whose height over their longest side is below this fraction of
+#: that side are ignored. On the bundled fish, whose tracks are exact, the belly's
+#: mouth / pectoral fin / lower tail lobe triangle (ratio 0.012) turns over with every
+#: tail beat; every other triangle of it is above 0.03, and points that really cross
+#: (a swap, a track jumping across the object) turn fat triangles over.
+THIN_RATIO = 0.03
+
 
 @dataclass
 class FoldReport:
@@ -92,13 +99,22 @@ def fold_report(positions: np.ndarray, ref_frame: int = 0) -> FoldReport:
     except QhullError:
         return empty  # collinear or repeated points: no area to turn over
     area = _signed_areas(pos, tri)  # (T, K)
-    # Slivers at rest (area below 1% of the typical triangle's) flip from tracking noise
-    # alone; they say nothing about the arrangement.
+    # A thin triangle at rest (its height over the longest side below THIN_RATIO of that
+    # side: three points nearly in a line, as the mouth, a fin and the tail lobe along a
+    # fish's belly) turns over under a legitimate bend or from tracking noise alone; it
+    # says nothing about the arrangement, so only the others count.
     rest = area[ref_frame]
-    keep = np.abs(rest) > 0.01 * np.median(np.abs(rest))
+    keep = np.abs(rest) > THIN_RATIO * _longest_side(ref, tri) ** 2
     tri, area, rest = tri[keep], area[:, keep], rest[keep]
     turned = np.sign(area) != np.sign(rest)[None, :]
     return FoldReport(turned.any(axis=1), tri, turned)
+
+
+def _longest_side(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """Length of each triangle's longest side, (P, 2), (K, 3) -> (K,)."""
+    corners = points[tri]  # (K, 3, 2)
+    sides = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2)
+    return sides.max(axis=1)
 
 
 def _signed_areas(pos: np.ndarray, tri: np.ndarray) -> np.ndarray:
