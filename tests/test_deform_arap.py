@@ -172,10 +172,11 @@ def test_prepared_rigidity_slider_is_a_low_rank_update(drawing):
     rig = precompute(V, F, H, strokes=strokes)
     system = rig.tiers[0].system
     rig.prepare_rigidity([1])
-    assert list(system._prepared) == [(3,)]
-    prep = system._prepared[(3,)]
+    # stroke 1's groups: its sketch triangles (2 + 1) and its coarse ones (3 + 2 + 1)
+    assert list(system._prepared) == [(3, 6)]
+    prep = system._prepared[(3, 6)]
     rig.set_rigidity([1.0, 7.0])
-    assert system._prepared == {(3,): prep}  # nothing recomputed for the drag
+    assert system._prepared == {(3, 6): prep}  # nothing recomputed for the drag
     fresh = precompute(V, F, H, strokes=strokes, rigidity=[1.0, 7.0])
     assert np.allclose(rig.solve(T)[0], fresh.solve(T)[0], atol=1e-8)
 
@@ -190,7 +191,7 @@ def test_slider_on_a_second_stroke_keeps_the_first_without_refactoring(drawing):
     for value in (2.0, 6.0):
         rig.set_rigidity([value, 1.0])
     rig.prepare_rigidity([1])  # picks stroke 1 while stroke 0 is at 6
-    assert (2, 3) in system._prepared
+    assert (2, 3, 5, 6) in system._prepared
     for value in (3.0, 9.0):
         rig.set_rigidity([6.0, value])
         fresh = precompute(V, F, H, strokes=strokes, rigidity=[6.0, value])
@@ -208,10 +209,10 @@ def test_slider_strokes_are_prepared_when_the_rig_is_built():
     rig, _ = build_rig([ring, line], H, closed=[True, False], slider_strokes=[0],
                        vertex_budget=500)
     system = rig.tiers[0].system
-    assert list(system._prepared) == [(2,)]
-    prep = system._prepared[(2,)]
+    assert list(system._prepared) == [(2, 5)]
+    prep = system._prepared[(2, 5)]
     rig.set_rigidity([4.0, 1.0])
-    assert system._update is not None and system._prepared == {(2,): prep}
+    assert system._update is not None and system._prepared == {(2, 5): prep}
 
 
 def test_step1_solves_by_quarter_turn_equal_direct_solves(drawing):

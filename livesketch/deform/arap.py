@@ -2,7 +2,8 @@
 
 The system is any set of rest points ``X`` and triangles over them (a mesh, plus the
 sketch and link triangles of stroke preservation), each triangle in a weight group (the
-gamma of Eq. 3 times a stroke's rigidity), and point constraints ``C @ U = D``: each row
+gamma of Eq. 3 times a stroke's rigidity) and with a fixed factor of its own (1, or the
+normalisation of a coarse sketch triangle), and point constraints ``C @ U = D``: each row
 of ``C`` is a barycentric combination of unknowns (a control point inside a triangle) or
 the difference of two (a joint shared by two layers).
 
@@ -133,11 +134,16 @@ class ArapSystem:
     groups : ndarray of int, shape (m,)
         Weight group of each triangle, in ``range(len(weights))``.
     weights : ndarray, shape (G,)
-        Weight of each group (positive).
+        Weight of each group (>= 0). A group may weigh 0 (a stroke's coarse sketch
+        triangles at rigidity 1): its triangles stay in the matrix pattern and add
+        nothing, so a later weight change keeps the pattern and the low-rank path.
     C : scipy.sparse matrix, shape (c, N)
         Point constraints: row r asks ``C[r] @ U == D[r]``.
     names : list of str, length c, optional
         How to name each constraint in error messages.
+    tri_scale : ndarray, shape (m,), optional
+        A fixed factor on each triangle's weight (default 1): triangle ``t`` weighs
+        ``weights[groups[t]] * tri_scale[t]``.
 
     Notes
     -----
@@ -147,12 +153,14 @@ class ArapSystem:
     position must be distinct (checked), and the triangles must connect all unknowns.
     """
 
-    def __init__(self, X, tris, groups, weights, C, names=None) -> None:
+    def __init__(self, X, tris, groups, weights, C, names=None, tri_scale=None) -> None:
         X = np.asarray(X, dtype=np.float64)
         tris = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
         groups = np.asarray(groups, dtype=np.int64).reshape(-1)
+        scale = (np.ones(len(tris)) if tri_scale is None
+                 else np.asarray(tri_scale, dtype=np.float64).reshape(-1))
         keep = ~_degenerate(X[tris]) if len(tris) else np.zeros(0, dtype=bool)
-        self.tris, self.groups = tris[keep], groups[keep]
+        self.tris, self.groups, self.tri_scale = tris[keep], groups[keep], scale[keep]
         self.X = X
         self.N = len(X)
         self.C = sp.csr_matrix(C, shape=(C.shape[0], self.N))
@@ -222,7 +230,8 @@ class ArapSystem:
                 cf = np.stack(coef, axis=1)
                 rows1.append(np.repeat(ix, 5, axis=1).ravel())
                 cols1.append(np.tile(ix, (1, 5)).ravel())
-                vals1.append((cf[:, :, None] * cf[:, None, :]).reshape(-1))
+                vals1.append((self.tri_scale[:, None, None] * cf[:, :, None]
+                              * cf[:, None, :]).reshape(-1))
                 grp1.append(np.repeat(self.groups, 25))
         # The constraint regulariser C^T C is one more group with fixed weight 1.
         CtC = (self.C.T @ self.C).tocoo()
@@ -240,7 +249,8 @@ class ArapSystem:
             i, j = self.tris[:, i_], self.tris[:, j_]
             rows2 += [i, j, i, j]
             cols2 += [i, j, j, i]
-            vals2 += [np.ones(i.size), np.ones(i.size), -np.ones(i.size), -np.ones(i.size)]
+            sc = self.tri_scale
+            vals2 += [sc, sc, -sc, -sc]
             grp2 += [self.groups] * 4
         self._K2 = _WeightedPattern(
             N,
@@ -255,7 +265,7 @@ class ArapSystem:
         Parameters
         ----------
         weights : ndarray, shape (G,)
-            Positive weight of each group.
+            Weight of each group (>= 0; the energy must still hold every unknown).
         low_rank : bool
             When only a few small groups differ from the weights of the last full
             factorisation (one stroke's rigidity), apply the change as an exact low-rank
@@ -268,10 +278,10 @@ class ArapSystem:
             unknowns, re-factors from scratch.
         """
         w = np.asarray(weights, dtype=np.float64).reshape(-1)
-        if w.size != self.n_groups or not np.all(np.isfinite(w)) or np.any(w <= 0):
-            raise DeformError("triangle group weights must be positive numbers")
+        if w.size != self.n_groups or not np.all(np.isfinite(w)) or np.any(w < 0):
+            raise DeformError("triangle group weights must be numbers >= 0")
         self.weights = w
-        self._edge_w = np.repeat(w[self.groups], 3)[:, None]
+        self._edge_w = np.repeat(w[self.groups] * self.tri_scale, 3)[:, None]
         if self.c < 2:
             return
         if low_rank and self._base_w is not None:
@@ -486,7 +496,7 @@ class ArapSystem:
             self._RHS0 = sp.bmat([[self._E0x, -self._E0y], [self._E0y, self._E0x]],
                                  format="csr")  # [cos; sin] -> [bx; by] at unit weights
             self._RHS = self._RHS0.copy()
-        wt = np.tile(self.weights[self.groups], 2)
+        wt = np.tile(self.weights[self.groups] * self.tri_scale, 2)
         self._RHS.data = self._RHS0.data * wt[self._RHS0.indices]
 
     def _solve2(self, b: np.ndarray) -> np.ndarray:

@@ -3,8 +3,28 @@
 Each layer is its own mesh; its unknowns are the mesh vertices followed by the samples of
 its deformable strokes. Triangle weight groups are global: group 0 the mesh (E0), group 1
 the link triangles (gamma_l), group ``2 + s`` the sketch triangles of stroke ``s``
-(gamma_s times that stroke's rigidity), and the last group the contact triangles that tie
-touching strokes of a layer together (gamma_s times ``CONTACT_WEIGHT``).
+(gamma_s times that stroke's rigidity ``r_s``), group ``2 + S`` the contact triangles that
+tie touching strokes of a layer together (gamma_s times ``CONTACT_WEIGHT``), and group
+``3 + S + s`` the coarse sketch triangles of stroke ``s`` (gamma_s times ``r_s - 1``).
+
+Rigidity beyond the paper. The paper multiplies gamma_s of a rigidity stroke by the
+slider's factor. Its sketch triangles join consecutive samples only, so they resist
+local bends, and a long stroke still bends as a whole through many small turns: on the
+benchmark heart (its outline of 41 samples around a folding interior) x10 left 84 % of
+plain ARAP's residual and x100 still 19 %. Measured alternatives on the benchmark:
+dropping the contact triangles or taking the step-1 result instead of step 2 changed
+that residual by under 2 % (they are not the cause); dividing the stroke's link weight
+by ``r`` reached 0.47 (no margin, and it loosens the stroke from the mesh everywhere).
+What works is to give the stroke's energy its shape at every scale: coarse sketch
+triangles on samples 2, 4, 8, ... apart (:func:`~livesketch.deform.strokes.
+coarse_sketch_triangles`), weighted ``gamma_s (r - 1) / d^2`` for span ``d``. The
+``1 / d^2`` makes a triangle's energy the squared turn over its span whatever the span
+(Igarashi's energy grows with the squared edge length), so a bend costs the same at every
+scale and a whole-stroke bend costs far more than at one scale alone: x10 then leaves
+0.4-4 % of plain ARAP's residual on every benchmark case and x2 3-27 %. The weight is 0 at
+``r = 1``, so the default is exactly the paper's Eq. 3, and the triangles are built for
+every stroke from the start, so the matrix pattern never changes with the slider and a
+drag stays an exact low-rank update on that stroke's samples.
 
 Solve order. Step 1 is singular for a layer held by fewer than two points, so layers are
 solved in tiers, decided once at precompute:
@@ -30,7 +50,12 @@ import scipy.sparse as sp
 from livesketch.core.errors import DeformError
 from livesketch.deform.arap import ArapSystem
 from livesketch.deform.locate import in_hole, locate, nearest_in_mesh
-from livesketch.deform.strokes import contact_triangles, link_triangles, sketch_triangles
+from livesketch.deform.strokes import (
+    coarse_sketch_triangles,
+    contact_triangles,
+    link_triangles,
+    sketch_triangles,
+)
 
 GAMMA_LINK = 0.01
 GAMMA_SKETCH = 1.0
@@ -157,16 +182,26 @@ class LayeredRig:
         return r
 
     def _weights(self) -> np.ndarray:
-        # groups: mesh, links, one per stroke, then the contact triangles of every layer
+        # groups: mesh, links, one per stroke, the contact triangles of every layer, then
+        # the coarse sketch triangles of each stroke (weight 0 at rigidity 1: the paper)
         return np.concatenate([[1.0, self.gamma_link], self.gamma_sketch * self.rigidity,
-                               [self.gamma_sketch * CONTACT_WEIGHT]])
+                               [self.gamma_sketch * CONTACT_WEIGHT],
+                               self.gamma_sketch * (self.rigidity - 1.0)])
+
+    def _stroke_groups(self, strokes) -> list[int]:
+        """The weight groups a stroke's rigidity sets: its sketch and coarse triangles."""
+        S = len(self.rigidity)
+        return [g for s in strokes for g in (2 + int(s), 3 + S + int(s))]
 
     def _build_layers(self) -> None:
         self._X, self._tris, self._groups, self._sample_loc = [], [], [], []
+        self._scale = []
+        n_strokes = len(self.rigidity)
         for L in self.layers:
             X = [L.V]
             tris = [L.F]
             groups = [np.zeros(len(L.F), dtype=np.int64)]
+            scale = [np.ones(len(L.F))]
             if L.samples:
                 S = np.vstack(L.samples)
                 t, b, _ = nearest_in_mesh(L.V, L.F, S)
@@ -176,17 +211,25 @@ class LayeredRig:
                 tris.append(link)
                 groups.append(np.ones(len(link), dtype=np.int64))
                 counts = np.array([len(s) for s in L.samples])
-                st, owner = sketch_triangles(counts, np.asarray(L.closed, dtype=bool))
+                cl = np.asarray(L.closed, dtype=bool)
+                ids = np.asarray(L.stroke_ids, dtype=np.int64)
+                st, owner = sketch_triangles(counts, cl)
                 tris.append(st + L.n_mesh)
-                groups.append(2 + np.asarray(L.stroke_ids, dtype=np.int64)[owner])
+                groups.append(2 + ids[owner])
                 ct = contact_triangles(L.samples, list(L.closed), L.contact)
                 tris.append(ct + L.n_mesh)
-                groups.append(np.full(len(ct), 2 + len(self.rigidity), dtype=np.int64))
+                groups.append(np.full(len(ct), 2 + n_strokes, dtype=np.int64))
+                co, owner, span = coarse_sketch_triangles(counts, cl, S)
+                tris.append(co + L.n_mesh)
+                groups.append(3 + n_strokes + ids[owner])
+                # 1 / d^2: the energy of the turn over a span, whatever the span (see above)
+                scale += [np.ones(len(link) + len(st) + len(ct)), 1.0 / span.astype(float) ** 2]
             else:
                 self._sample_loc.append(None)
             self._X.append(np.vstack(X))
             self._tris.append(np.vstack(tris))
             self._groups.append(np.concatenate(groups))
+            self._scale.append(np.concatenate(scale))
 
     def _anchor_handle(self, h: int, point: np.ndarray, handle_layers) -> _Anchor:
         p = np.asarray(point, dtype=np.float64).reshape(1, 2)
@@ -259,6 +302,7 @@ class LayeredRig:
         X = np.vstack([self._X[layer] for layer in ready])
         tris = np.vstack([self._tris[layer] + offsets[layer] for layer in ready])
         groups = np.concatenate([self._groups[layer] for layer in ready])
+        scale = np.concatenate([self._scale[layer] for layer in ready])
         rows, cr, cc, cv, names = [], [], [], [], []
 
         def add(r, anchor, sign=1.0):
@@ -287,7 +331,7 @@ class LayeredRig:
                 continue
             names.append(f"joint {j}")
         C = sp.csr_matrix((cv, (cr, cc)), shape=(len(rows), len(X)))
-        system = ArapSystem(X, tris, groups, self._weights(), C, names)
+        system = ArapSystem(X, tris, groups, self._weights(), C, names, tri_scale=scale)
         return _Tier(ready, system, offsets, rows)
 
     def _translate_tier(self, layer: int, solved: set[int]) -> _Tier:
@@ -390,7 +434,7 @@ class LayeredRig:
         that changes only them (and strokes already moved away from the last full
         factorisation) is then a small dense update. Cached per stroke set.
         """
-        groups = [2 + int(s) for s in np.atleast_1d(strokes)]
+        groups = self._stroke_groups(np.atleast_1d(strokes))
         for tier in self.tiers:
             if tier.system is not None:
                 tier.system.prepare_groups(groups)

@@ -8,6 +8,10 @@ kept (see :func:`livesketch.deform.arap._degenerate` for why this departs from t
 Strokes that touch or nearly touch are also tied to each other by contact triangles
 (:func:`contact_triangles`), an addition to the paper: with links as weak as gamma_l =
 0.01 two separately drawn strokes that meet would otherwise slide apart at the junction.
+Each stroke also gets coarse sketch triangles on samples 2, 4, 8, ... apart
+(:func:`coarse_sketch_triangles`), another addition: they weigh nothing at rigidity 1
+and are what makes a rigidity multiplier keep a long stroke's shape as a whole (see
+:mod:`livesketch.deform.layers`).
 
 The output stroke keeps the user's own points: each original point is written in the
 frame of its nearest sample segment, ``p = s_a + alpha * e + beta * R90 e`` with
@@ -20,12 +24,14 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Default stroke sample spacing, in mean mesh edge lengths. A sketch triangle only sees
-#: the turn between two consecutive sample segments, so a long stroke sampled much finer
-#: than this is a soft chain that bends freely under the link triangles and a rigidity
-#: multiplier barely changes it; much coarser loses the detail of the motion. At 4 edges
-#: rigidity x10 cut the stroke residual to 0.01-0.78 of plain ARAP on the benchmark
-#: sketches (0.2-0.94 at 1 edge).
+#: Default stroke sample spacing, in mean mesh edge lengths. It was chosen with only the
+#: paper's consecutive-sample sketch triangles: those see only the turn between two
+#: neighbouring sample segments, so a stroke sampled much finer is a soft chain under the
+#: link triangles (rigidity x10 cut the benchmark residuals to 0.2-0.94 of plain ARAP at
+#: 1 edge, 0.01-0.84 at 4); much coarser loses the detail of the motion. The coarse
+#: sketch triangles (:func:`coarse_sketch_triangles`) now give a rigid stroke its
+#: long-range shape at any spacing; 4 edges is kept for the rigidity-1 result and for
+#: the number of unknowns (the slider's low-rank update is sized by a stroke's samples).
 SAMPLE_SPACING_EDGES = 4.0
 
 
@@ -92,6 +98,73 @@ def sketch_triangles(counts: np.ndarray, closed: np.ndarray) -> tuple[np.ndarray
     if not tris:
         return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
     return np.vstack(tris).astype(np.int64), np.concatenate(owner).astype(np.int64)
+
+
+def coarse_sketch_triangles(
+    counts: np.ndarray, closed: np.ndarray, points: np.ndarray | None = None,
+    min_edge_ratio: float = 0.25,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sketch triangles on samples ``d`` apart, ``d = 2, 4, 8, ...``: a stroke's long-range shape.
+
+    A sketch triangle of three consecutive samples (Eq. 3-4) only sees the turn between
+    two neighbouring segments, so a long stroke can still bend as a whole through many
+    small turns that each cost little: on the benchmark's heart (an outline of 41
+    samples driven by a folding interior) rigidity x10 cut its residual by only 16 %.
+    Triangles ``(i, i + d, i + 2d)`` see the stroke's shape at every scale up to its
+    length, so a stroke whose energy includes them keeps its shape globally, not just
+    locally. Collinear ones are kept (they keep a straight stroke straight).
+
+    Parameters
+    ----------
+    counts : ndarray of int, shape (S,)
+        Samples per stroke.
+    closed : ndarray of bool, shape (S,)
+    points : ndarray, shape (sum(counts), 2), optional
+        The concatenated samples. When given, triangles whose shortest edge is below
+        ``min_edge_ratio`` of their longest are left out: where a stroke doubles back
+        (a hairpin, a loop closing on itself) the span's two ends nearly meet, and
+        Igarashi's coefficients, which divide by an edge's squared length, would make
+        that one triangle far stiffer than the rest (an ill-conditioned matrix). The
+        consecutive-sample triangles and the other scales still hold that part.
+    min_edge_ratio : float
+
+    Returns
+    -------
+    tris : ndarray of int, shape (m, 3)
+        Indices into the concatenated samples. An open stroke of ``k`` samples gets
+        scales ``d`` with ``2d <= k - 1``, ``k - 2d`` triangles each; a closed one
+        scales with ``2d < k``, ``k`` triangles each (indices wrap around), before the
+        filter above.
+    stroke : ndarray of int, shape (m,)
+        The stroke each triangle belongs to.
+    span : ndarray of int, shape (m,)
+        Its scale ``d``, in sample spacings.
+    """
+    tris, owner, span = [], [], []
+    start = 0
+    for s, (k, c) in enumerate(zip(counts, closed, strict=True)):
+        k = int(k)
+        d = 2
+        while (2 * d < k) if c else (2 * d <= k - 1):
+            i = np.arange(k) if c else np.arange(k - 2 * d)
+            t = np.column_stack([i, (i + d) % k, (i + 2 * d) % k]) + start
+            tris.append(t)
+            owner.append(np.full(len(t), s))
+            span.append(np.full(len(t), d))
+            d *= 2
+        start += k
+    if not tris:
+        empty = np.zeros(0, dtype=np.int64)
+        return np.zeros((0, 3), dtype=np.int64), empty, empty.copy()
+    tris = np.vstack(tris).astype(np.int64)
+    owner = np.concatenate(owner).astype(np.int64)
+    span = np.concatenate(span).astype(np.int64)
+    if points is not None:
+        P = np.asarray(points, dtype=np.float64)[tris]
+        lengths = np.linalg.norm(P - np.roll(P, 1, axis=1), axis=2)
+        keep = lengths.min(axis=1) >= min_edge_ratio * lengths.max(axis=1)
+        tris, owner, span = tris[keep], owner[keep], span[keep]
+    return tris, owner, span
 
 
 def link_triangles(sample_tri: np.ndarray, F: np.ndarray, first_sample: int) -> np.ndarray:

@@ -1,0 +1,109 @@
+"""Rigidity strokes: coarse sketch triangles, the paper's energy at 1, a folding outline."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from livesketch.core.errors import DeformError
+from livesketch.deform.arap import ArapSystem
+from livesketch.deform.locate import nearest_in_mesh
+from livesketch.deform.mesh import build_mesh
+from livesketch.deform.metrics import procrustes_residual
+from livesketch.deform.rig import precompute
+from livesketch.deform.strokes import coarse_sketch_triangles
+
+
+def test_coarse_sketch_triangles_span_every_power_of_two_scale():
+    tris, owner, span = coarse_sketch_triangles(np.array([5, 9]), np.array([False, True]))
+    # open stroke of 5: only d = 2 fits (2d <= k - 1); closed stroke of 9 (samples 5..13):
+    # d = 2 and d = 4 (2d < k), nine triangles each, wrapping around
+    i = np.arange(9)
+    expect = [[0, 2, 4]]
+    expect += (np.column_stack([i, (i + 2) % 9, (i + 4) % 9]) + 5).tolist()
+    expect += (np.column_stack([i, (i + 4) % 9, (i + 8) % 9]) + 5).tolist()
+    assert tris.tolist() == expect
+    assert owner.tolist() == [0] + [1] * 18
+    assert span.tolist() == [2] + [2] * 9 + [4] * 9
+    none = coarse_sketch_triangles(np.array([4, 1]), np.array([False, False]))
+    assert [len(a) for a in none] == [0, 0, 0]
+
+
+def test_coarse_triangles_of_a_hairpin_are_left_out():
+    # a stroke that doubles back: samples 0 and 4 nearly meet, so (0, 2, 4) would have an
+    # edge 50 times shorter than the others
+    P = np.array([[0.0, 0], [1, 0], [2, 0], [1, 0.04], [0, 0.04], [-1, 0.04], [-2, 0.04]])
+    tris, _, span = coarse_sketch_triangles(np.array([7]), np.array([False]), points=P)
+    assert [0, 2, 4] not in tris.tolist()
+    assert [2, 4, 6] in tris.tolist()  # its edges are 2.0, 2.0 and 4.0 long
+    assert set(span.tolist()) == {2}
+
+
+def ring_drawing():
+    t = np.linspace(0, 2 * np.pi, 80, endpoint=False)
+    ring = np.column_stack([50 + 40 * np.cos(t), 50 + 25 * np.sin(t)])
+    # handles inside the outline, three on each side of the fold line x = 50
+    H = np.array([[25.0, 40], [25, 60], [40, 50], [60, 50], [75, 40], [75, 60]])
+    V, F = build_mesh([ring], np.array([2.0]), vertex_budget=400, closed=[True], fill_points=H)
+    return ring, H, V, F
+
+
+def fold(H, angle):
+    """Each half of the handles turned by ``angle`` about a pivot near the middle."""
+    T = H.copy()
+    for side, pivot in ((-1, np.array([45.0, 50])), (1, np.array([55.0, 50]))):
+        sel = side * (H[:, 0] - 50) > 0
+        a = side * angle
+        R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        T[sel] = (H[sel] - pivot) @ R.T + pivot
+    return T
+
+
+def outline_residual(ring, H, V, F, rigidity=None):
+    """Worst similarity-Procrustes residual of the outline over two fold angles."""
+    if rigidity is None:  # plain ARAP: the outline rides on the mesh
+        rig = precompute(V, F, H)
+        t, b, _ = nearest_in_mesh(V, F, ring)
+        rest, now = ring, lambda U: np.einsum("nk,nkd->nd", b, U[F[t]])
+    else:
+        rig = precompute(V, F, H, strokes=[ring], closed=[True], rigidity=[rigidity])
+        n = rig.layers[0].n_mesh
+        rest, now = rig.layers[0].samples[0], lambda U: U[n:]
+    return max(procrustes_residual(rest, now(rig.solve(fold(H, a))[0])) for a in (0.3, 0.6))
+
+
+def test_rigidity_keeps_a_folding_outline_in_shape():
+    ring, H, V, F = ring_drawing()
+    plain = outline_residual(ring, H, V, F)
+    res = {r: outline_residual(ring, H, V, F, r) for r in (1.0, 2.0, 10.0)}
+    assert plain > 0.02  # the fold really bends the outline (0.053)
+    assert res[1.0] > 0.5 * plain  # the paper's energy alone keeps it only locally (0.028)
+    # With consecutive-sample triangles only, x2 left 0.67 of x1 and x10 0.19 (the chain
+    # bends as a whole through small turns); the coarse triangles make it 0.19 and 0.025.
+    assert res[2.0] <= 0.3 * res[1.0]
+    assert res[10.0] <= 0.05 * res[1.0]
+    assert res[10.0] <= 0.02 * plain
+
+
+def test_rigidity_one_is_exactly_the_papers_energy():
+    ring, H, V, F = ring_drawing()
+    system = precompute(V, F, H, strokes=[ring], closed=[True]).tiers[0].system
+    coarse_group = 3 + 1  # after mesh, links, the one stroke and the contact triangles
+    assert system.weights[coarse_group] == 0.0
+    paper = ~np.isin(system.groups, [coarse_group])
+    assert np.count_nonzero(~paper) > 0  # the coarse triangles are in the pattern
+    eq3 = ArapSystem(system.X, system.tris[paper], system.groups[paper], system.weights,
+                     system.C)  # mesh, links and sketch triangles only: Eq. 3
+    T = fold(H, 0.5)
+    U = system.solve(T)
+    assert np.abs(U - eq3.solve(T)).max() <= 1e-9 * np.ptp(V)
+    assert system.energy(U) == pytest.approx(eq3.energy(U), rel=1e-12)
+
+
+def test_group_weights_may_be_zero_but_not_negative():
+    ring, H, V, F = ring_drawing()
+    system = precompute(V, F, H, strokes=[ring], closed=[True]).tiers[0].system
+    w = system.weights.copy()
+    w[-1] = -1.0
+    with pytest.raises(DeformError, match=">= 0"):
+        system.set_weights(w)
