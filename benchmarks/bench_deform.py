@@ -10,7 +10,9 @@ inside of the heart, which the mesh then fills) drive:
   frame warm-started from the previous one;
 - ``plain``: our two-step ARAP on the mesh alone;
 - ``strokes``: our stroke-preserving ARAP (Eq. 3-4, gamma_l 0.01, gamma_s 1);
-- ``rigid x10``: the same with the longest stroke's rigidity x10 (``pre ms`` is then
+- ``rigid x10``: the same with the longest stroke's rigidity x10 (its sketch triangles
+  weigh gamma_s * 10 and its coarse sketch triangles, samples 2, 4, 8, ... apart,
+  gamma_s * 9 / span^2: see ``livesketch.deform.layers``; ``pre ms`` is then
   the slowest event of the slider drag 1 -> 2 -> 5 -> 10 with the stroke prepared: each
   an exact low-rank update; the preparation when the stroke is picked, a first event
   without it, the optional idle refactor and frames during the drag are printed below

@@ -107,3 +107,17 @@ def test_group_weights_may_be_zero_but_not_negative():
     w[-1] = -1.0
     with pytest.raises(DeformError, match=">= 0"):
         system.set_weights(w)
+
+
+def test_a_rigid_stroke_keeps_the_exact_invariances():
+    ring, H, V, F = ring_drawing()
+    rig = precompute(V, F, H, strokes=[ring], closed=[True], rigidity=[10.0])
+    X = rig._X[0]
+    scale = float(np.ptp(V))
+    assert np.abs(rig.solve(H)[0] - X).max() <= 1e-9 * scale  # rest gives rest
+    a = 0.7
+    R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    U = rig.solve(H @ R.T + [5.0, -3.0])[0]
+    assert np.abs(U - (X @ R.T + [5.0, -3.0])).max() <= 1e-6 * scale
+    U1 = rig.solve(1.6 * H @ R.T + [2.0, 1.0], step1_only=True)[0]  # step 1: any similarity
+    assert np.abs(U1 - (1.6 * X @ R.T + [2.0, 1.0])).max() <= 1e-6 * scale

@@ -133,7 +133,9 @@ class LayeredRig:
     handle_layers : ndarray of int, shape (H,), optional
         Layer of each handle; by default the topmost layer whose mesh contains it.
     rigidity : ndarray, shape (S,), optional
-        Rigidity multiplier (>= 1) of every stroke, by global stroke index.
+        Rigidity multiplier ``r >= 1`` of every stroke, by global stroke index: its
+        sketch triangles weigh ``gamma_s r`` (the paper) and its coarse sketch triangles
+        ``gamma_s (r - 1) / d^2`` (an addition, zero at 1: see the module notes).
     gamma_link, gamma_sketch : float
         Weights of Eq. 3.
     slider_strokes : list of int, optional

@@ -43,7 +43,8 @@ def precompute(
         Strokes to preserve (Eq. 3-4). None gives plain ARAP on the mesh.
     closed : list of bool, optional
     rigidity : ndarray, shape (S,), optional
-        Per-stroke rigidity multiplier (>= 1).
+        Per-stroke rigidity multiplier (>= 1); above 1 it also weights the stroke's
+        coarse sketch triangles (see :mod:`livesketch.deform.layers`).
     sample_spacing : float, optional
         Stroke sample spacing; default ``SAMPLE_SPACING_EDGES`` mean mesh edge lengths.
     contact_radius : float, optional
