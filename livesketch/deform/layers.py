@@ -11,20 +11,25 @@ Rigidity beyond the paper. The paper multiplies gamma_s of a rigidity stroke by 
 slider's factor. Its sketch triangles join consecutive samples only, so they resist
 local bends, and a long stroke still bends as a whole through many small turns: on the
 benchmark heart (its outline of 41 samples around a folding interior) x10 left 84 % of
-plain ARAP's residual and x100 still 19 %. Measured alternatives on the benchmark:
-dropping the contact triangles or taking the step-1 result instead of step 2 changed
-that residual by under 2 % (they are not the cause); dividing the stroke's link weight
-by ``r`` reached 0.47 (no margin, and it loosens the stroke from the mesh everywhere).
+plain ARAP's residual and x100 still 19 %. Measured on that case (x10, residual over
+plain ARAP's): dropping the contact triangles or taking the step-1 result instead of
+step 2 changed it by under 2 % (not the cause); stiffening the mesh triangles under the
+stroke x10 (those holding its samples, or a band of one or two dilation radii) gave
+0.84-0.87 and up to 2.7 times the flipped triangles; dividing the stroke's link weight
+by ``r`` gave 0.47 (no margin, and it loosens the stroke from the mesh everywhere).
 What works is to give the stroke's energy its shape at every scale: coarse sketch
-triangles on samples 2, 4, 8, ... apart (:func:`~livesketch.deform.strokes.
-coarse_sketch_triangles`), weighted ``gamma_s (r - 1) / d^2`` for span ``d``. The
-``1 / d^2`` makes a triangle's energy the squared turn over its span whatever the span
-(Igarashi's energy grows with the squared edge length), so a bend costs the same at every
-scale and a whole-stroke bend costs far more than at one scale alone: x10 then leaves
-0.4-4 % of plain ARAP's residual on every benchmark case and x2 3-27 %. The weight is 0 at
-``r = 1``, so the default is exactly the paper's Eq. 3, and the triangles are built for
-every stroke from the start, so the matrix pattern never changes with the slider and a
-drag stays an exact low-rank update on that stroke's samples.
+triangles on samples 2, 4, 8, ... apart
+(:func:`~livesketch.deform.strokes.coarse_sketch_triangles`), weighted
+``gamma_s (r - 1) / d^2`` for span ``d``. The ``1 / d^2`` makes a triangle's energy the
+squared turn over its span whatever the span (Igarashi's energy grows with the squared
+edge length), so a bend costs the same at every scale and a whole-stroke bend costs far
+more than at one scale alone: x10 then leaves 0.4-4 % of plain ARAP's residual on every
+benchmark case and x2 3-27 %, a graded slider. Without the ``1 / d^2`` x2 already left
+0.1-2 % (the slider would act as a switch); with ``1 / d^4`` (each scale only as stiff
+as the consecutive one) x10 still left 48 % on the heart. The weight is 0 at ``r = 1``,
+so the default is exactly the paper's Eq. 3, and the triangles are built for every
+stroke from the start, so the matrix pattern never changes with the slider and a drag
+stays an exact low-rank update on that stroke's samples.
 
 Solve order. Step 1 is singular for a layer held by fewer than two points, so layers are
 solved in tiers, decided once at precompute:
