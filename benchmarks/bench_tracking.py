@@ -11,7 +11,9 @@ points; a point is reported visible where its flow status is 1. In one run:
   and whether the look-alikes swap or collapse (also for the look-alike pair alone);
 - real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
   ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
-  tracked positions inside the mask dilated by 5 px;
+  tracked positions inside the mask dilated by 5 px; beside it, the fraction of
+  positions each tracker reports visible and the fraction of all positions (visible or
+  not) inside the mask, so hiding doubtful frames cannot pass for tracking them;
 - an oracle user on a 150-frame synthetic clip: while a visible frame is more than 4 px
   off, drag the worst frame of the worst point to the ground truth and re-solve; edits
   per point per 100 frames, and the re-solve time per edit (KLT has no edit: its
@@ -154,6 +156,11 @@ def davis_section(rows, quick):
     clips = DAVIS[:2] if quick else DAVIS
     tot_o = tot_k = 0.0
     n_o = n_k = 0
+    # Beside the bar: how many positions each tracker reports visible at all, and how
+    # many of all its positions (visible or not) are inside, so a tracker cannot look
+    # good by calling its doubtful frames hidden without that showing.
+    shown = [[0, 0], [0, 0]]
+    inside_all = [[0, 0], [0, 0]]
     per = []
     for clip in clips:
         path = DATA / "videos" / f"{clip}.mp4"
@@ -173,11 +180,16 @@ def davis_section(rows, quick):
             # Each mask is read and dilated once, for both trackers.
             dil = cv2.dilate(_mask(clip, t).astype(np.uint8), np.ones((11, 11), np.uint8))
             for c, (pred, vis) in enumerate(((ours, ovis), (klt, kvis))):
-                p = np.rint(pred[t][vis[t]]).astype(int)
+                p = np.rint(pred[t]).astype(int)
                 p[:, 0] = np.clip(p[:, 0], 0, dil.shape[1] - 1)
                 p[:, 1] = np.clip(p[:, 1], 0, dil.shape[0] - 1)
-                counts[c][0] += int(dil[p[:, 1], p[:, 0]].sum())
-                counts[c][1] += len(p)
+                inside = dil[p[:, 1], p[:, 0]] > 0
+                counts[c][0] += int(inside[vis[t]].sum())
+                counts[c][1] += int(vis[t].sum())
+                shown[c][0] += int(vis[t].sum())
+                shown[c][1] += len(p)
+                inside_all[c][0] += int(inside.sum())
+                inside_all[c][1] += len(p)
         per.append(f"{clip} {counts[0][0] / max(counts[0][1], 1):.3f}/"
                    f"{counts[1][0] / max(counts[1][1], 1):.3f}")
         tot_o += counts[0][0]
@@ -188,6 +200,11 @@ def davis_section(rows, quick):
     if n_o:
         rows.append((f"DAVIS {len(per)} clips, 20 pts", "visible inside dilated mask (>= 0.95)",
                      tot_o / n_o, tot_k / n_k, tot_o / n_o >= 0.95))
+        rows.append((f"DAVIS {len(per)} clips, 20 pts", "positions reported visible",
+                     shown[0][0] / shown[0][1], shown[1][0] / shown[1][1], None))
+        rows.append((f"DAVIS {len(per)} clips, 20 pts", "all positions inside dilated mask",
+                     inside_all[0][0] / inside_all[0][1], inside_all[1][0] / inside_all[1][1],
+                     None))
         print("per clip (ours/KLT): " + ", ".join(per))
     else:
         rows.append(("DAVIS", "clips absent", float("nan"), float("nan"), None))
