@@ -238,24 +238,54 @@ def lk_step(prev: FrameFeatures, nxt: FrameFeatures, points: np.ndarray, window:
     """
     if len(points) == 0:
         return np.zeros((0, 2)), np.zeros(0, bool)
+    moved, fb, ok = lk_flow(prev.gray, nxt.gray, points, window, levels,
+                            backward=fb_threshold is not None)
+    if fb_threshold is not None:
+        ok &= fb <= fb_threshold
+    return moved, ok
+
+
+def lk_flow(prev_gray: np.ndarray, next_gray: np.ndarray, points: np.ndarray, window: int,
+            levels: int, backward: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pyramidal Lucas-Kanade flow of many points and its forward-backward error.
+
+    Parameters
+    ----------
+    prev_gray, next_gray : ndarray, shape (H, W), uint8
+    points : ndarray, shape (N, 2)
+    window, levels : int
+    backward : bool
+        Also track the moved points back to ``prev_gray``; False leaves ``fb`` at 0.
+
+    Returns
+    -------
+    moved : ndarray, shape (N, 2)
+    fb : ndarray, shape (N,)
+        Distance in px between a point and its backward flow's end.
+    ok : ndarray of bool, shape (N,)
+        The flow (and the backward flow) converged and ``moved`` lies inside the frame.
+    """
+    if len(points) == 0:
+        return np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool)
     pts = np.ascontiguousarray(points, dtype=np.float32).reshape(-1, 1, 2)
     crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 0.01)
     moved, status, _ = cv2.calcOpticalFlowPyrLK(
-        prev.gray, nxt.gray, pts, None, winSize=(window, window), maxLevel=levels,
+        prev_gray, next_gray, pts, None, winSize=(window, window), maxLevel=levels,
         criteria=crit)
     ok = status.ravel() == 1
-    if fb_threshold is not None:
+    fb = np.zeros(len(pts))
+    if backward:
         back, status_b, _ = cv2.calcOpticalFlowPyrLK(
-            nxt.gray, prev.gray, moved, None, winSize=(window, window), maxLevel=levels,
+            next_gray, prev_gray, moved, None, winSize=(window, window), maxLevel=levels,
             criteria=crit)
-        fb = np.linalg.norm((back - pts).reshape(-1, 2), axis=1)
-        ok &= (status_b.ravel() == 1) & (fb <= fb_threshold)
+        fb = np.linalg.norm((back - pts).reshape(-1, 2), axis=1).astype(np.float64)
+        ok &= status_b.ravel() == 1
     moved = moved.reshape(-1, 2).astype(np.float64)
-    height, width = nxt.shape
-    ok &= np.all(np.isfinite(moved), axis=1)
+    height, width = next_gray.shape
+    ok &= np.all(np.isfinite(moved), axis=1) & np.isfinite(fb)
     ok &= (moved[:, 0] >= 0) & (moved[:, 0] <= width - 1)
     ok &= (moved[:, 1] >= 0) & (moved[:, 1] <= height - 1)
-    return moved, ok
+    return moved, fb, ok
 
 
 def lk_step_local(prev: FrameFeatures, nxt: FrameFeatures, point: np.ndarray, window: int,

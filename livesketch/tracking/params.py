@@ -82,6 +82,35 @@ class TrackerParams:
         After the joint selection, exchange the tails of two tracks of a group that meet
         and turn back (an addition to the paper, see
         :func:`livesketch.tracking.ambiguity.crossing_swaps`).
+    verify_visibility : bool
+        Report a frame visible only where the evidence supports the path's position (an
+        addition to the paper, see :mod:`livesketch.tracking.visibility`): a run of
+        Lucas-Kanade steps agreeing with the track from a keyframe, or an appearance
+        close to the keyframes relative to the point's recent verified frames. Eq. 1
+        has no "not found": a point lost for longer than a skip is given a position on
+        every frame, usually a steady background texture; with this on, such frames are
+        reported occluded (positions are unchanged). DAVIS, 20 points on each of five
+        clips: visible positions inside the object mask 0.814 -> 0.966, at the price of
+        fewer positions shown (4676 -> 3201 of 6137; inside the mask 3806 -> 3093);
+        synthetic occlusion accuracy 0.979 -> 0.969 (13 of the frames it now hides are
+        a track 35 px off).
+    flow_tolerance : float
+        Largest gap in px between the track's next position and the local tracker's, and
+        largest forward-backward error, for a step to count as verified by the flow.
+    reacquire_ratio, reacquire_limit, reacquire_update : float
+        After a skipped frame or a failed flow step a position is visible again when it
+        looks like the point: ``min_k a`` at most ``reacquire_ratio`` times the median
+        over the point's recent verified frames and at most ``reacquire_limit``, or its
+        descriptor within ``reacquire_update`` (squared distance) of the one at the
+        point's last verified frame; and it passes the neighbour test.
+    coherence_radius : float or None
+        The neighbour test of a re-acquisition, in motion scales: the point's
+        displacement since its last verified frame must be within this of the median
+        displacement of its nearest other points verified on both frames (the points a
+        user clicks on one object move together; a position on the background moves
+        with the camera instead). None skips the test.
+    appearance_memory : int
+        Verified frames that median is taken over (the most recent ones).
     cache_bytes : int
         Memory budget of the per-frame cache (gray frames, pyramids, blurred frames).
     """
@@ -110,6 +139,13 @@ class TrackerParams:
     coherent_motion: bool = True
     steady_update: float = 0.3
     untangle_crossings: bool = True
+    verify_visibility: bool = True
+    flow_tolerance: float = 2.0
+    reacquire_ratio: float = 2.0
+    reacquire_limit: float = 0.5
+    reacquire_update: float = 0.5
+    coherence_radius: float | None = 1.0
+    appearance_memory: int = 10
     cache_bytes: int = 512 * 1024 * 1024
 
     def __post_init__(self) -> None:

@@ -45,6 +45,11 @@ from livesketch.tracking.descriptors import (
 from livesketch.tracking.frame_cache import FrameCache
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.shortest_path import path_energy, shortest_paths
+from livesketch.tracking.visibility import (
+    neighbour_check,
+    steps_agree,
+    verified_visibility,
+)
 
 #: Previous-frame candidates of a point carried forward by Lucas-Kanade each frame.
 CARRIED = 2
@@ -82,6 +87,10 @@ class _Point:
     chains: dict[tuple, _Chain] = field(default_factory=dict)
     best_version: int = -1
     best: TrackResult | None = None
+    # Evidence for the visibility check of the last track, keyed by rounded positions:
+    # (t, xy) -> descriptor, (t, xy_prev, xy) -> flow step agrees.
+    seen_desc: dict = field(default_factory=dict)
+    seen_step: dict = field(default_factory=dict)
 
 
 class TrackerSession:
@@ -272,6 +281,8 @@ class TrackerSession:
         for group in affected:
             check()
             results.update(self._solve_group(group, snapshot, versions))
+        if self.params.verify_visibility and results:
+            results = self._verify(results, snapshot, check)
         with self._lock:
             for pid, res in results.items():
                 pt = self._points.get(pid)
@@ -694,6 +705,119 @@ class TrackerSession:
             out[pid] = TrackResult(positions, visible, cost)
         if p.untangle_crossings:
             self._untangle(group, out, snapshot)
+        return out
+
+    def _verify(self, results: dict[int, TrackResult], snapshot: dict[int, dict],
+                check) -> dict[int, TrackResult]:
+        """Tracks with only the frames the evidence supports visible (see
+        :mod:`livesketch.tracking.visibility`); positions and costs are kept.
+
+        The flow tests and descriptors of every track position are cached per point, so
+        a re-solve computes them only where the track changed; the work left is gathered
+        by frame and done in one pass over the frames, for all points at once.
+        """
+        p = self.params
+
+        def key(xy) -> tuple:
+            return (round(float(xy[0]), 3), round(float(xy[1]), 3))
+
+        need_desc: dict[int, list] = {}
+        need_step: dict[int, list] = {}
+        plans = {}
+        for pid, res in results.items():
+            pt = self._points[pid]
+            vis = res.visible
+            keys = [key(xy) for xy in res.positions]
+            desc_keys = [(t, keys[t]) for t in np.flatnonzero(vis)]
+            both = np.flatnonzero(vis[1:] & vis[:-1]) + 1
+            step_keys = [(t, keys[t - 1], keys[t]) for t in both]
+            plans[pid] = (desc_keys, step_keys)
+            for dk in desc_keys:
+                if dk not in pt.seen_desc:
+                    need_desc.setdefault(dk[0], []).append((pid, dk))
+            for sk in step_keys:
+                if sk not in pt.seen_step:
+                    need_step.setdefault(sk[0], []).append((pid, sk))
+        jobs = [(t, pid, dk) for t, items in need_desc.items() for pid, dk in items]
+        if jobs:
+            # One call for every frame: descriptors_at takes a blurred frame per position.
+            check()
+            desc = descriptors_at([self.cache.get(int(t)).blurred for t, _, _ in jobs],
+                                  (self.height, self.width),
+                                  np.array([results[pid].positions[t] for t, pid, _ in jobs]))
+            for (_, pid, dk), d in zip(jobs, desc, strict=True):
+                self._points[pid].seen_desc[dk] = d
+        for t in sorted(need_step):
+            check()
+            items = need_step[t]
+            starts = np.array([results[pid].positions[t - 1] for pid, _ in items])
+            ends = np.array([results[pid].positions[t] for pid, _ in items])
+            ok = steps_agree(self.cache.get(int(t) - 1).gray, self.cache.get(int(t)).gray,
+                             starts, ends, window=p.lk_window, levels=p.lk_levels,
+                             tolerance=p.flow_tolerance)
+            for (pid, sk), o in zip(items, ok, strict=True):
+                self._points[pid].seen_step[sk] = bool(o)
+        evidence = {}
+        for pid, res in results.items():
+            pt = self._points[pid]
+            desc_keys, step_keys = plans[pid]
+            # Keep only this track's evidence: the caches stay the size of one track.
+            pt.seen_desc = {dk: pt.seen_desc[dk] for dk in desc_keys}
+            pt.seen_step = {sk: pt.seen_step[sk] for sk in step_keys}
+            q = np.stack([pt.kf_desc[f] for f in sorted(snapshot[pid])])
+            desc = np.zeros((self.n_frames, DESCRIPTOR_SIZE), np.float32)
+            appearance = np.zeros(self.n_frames)
+            if desc_keys:
+                rows = [dk[0] for dk in desc_keys]
+                desc[rows] = np.stack([pt.seen_desc[dk] for dk in desc_keys])
+                appearance[rows] = squared_distances(desc[rows], q).min(axis=1)
+            for f in snapshot[pid]:
+                desc[f] = pt.kf_desc[f]
+                appearance[f] = 0.0
+            step_ok = np.zeros(self.n_frames, bool)
+            for sk in step_keys:
+                step_ok[sk[0]] = pt.seen_step[sk]
+            kf = np.zeros(self.n_frames, bool)
+            kf[list(snapshot[pid])] = True
+            evidence[pid] = (res.visible, appearance, desc, step_ok, kf)
+
+        def verify(pid, coherent=None):
+            return verified_visibility(*evidence[pid], ratio=p.reacquire_ratio,
+                                       limit=p.reacquire_limit,
+                                       update_limit=p.reacquire_update,
+                                       memory=p.appearance_memory, coherent=coherent)
+
+        asked: set[int] = set()
+
+        def note(pid):
+            # Records that a re-acquisition was tested: only those tracks need the
+            # neighbour test (the second pass); the others are final after the first.
+            def coherent(t0, t1):
+                asked.add(pid)
+                return True
+            return coherent
+
+        first = {pid: verify(pid, note(pid) if p.coherence_radius is not None else None)
+                 for pid in results}
+        if p.coherence_radius is None or not asked:
+            return {pid: TrackResult(res.positions, first[pid], res.cost)
+                    for pid, res in results.items()}
+        # Every point's track for the neighbour test: the new ones (verified without it)
+        # and the published ones of the points not re-solved.
+        with self._lock:
+            rest = {pid: r for pid, r in self._published.items()
+                    if pid not in results and pid in self._points and pid not in self._removed}
+        order = list(results) + list(rest)
+        positions = np.stack([results[q].positions if q in results else rest[q].positions
+                              for q in order])
+        visible = np.stack([first[q] if q in results else rest[q].visible for q in order])
+        radius = p.coherence_radius * self.motion_scale
+        out = {}
+        for row, (pid, res) in enumerate(results.items()):
+            vis = first[pid]
+            if pid in asked:
+                vis = verify(pid, neighbour_check(row, positions, visible, radius))
+            out[pid] = TrackResult(res.positions, vis, res.cost)
         return out
 
     def _untangle(self, group: list[int], out: dict[int, TrackResult],

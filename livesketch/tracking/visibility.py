@@ -1,0 +1,212 @@
+"""Which frames of a solved track are reported visible (an addition to the paper).
+
+Eq. 1 picks a position on every frame it does not skip, and a skip edge spans at most m
+frames, so a point that is lost for longer (a dancer's dress turning away, a dog behind
+a fence) is still given a "visible" position: typically a background texture that stays
+steady from frame to frame (small ``u``) and so makes a cheap path. TAP-Vid asks a
+tracker to say "not found" there instead. We keep the path's positions and decide
+visibility by the evidence behind each position, as trackers with a failure detector do
+(Kalal et al., "Forward-Backward Error", ICPR 2010; TLD, TPAMI 2012):
+
+- **flow**: the step from the previous frame's position agrees with the local tracker:
+  Lucas-Kanade from ``x_{t-1}`` lands within ``tolerance`` px of ``x_t`` and its
+  backward flow returns within ``tolerance`` px of ``x_{t-1}``; a run of such steps
+  from a keyframe carries the keyframe's certainty along;
+- **re-acquisition** (after a skipped frame or a failed flow step): the position looks
+  like the point, either like a keyframe about as well as its verified positions did
+  recently (``min_k a(p_t, c_k)`` at most ``ratio`` times the median over the last
+  ``memory`` verified frames, never above ``limit``) or like its last verified position
+  (``||p_t - p_last||^2 <= update_limit``), *and* it moved since that last verified
+  frame as its neighbours did (the other points' verified tracks, see
+  :func:`neighbour_check`).
+
+Measured on the five DAVIS clips of the benchmark (20 points each, positions of the
+default tracker): every run of positions outside the object mask begins at such a
+break, with a skip edge landing on the crowd behind the dancer or a flow step whose
+backward check misses; within a run of verified flow steps the positions stay on the
+object. Appearance alone cannot reject the crowd (a spinning dress matches its keyframe
+no better than the crowd does), the neighbours' motion does: the crowd moves with the
+panning camera, the points still on the dancer do not.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from livesketch.tracking.candidates import lk_flow
+
+#: Below this many steps on one frame pair, Lucas-Kanade runs on crops around each point
+#: (building pyramids of two whole frames costs more than a few crops).
+CROP_BELOW = 3
+#: Margin in px of such a crop around the step (the crop spans the step's start and end
+#: and this much more each side: room for the window at the pyramid levels that fit).
+CROP_MARGIN = 64
+
+
+def steps_agree(prev_gray: np.ndarray, next_gray: np.ndarray, starts: np.ndarray,
+                ends: np.ndarray, *, window: int, levels: int,
+                tolerance: float) -> np.ndarray:
+    """The flow test of a track's steps from one frame to the next.
+
+    Parameters
+    ----------
+    prev_gray, next_gray : ndarray, shape (H, W), uint8
+    starts, ends : ndarray, shape (N, 2)
+        Track positions on the earlier and the later frame.
+    window, levels : int
+        Lucas-Kanade window and pyramid levels.
+    tolerance : float
+        Largest gap in px between the flow's end and ``ends``, and largest
+        forward-backward error.
+
+    Returns
+    -------
+    ok : ndarray of bool, shape (N,)
+    """
+    starts = np.asarray(starts, dtype=np.float64).reshape(-1, 2)
+    ends = np.asarray(ends, dtype=np.float64).reshape(-1, 2)
+    if len(starts) >= CROP_BELOW:
+        moved, fb, ok = lk_flow(prev_gray, next_gray, starts, window, levels)
+    else:
+        moved = np.zeros_like(starts)
+        fb = np.zeros(len(starts))
+        ok = np.zeros(len(starts), bool)
+        height, width = next_gray.shape
+        for n, (x, y) in enumerate(starts):
+            reach = CROP_MARGIN + int(np.ceil(np.linalg.norm(ends[n] - starts[n])))
+            x0, y0 = int(max(0, x - reach)), int(max(0, y - reach))
+            x1 = int(min(width, x + reach + 1))
+            y1 = int(min(height, y + reach + 1))
+            m, f, k = lk_flow(np.ascontiguousarray(prev_gray[y0:y1, x0:x1]),
+                              np.ascontiguousarray(next_gray[y0:y1, x0:x1]),
+                              np.array([[x - x0, y - y0]]), window, levels)
+            moved[n], fb[n], ok[n] = m[0] + [x0, y0], f[0], k[0]
+    gap = np.linalg.norm(moved - ends, axis=1)
+    return ok & (gap <= tolerance) & (fb <= tolerance)
+
+
+def neighbour_check(index: int, positions: np.ndarray, visible: np.ndarray, radius: float,
+                    neighbours: int = 5) -> Callable[[int, int], bool]:
+    """The coherence test of a re-acquisition for point ``index``.
+
+    Parameters
+    ----------
+    index : int
+        The point's row in ``positions``.
+    positions : ndarray, shape (P, T, 2)
+        Every point's track.
+    visible : ndarray of bool, shape (P, T)
+        Every point's verified frames (row ``index`` is ignored).
+    radius : float
+        Largest difference in px between the point's displacement and its neighbours'
+        over one frame; over ``g`` frames ``radius * sqrt(g)`` (a deforming object's
+        points drift apart like a random walk, not at a steady speed).
+    neighbours : int
+        How many of the nearest other points (on the earlier frame) vote.
+
+    Returns
+    -------
+    check : callable ``(t0, t1) -> bool``
+        True when the point's displacement from frame ``t0`` to ``t1`` is within the
+        allowed distance of the median displacement of the nearest other points verified on
+        both frames; True as well when no other point is (nothing to compare with).
+    """
+    positions = np.asarray(positions, dtype=np.float64)
+    visible = np.asarray(visible, dtype=bool)
+    others = np.flatnonzero(np.arange(len(positions)) != index)
+
+    def check(t0: int, t1: int) -> bool:
+        both = others[visible[others, t0] & visible[others, t1]]
+        if len(both) == 0:
+            return True
+        gap = np.linalg.norm(positions[both, t0] - positions[index, t0], axis=1)
+        near = both[np.argsort(gap, kind="stable")[:neighbours]]
+        moved = positions[near, t1] - positions[near, t0]
+        own = positions[index, t1] - positions[index, t0]
+        # Neighbours drift apart as the object deforms, more the longer the gap.
+        allowed = radius * np.sqrt(abs(t1 - t0))
+        return bool(np.linalg.norm(own - np.median(moved, axis=0)) <= allowed)
+
+    return check
+
+
+def verified_visibility(visible: np.ndarray, appearance: np.ndarray, desc: np.ndarray,
+                        step_ok: np.ndarray, keyframes: np.ndarray, *, ratio: float,
+                        limit: float, update_limit: float, memory: int,
+                        coherent: Callable[[int, int], bool] | None = None) -> np.ndarray:
+    """Frames of one track that the evidence supports.
+
+    One sweep runs forward from the first keyframe to the last frame, and one backward
+    from each keyframe to the keyframe before it (or frame 0); a frame is verified when a
+    sweep verifies it. Every keyframe is visible and starts a verified run.
+
+    Parameters
+    ----------
+    visible : ndarray of bool, shape (T,)
+        The path's visibility (False where a skip edge jumps over the frame).
+    appearance : ndarray, shape (T,)
+        ``min_k a(p_t, c_k)`` at the track's positions (read only where visible).
+    desc : ndarray, shape (T, D)
+        Descriptors at the track's positions (read only where visible).
+    step_ok : ndarray of bool, shape (T,)
+        ``step_ok[t]``: the step between frames ``t - 1`` and ``t`` passes the flow check
+        (``step_ok[0]`` is unused).
+    keyframes : ndarray of bool, shape (T,)
+    ratio, limit : float
+        Re-acquisition by the keyframes:
+        ``a <= min(limit, ratio * median of recent verified a)``.
+    update_limit : float
+        Re-acquisition by the last verified frame: ``||p_t - p_last||^2 <= update_limit``.
+    memory : int
+        Verified frames the median is taken over (the most recent ones).
+    coherent : callable ``(t_last, t) -> bool``, optional
+        Also required of a re-acquisition (:func:`neighbour_check`); None skips it.
+
+    Returns
+    -------
+    verified : ndarray of bool, shape (T,)
+        A subset of ``visible`` that contains every keyframe.
+    """
+    visible = np.asarray(visible, dtype=bool)
+    keyframes = np.asarray(keyframes, dtype=bool)
+    desc = np.asarray(desc, dtype=np.float64)
+    n = len(visible)
+    out = np.zeros(n, bool)
+    kf = np.flatnonzero(keyframes)
+    if len(kf) == 0:
+        return visible.copy()
+    sweeps = [(range(int(kf[0]), n), 0)]
+    bounds = np.concatenate([[-1], kf])
+    sweeps += [(range(int(k), int(lo), -1), 1) for lo, k in zip(bounds[:-1], kf, strict=True)]
+    for frames, offset in sweeps:
+        recent: list[float] = []
+        locked = False
+        prev = last = -1
+        for t in frames:
+            if keyframes[t]:
+                out[t] = True
+                locked, prev, last = True, t, t
+                recent.append(0.0)
+                continue
+            if not visible[t]:
+                locked = False  # a skipped frame breaks the run of flow steps
+                continue
+            # The step between t and its neighbour in the sweep: step_ok[t] going forward,
+            # step_ok[t + 1] going backward.
+            ok = locked and abs(t - prev) == 1 and bool(step_ok[t + offset])
+            if not ok:
+                recent_a = sorted(recent[-memory:])
+                median = 0.5 * (recent_a[(len(recent_a) - 1) // 2] + recent_a[len(recent_a) // 2])
+                looks = appearance[t] <= min(limit, ratio * median) or \
+                    float(np.sum((desc[t] - desc[last]) ** 2)) <= update_limit
+                ok = looks and (coherent is None or coherent(last, t))
+            if ok:
+                out[t] = True
+                locked, last = True, t
+                recent.append(float(appearance[t]))
+            else:
+                locked = False
+            prev = t
+    return out & (visible | keyframes)

@@ -1,0 +1,167 @@
+"""Visibility of solved tracks from their evidence (livesketch.tracking.visibility)."""
+
+import numpy as np
+
+from livesketch.io.video import ArrayVideo
+from livesketch.tracking import TrackerParams, TrackerSession
+from livesketch.tracking.synthetic import translation_clip
+from livesketch.tracking.visibility import neighbour_check, steps_agree, verified_visibility
+
+RULE = dict(ratio=2.0, limit=0.5, update_limit=0.3, memory=10)
+
+
+def _desc(n, seed=0):
+    """Unit descriptors, far from each other (squared distances about 2)."""
+    d = np.random.default_rng(seed).normal(size=(n, 128))
+    return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def test_a_run_of_flow_steps_from_the_keyframe_is_visible():
+    n = 8
+    kf = np.zeros(n, bool)
+    kf[0] = True
+    out = verified_visibility(np.ones(n, bool), np.full(n, 1.5), _desc(n), np.ones(n, bool),
+                              kf, **RULE)
+    assert out.all()
+
+
+def test_a_failed_flow_step_hides_the_point_until_it_looks_like_itself_again():
+    n = 10
+    kf = np.zeros(n, bool)
+    kf[0] = True
+    step = np.ones(n, bool)
+    step[4] = False  # the step 3 -> 4 fails the flow test
+    a = np.array([0.0, 0.1, 0.1, 0.1, 0.9, 0.9, 0.15, 0.9, 0.9, 0.9])
+    out = verified_visibility(np.ones(n, bool), a, _desc(n), step, kf, **RULE)
+    # Frames 4 and 5 (and 5 -> 6 is a flow step, but from a hidden frame) are hidden;
+    # frame 6 matches the keyframe (0.15 <= 2 * median 0.1) and restarts the run.
+    np.testing.assert_array_equal(out, [1, 1, 1, 1, 0, 0, 1, 1, 1, 1])
+
+
+def test_a_skip_breaks_the_run_and_the_last_verified_look_brings_it_back():
+    n = 10
+    kf = np.zeros(n, bool)
+    kf[0] = True
+    vis = np.ones(n, bool)
+    vis[3:5] = False  # the path skips frames 3 and 4
+    a = np.array([0.0, 0.05, 0.05, 0.0, 0.0, 0.8, 0.8, 0.8, 0.8, 0.8])
+    desc = _desc(n)
+    out = verified_visibility(vis, a, desc, np.ones(n, bool), kf, **RULE)
+    np.testing.assert_array_equal(out, [1, 1, 1, 0, 0, 0, 0, 0, 0, 0])
+    # The same positions, now with frame 5 looking like frame 2 (the last verified one).
+    desc[5] = desc[2]
+    out = verified_visibility(vis, a, desc, np.ones(n, bool), kf, **RULE)
+    np.testing.assert_array_equal(out, [1, 1, 1, 0, 0, 1, 1, 1, 1, 1])
+
+
+def test_a_reacquisition_must_move_with_the_neighbours():
+    n = 6
+    kf = np.zeros(n, bool)
+    kf[0] = True
+    step = np.ones(n, bool)
+    step[2] = False
+    a = np.array([0.0, 0.1, 0.1, 0.1, 0.1, 0.1])
+    calls = []
+
+    def refuse(t0, t1):
+        calls.append((t0, t1))
+        return False
+
+    out = verified_visibility(np.ones(n, bool), a, _desc(n), step, kf, coherent=refuse,
+                              **RULE)
+    np.testing.assert_array_equal(out, [1, 1, 0, 0, 0, 0])
+    assert calls == [(1, 2), (1, 3), (1, 4), (1, 5)]
+
+
+def test_frames_before_a_later_keyframe_are_verified_backwards():
+    n = 8
+    kf = np.zeros(n, bool)
+    kf[5] = True
+    step = np.ones(n, bool)
+    step[2] = False  # the step 1 -> 2 fails: frames 0 and 1 are not reached
+    out = verified_visibility(np.ones(n, bool), np.full(n, 1.5), _desc(n), step, kf, **RULE)
+    np.testing.assert_array_equal(out, [0, 0, 1, 1, 1, 1, 1, 1])
+
+
+def test_keyframes_stay_visible_and_nothing_hidden_becomes_visible():
+    n = 6
+    kf = np.zeros(n, bool)
+    kf[[0, 3]] = True
+    vis = np.array([1, 0, 0, 1, 1, 0], bool)
+    out = verified_visibility(vis, np.zeros(n), _desc(n), np.ones(n, bool), kf, **RULE)
+    np.testing.assert_array_equal(out, [1, 0, 0, 1, 1, 0])
+
+
+def test_neighbour_check_compares_with_the_nearest_points_motion():
+    t = 5
+    pos = np.zeros((4, t, 2))
+    pos[:, :, 0] = np.arange(t) * 10.0  # everyone moves 10 px/frame along x
+    pos[1:, :, 1] = [[5.0], [10.0], [200.0]]
+    pos[3, :, 0] = 0.0  # a far point standing still
+    vis = np.ones((4, t), bool)
+    check = neighbour_check(0, pos, vis, radius=2.0, neighbours=2)
+    assert check(0, 4)
+    pos[0, 4, 0] = 40.0 + 2.0 * np.sqrt(4.0) - 0.01  # just within 2 px * sqrt(4 frames)
+    assert check(0, 4)
+    pos[0, 4, 0] = 40.0 + 2.0 * np.sqrt(4.0) + 0.01
+    assert not check(0, 4)
+    pos[0, 4, 0] = 0.0  # moves like the far point only
+    assert not check(0, 4)
+    vis[1:, 4] = False  # nobody to compare with
+    assert neighbour_check(0, pos, vis, 2.0)(0, 4)
+
+
+def test_steps_agree_with_lucas_kanade_on_a_translation():
+    frames, shift = translation_clip(n_frames=2, velocity=(3.0, 2.0))
+    g0 = frames[0].mean(axis=2).astype(np.uint8)
+    g1 = frames[1].mean(axis=2).astype(np.uint8)
+    starts = np.array([[50.0, 40.0], [80.0, 60.0], [30.0, 70.0], [110.0, 50.0]])
+    right = starts + shift[1]
+    wrong = right + [5.0, 0.0]
+    for n in (1, 4):  # crops (few points) and whole frames give the same answers
+        ok = steps_agree(g0, g1, starts[:n], right[:n], window=21, levels=3, tolerance=1.0)
+        assert ok.all(), n
+        ok = steps_agree(g0, g1, starts[:n], wrong[:n], window=21, levels=3, tolerance=1.0)
+        assert not ok.any(), n
+
+
+def _vanishing_patch_clip(n_frames=30, gone_from=10):
+    """A textured patch moving 2 px/frame over a static photo; from ``gone_from`` on it is
+    gone and vertical bars stand still where it was (for longer than a skip edge
+    can jump)."""
+    frames, _ = translation_clip(n_frames=n_frames, velocity=(0.0, 0.0))
+    frames = frames.copy()
+    patch = np.ascontiguousarray(frames[0, 20:44, 100:124][::-1, ::-1])
+    stripes = np.where(np.arange(24) % 6 < 3, 230, 25).astype(np.uint8)  # vertical bars
+    other = np.repeat(np.tile(stripes, (24, 1))[:, :, None], 3, axis=2)
+    centers = np.array([[50.0 + 2.0 * min(t, gone_from), 60.0] for t in range(n_frames)])
+    for t in range(n_frames):
+        x, y = centers[t].astype(int)
+        frames[t, y - 12:y + 12, x - 12:x + 12] = patch if t < gone_from else other
+    return frames, centers
+
+
+def test_a_point_that_is_gone_is_reported_hidden_not_on_the_background():
+    frames, centers = _vanishing_patch_clip()
+    video = ArrayVideo(frames)
+    plain = TrackerSession(video, TrackerParams(verify_visibility=False))
+    plain.add_point(0, {0: tuple(centers[0])})
+    before = plain.solve()[0]
+    s = TrackerSession(video)
+    s.add_point(0, {0: tuple(centers[0])})
+    res = s.solve()[0]
+    np.testing.assert_array_equal(res.positions, before.positions)
+    assert before.visible[10:].any()  # Eq. 1 alone puts the point somewhere visible
+    err = np.linalg.norm(res.positions - centers, axis=1)
+    shown = np.flatnonzero(res.visible)
+    assert shown[0] == 0 and shown.max() < 10  # never shown once the patch is gone
+    assert err[shown].max() <= 1.0  # and never shown where it is not
+
+
+def test_a_point_that_stays_is_shown_throughout():
+    frames, centers = _vanishing_patch_clip(gone_from=30)
+    s = TrackerSession(ArrayVideo(frames))
+    s.add_point(0, {0: tuple(centers[0])})
+    res = s.solve()[0]
+    assert res.visible.all()
+    assert np.linalg.norm(res.positions - centers, axis=1).max() <= 1.0
