@@ -18,6 +18,24 @@ Changing group weights (a rigidity slider) never rebuilds anything from the geom
 the per-group matrix entries are cached, and a change confined to one stroke's sketch
 triangles is an exact low-rank (Woodbury) update of the cached factors on that stroke's
 sample unknowns; other changes re-sum the entries and re-factor.
+
+Jitter under targets that fold over. Step 2 takes each triangle's rotation from the
+direction of its Procrustes sums ``(c, s)``, which turns by up to pi where the sums pass
+near zero (step 1 mapping a triangle through a reflection or a collapse). Measured on
+the heart driven by the crossing tracks of pillow.mp4 (targets folded on 129 of 147
+frames; mean second difference of the stroke points over the targets', the issue-5
+smoothness ratio): step 1 alone 1.048, both steps 1.254, plain ARAP on the mesh 1.055.
+The excess is the sketch triangles: step 1 compresses the inner outline to 0.85 of its
+length (median on fold frames) and step 2 gives it back its rest length, so it buckles,
+and a buckle follows the jitter with a gain. Fading a triangle's rotation as its sums
+vanish (``(c, s) / max(|(c, s)|, f)``) bounds that gain: 1.241 with ``f`` half the sums'
+length for a similarity onto the triangle's current size (reflections only), 1.202 /
+1.160 with ``f`` 0.25 / 0.5 of the frame's scale (collapses too). The first gains 1 %;
+the second raised the benchmark fish's wave stroke residual from 5.2e-3 to 7.4e-3 /
+6.3e-3 (a rigid stroke shrinks where step 1 collapses it); neither is used. Minimising
+the paper's energy further (local-global iterations from the two-step result) raises
+the ratio to 1.61 after 30: the amplification belongs to Eq. 3 meeting folded targets,
+not to the solver.
 """
 
 from __future__ import annotations
