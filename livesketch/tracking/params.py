@@ -89,11 +89,10 @@ class TrackerParams:
         close to the keyframes relative to the point's recent verified frames. Eq. 1
         has no "not found": a point lost for longer than a skip is given a position on
         every frame, usually a steady background texture; with this on, such frames are
-        reported occluded (positions are unchanged). DAVIS, 20 points on each of five
-        clips: visible positions inside the object mask 0.814 -> 0.966, at the price of
-        fewer positions shown (4676 -> 3201 of 6137; inside the mask 3806 -> 3093);
-        synthetic occlusion accuracy 0.979 -> 0.969 (13 of the frames it now hides are
-        a track 35 px off).
+        reported occluded. DAVIS, 20 points on each of five clips: visible positions
+        inside the object mask 0.814 -> 0.966, at the price of fewer positions shown
+        (0.762 -> 0.522 of all); synthetic occlusion accuracy 0.979 -> 0.969 (13 of the
+        frames it now hides are a track 35 px off).
     flow_tolerance : float
         Largest gap in px between the track's next position and the local tracker's, and
         largest forward-backward error, for a step to count as verified by the flow.
@@ -111,6 +110,13 @@ class TrackerParams:
         with the camera instead). None skips the test.
     appearance_memory : int
         Verified frames that median is taken over (the most recent ones).
+    fill_hidden : bool
+        Positions of the frames not verified follow the verified motion of the point's
+        nearest neighbours from the verified frames on either side (see
+        :func:`livesketch.tracking.visibility.neighbour_fill`) instead of the path's
+        positions there (usually the background) or a straight line, where the path
+        departs from that motion. DAVIS: all positions inside the mask 0.748 -> 0.840;
+        synthetic delta_avg 0.900 -> 0.912.
     cache_bytes : int
         Memory budget of the per-frame cache (gray frames, pyramids, blurred frames).
     """
@@ -146,6 +152,7 @@ class TrackerParams:
     reacquire_update: float = 0.5
     coherence_radius: float | None = 1.0
     appearance_memory: int = 10
+    fill_hidden: bool = True
     cache_bytes: int = 512 * 1024 * 1024
 
     def __post_init__(self) -> None:

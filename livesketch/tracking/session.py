@@ -47,6 +47,7 @@ from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.shortest_path import path_energy, shortest_paths
 from livesketch.tracking.visibility import (
     neighbour_check,
+    neighbour_fill,
     steps_agree,
     verified_visibility,
 )
@@ -799,11 +800,8 @@ class TrackerSession:
 
         first = {pid: verify(pid, note(pid) if p.coherence_radius is not None else None)
                  for pid in results}
-        if p.coherence_radius is None or not asked:
-            return {pid: TrackResult(res.positions, first[pid], res.cost)
-                    for pid, res in results.items()}
-        # Every point's track for the neighbour test: the new ones (verified without it)
-        # and the published ones of the points not re-solved.
+        # Every point's track for the neighbour test and the fill: the new ones and the
+        # published ones of the points not re-solved.
         with self._lock:
             rest = {pid: r for pid, r in self._published.items()
                     if pid not in results and pid in self._points and pid not in self._removed}
@@ -811,14 +809,17 @@ class TrackerSession:
         positions = np.stack([results[q].positions if q in results else rest[q].positions
                               for q in order])
         visible = np.stack([first[q] if q in results else rest[q].visible for q in order])
-        radius = p.coherence_radius * self.motion_scale
-        out = {}
-        for row, (pid, res) in enumerate(results.items()):
-            vis = first[pid]
-            if pid in asked:
-                vis = verify(pid, neighbour_check(row, positions, visible, radius))
-            out[pid] = TrackResult(res.positions, vis, res.cost)
-        return out
+        radius = (p.coherence_radius or 1.0) * self.motion_scale
+        if p.coherence_radius is not None and asked:
+            checked = visible.copy()  # the neighbours as verified without the test
+            for row, pid in enumerate(results):
+                if pid in asked:
+                    visible[row] = verify(pid, neighbour_check(row, positions, checked,
+                                                               radius))
+        if p.fill_hidden:
+            positions = neighbour_fill(positions, visible, radius)
+        return {pid: TrackResult(positions[row], visible[row], res.cost)
+                for row, (pid, res) in enumerate(results.items())}
 
     def _untangle(self, group: list[int], out: dict[int, TrackResult],
                   snapshot: dict[int, dict]) -> None:

@@ -31,6 +31,7 @@ panning camera, the points still on the dancer do not.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -210,3 +211,93 @@ def verified_visibility(visible: np.ndarray, appearance: np.ndarray, desc: np.nd
                 locked = False
             prev = t
     return out & (visible | keyframes)
+
+
+def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
+                   neighbours: int = 5, min_neighbours: int = 3) -> np.ndarray:
+    """Positions of the frames a track is not verified on, carried by its neighbours.
+
+    A stretch of unverified frames between verified frames ``a`` and ``b`` is filled
+    from both ends: forward, ``x_a`` plus the summed per-frame median step of the
+    ``neighbours`` points nearest to it on frame ``a`` (each step over the neighbours
+    verified on both of its frames; none: no motion); backward the same from ``x_b``
+    with the neighbours nearest on frame ``b``; the two are blended linearly in time. A
+    stretch at the start or end of the clip is filled from its one verified end. The
+    path's own position is kept where it lies within ``radius * sqrt(g)`` of that
+    estimate (``g`` frames from the nearer verified end, as :func:`neighbour_check`):
+    only positions that depart from the neighbours' motion are replaced. So a point that
+    is lost moves on with the part of the object around it instead of staying on
+    whatever the path found there (a background texture riding the camera), and a point
+    hidden behind an occluder follows its neighbours rather than a straight line.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (P, T, 2)
+    verified : ndarray of bool, shape (P, T)
+    radius : float
+        px per frame, see above.
+    neighbours : int
+        How many of the nearest other points verified on the anchor frame carry it.
+    min_neighbours : int
+        With fewer other points verified on an anchor frame, that end carries nothing
+        (two points are often a look-alike pair crossing: one must not carry the other).
+
+    Returns
+    -------
+    filled : ndarray, shape (P, T, 2)
+        ``positions`` where verified; a track verified nowhere is left as it is.
+    """
+    positions = np.asarray(positions, dtype=np.float64)
+    verified = np.asarray(verified, dtype=bool)
+    n_points, n_frames = verified.shape
+    out = positions.copy()
+    both = verified[:, 1:] & verified[:, :-1]  # (P, T-1): step s -> s+1 verified
+    steps = np.diff(positions, axis=1)  # (P, T-1, 2)
+
+    def carried(i: int, anchor: int, lo: int, hi: int) -> np.ndarray:
+        """Median neighbour steps over frame steps lo..hi-1, (hi - lo, 2), or None."""
+        others = np.flatnonzero(verified[:, anchor] & (np.arange(n_points) != i))
+        if len(others) < min_neighbours or hi <= lo:
+            return None
+        gap = np.linalg.norm(positions[others, anchor] - positions[i, anchor], axis=1)
+        near = others[np.argsort(gap, kind="stable")[:neighbours]]
+        ok = both[near, lo:hi]  # (k, L)
+        st = np.where(ok[:, :, None], steps[near, lo:hi], np.nan)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a step no neighbour verifies
+            med = np.nanmedian(st, axis=0)
+        return np.nan_to_num(med)
+
+    for i in range(n_points):
+        vis = verified[i]
+        if vis.all() or not vis.any():
+            continue
+        edges = np.diff(np.concatenate([[1], vis.astype(np.int8), [1]]))
+        for start, stop in zip(np.flatnonzero(edges == -1), np.flatnonzero(edges == 1),
+                               strict=True):
+            # Unverified frames start..stop-1; verified a = start-1, b = stop.
+            frames = np.arange(start, stop)
+            fwd = bwd = None
+            if start > 0:
+                a = start - 1
+                steps_a = carried(i, a, a, stop - 1)
+                if steps_a is not None:
+                    fwd = positions[i, a] + np.cumsum(steps_a, axis=0)
+            if stop < n_frames:
+                b = stop
+                steps_b = carried(i, b, start, b)  # steps start..b-1
+                if steps_b is not None:
+                    bwd = positions[i, b] - np.cumsum(steps_b[::-1], axis=0)[::-1]
+            if fwd is None and bwd is None:
+                continue
+            if fwd is not None and bwd is not None:
+                w = ((frames - (start - 1)) / (stop - start + 1.0))[:, None]
+                estimate = (1.0 - w) * fwd + w * bwd
+            else:
+                estimate = fwd if fwd is not None else bwd
+            near_end = np.minimum(frames - (start - 1) if start > 0 else np.inf,
+                                  stop - frames if stop < n_frames else np.inf)
+            off = np.linalg.norm(positions[i, frames] - estimate, axis=1)
+            keep = off <= radius * np.sqrt(near_end)
+            out[i, frames] = np.where(keep[:, None], positions[i, frames], estimate)
+    return out
