@@ -5,7 +5,12 @@ import numpy as np
 from livesketch.io.video import ArrayVideo
 from livesketch.tracking import TrackerParams, TrackerSession
 from livesketch.tracking.synthetic import translation_clip
-from livesketch.tracking.visibility import neighbour_check, steps_agree, verified_visibility
+from livesketch.tracking.visibility import (
+    neighbour_check,
+    neighbour_fill,
+    steps_agree,
+    verified_visibility,
+)
 
 RULE = dict(ratio=2.0, limit=0.5, update_limit=0.3, memory=10)
 
@@ -165,3 +170,44 @@ def test_a_point_that_stays_is_shown_throughout():
     res = s.solve()[0]
     assert res.visible.all()
     assert np.linalg.norm(res.positions - centers, axis=1).max() <= 1.0
+
+
+def _moving_group(n_points=5, n_frames=10, velocity=(2.0, -1.0)):
+    """Points in a row, all moving by ``velocity`` per frame: (P, T, 2)."""
+    base = np.column_stack([np.arange(n_points) * 10.0, np.full(n_points, 50.0)])
+    t = np.arange(n_frames)[None, :, None]
+    return base[:, None, :] + t * np.asarray(velocity)[None, None, :]
+
+
+def test_neighbour_fill_carries_a_lost_point_with_its_neighbours():
+    truth = _moving_group()
+    pos = truth.copy()
+    pos[0, 3:6] = [200.0, 200.0]  # the path wandered off on frames 3..5
+    verified = np.ones(pos.shape[:2], bool)
+    verified[0, 3:6] = False
+    out = neighbour_fill(pos, verified, radius=1.0)
+    np.testing.assert_allclose(out, truth, atol=1e-9)
+
+
+def test_neighbour_fill_fills_the_ends_from_one_side_and_keeps_coherent_positions():
+    truth = _moving_group()
+    pos = truth.copy()
+    pos[0, :2] = [0.0, 0.0]  # lost before its first verified frame ...
+    pos[0, 7:] = truth[0, 7:] + [0.5, 0.0]  # ... and 0.5 px off after its last one
+    verified = np.ones(pos.shape[:2], bool)
+    verified[0, :2] = False
+    verified[0, 7:] = False
+    out = neighbour_fill(pos, verified, radius=1.0)
+    np.testing.assert_allclose(out[0, :2], truth[0, :2], atol=1e-9)
+    np.testing.assert_array_equal(out[0, 7:], pos[0, 7:])  # within 1 px * sqrt(g): kept
+    np.testing.assert_array_equal(out[1:], pos[1:])
+
+
+def test_neighbour_fill_needs_enough_neighbours():
+    pos = _moving_group(n_points=3)
+    pos[0, 4] = [0.0, 0.0]
+    verified = np.ones(pos.shape[:2], bool)
+    verified[0, 4] = False
+    np.testing.assert_array_equal(neighbour_fill(pos, verified, radius=1.0), pos)
+    out = neighbour_fill(pos, verified, radius=1.0, min_neighbours=2)
+    np.testing.assert_allclose(out[0, 4], _moving_group(n_points=3)[0, 4], atol=1e-9)
