@@ -54,6 +54,8 @@ from livesketch.tracking.visibility import (
 
 #: Previous-frame candidates of a point carried forward by Lucas-Kanade each frame.
 CARRIED = 2
+#: Blurred frames held at once while the visibility check computes descriptors.
+VERIFY_BATCH_BYTES = 64 * 1024 * 1024
 
 
 @dataclass
@@ -739,15 +741,26 @@ class TrackerSession:
             for sk in step_keys:
                 if sk not in pt.seen_step:
                     need_step.setdefault(sk[0], []).append((pid, sk))
-        jobs = [(t, pid, dk) for t, items in need_desc.items() for pid, dk in items]
-        if jobs:
-            # One call for every frame: descriptors_at takes a blurred frame per position.
-            check()
-            desc = descriptors_at([self.cache.get(int(t)).blurred for t, _, _ in jobs],
-                                  (self.height, self.width),
-                                  np.array([results[pid].positions[t] for t, pid, _ in jobs]))
-            for (_, pid, dk), d in zip(jobs, desc, strict=True):
-                self._points[pid].seen_desc[dk] = d
+        jobs = sorted((t, pid, dk) for t, items in need_desc.items() for pid, dk in items)
+        # Few calls for many frames (descriptors_at takes a blurred frame per position),
+        # in batches of frames bounded in bytes: holding every blurred frame of a long
+        # 1080p clip at once would take gigabytes.
+        batch: list = []
+        frames: dict[int, np.ndarray] = {}
+        held = 0
+        for n, job in enumerate(jobs):
+            t = job[0]
+            if t not in frames:
+                frames[t] = self.cache.get(int(t)).blurred
+                held += frames[t].nbytes
+            batch.append(job)
+            if n + 1 == len(jobs) or (held >= VERIFY_BATCH_BYTES and jobs[n + 1][0] != t):
+                check()
+                desc = descriptors_at([frames[b[0]] for b in batch], (self.height, self.width),
+                                      np.array([results[b[1]].positions[b[0]] for b in batch]))
+                for (_, pid, dk), d in zip(batch, desc, strict=True):
+                    self._points[pid].seen_desc[dk] = d
+                batch, frames, held = [], {}, 0
         for t in sorted(need_step):
             check()
             items = need_step[t]
