@@ -103,9 +103,10 @@ class TrackerParams:
         descriptor within ``reacquire_update`` (squared distance) of the one at the
         point's last verified frame; and it passes the neighbour test.
     coherence_radius : float or None
-        The neighbour test of a re-acquisition, in motion scales: the point's
-        displacement since its last verified frame must be within this of the median
-        displacement of its nearest other points verified on both frames (the points a
+        The neighbour test of a re-acquisition, in motion scales per square root of the
+        frames since the point's last verified frame: its displacement since then must
+        be within this of the median displacement of its nearest other points verified
+        on both frames (the points a
         user clicks on one object move together; a position on the background moves
         with the camera instead). None skips the test.
     appearance_memory : int

@@ -4,9 +4,11 @@ Eq. 1 picks a position on every frame it does not skip, and a skip edge spans at
 frames, so a point that is lost for longer (a dancer's dress turning away, a dog behind
 a fence) is still given a "visible" position: typically a background texture that stays
 steady from frame to frame (small ``u``) and so makes a cheap path. TAP-Vid asks a
-tracker to say "not found" there instead. We keep the path's positions and decide
-visibility by the evidence behind each position, as trackers with a failure detector do
-(Kalal et al., "Forward-Backward Error", ICPR 2010; TLD, TPAMI 2012):
+tracker to say "not found" there instead. We decide visibility by the evidence behind
+each position of the path, as trackers with a failure detector do (Kalal et al.,
+"Forward-Backward Error", ICPR 2010; TLD, TPAMI 2012), and give the frames left without
+evidence the motion of the point's neighbours where the path departs from it
+(:func:`neighbour_fill`):
 
 - **flow**: the step from the previous frame's position agrees with the local tracker:
   Lucas-Kanade from ``x_{t-1}`` lands within ``tolerance`` px of ``x_t`` and its
