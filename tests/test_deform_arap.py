@@ -76,7 +76,7 @@ def test_result_minimises_the_step2_energy_against_perturbations(rig, drawing):
     def energy(W):
         e = np.array([(0, 1), (1, 2), (2, 0)])
         cur = (W[system.tris[:, e[:, 1]]] - W[system.tris[:, e[:, 0]]]).reshape(-1, 2)
-        return float(np.sum(system._edge_w * (cur - fitted) ** 2))
+        return float(np.sum(np.repeat(system._tri_w, 3)[:, None] * (cur - fitted) ** 2))
 
     rng = np.random.default_rng(1)
     C = system.C.toarray()

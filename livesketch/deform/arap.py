@@ -16,8 +16,8 @@ the constraints, so its whole solve is one precomputed dense map ``U1 = Z S^-1 D
 
 Changing group weights (a rigidity slider) never rebuilds anything from the geometry:
 the per-group matrix entries are cached, and a change confined to one stroke's sketch
-triangles is an exact low-rank (Woodbury) update of the cached factors on that stroke's
-sample unknowns; other changes re-sum the entries and re-factor.
+and coarse sketch triangles is an exact low-rank (Woodbury) update of the cached factors
+on that stroke's sample unknowns; other changes re-sum the entries and re-factor.
 
 Jitter under targets that fold over. Step 2 takes each triangle's rotation from the
 direction of its Procrustes sums ``(c, s)``, which turns by up to pi where the sums pass
@@ -299,7 +299,7 @@ class ArapSystem:
         if w.size != self.n_groups or not np.all(np.isfinite(w)) or np.any(w < 0):
             raise DeformError("triangle group weights must be numbers >= 0")
         self.weights = w
-        self._edge_w = np.repeat(w[self.groups] * self.tri_scale, 3)[:, None]
+        self._tri_w = w[self.groups] * self.tri_scale  # (m,): what each triangle weighs
         if self.c < 2:
             return
         if low_rank and self._base_w is not None:
@@ -514,7 +514,7 @@ class ArapSystem:
             self._RHS0 = sp.bmat([[self._E0x, -self._E0y], [self._E0y, self._E0x]],
                                  format="csr")  # [cos; sin] -> [bx; by] at unit weights
             self._RHS = self._RHS0.copy()
-        wt = np.tile(self.weights[self.groups] * self.tri_scale, 2)
+        wt = np.tile(self._tri_w, 2)
         self._RHS.data = self._RHS0.data * wt[self._RHS0.indices]
 
     def _solve2(self, b: np.ndarray) -> np.ndarray:
@@ -602,7 +602,7 @@ class ArapSystem:
         fitted = self._fit(np.asarray(U, dtype=np.float64))
         e = np.array(_EDGES)
         cur = (U[self.tris[:, e[:, 1]]] - U[self.tris[:, e[:, 0]]]).reshape(-1, 2)
-        return float(np.sum(self._edge_w * (cur - fitted) ** 2))
+        return float(np.sum(np.repeat(self._tri_w, 3)[:, None] * (cur - fitted) ** 2))
 
 
 def _unit_rotations(c: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
