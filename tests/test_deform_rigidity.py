@@ -90,10 +90,13 @@ def test_rigidity_one_is_exactly_the_papers_energy():
     system = precompute(V, F, H, strokes=[ring], closed=[True]).tiers[0].system
     coarse_group = 3 + 1  # after mesh, links, the one stroke and the contact triangles
     assert system.weights[coarse_group] == 0.0
-    paper = ~np.isin(system.groups, [coarse_group])
+    assert np.count_nonzero(system.groups == 3) == 0  # one stroke: no contact triangles
+    paper = system.groups <= 2  # the mesh (E0), the links and the stroke's sketch triangles
     assert np.count_nonzero(~paper) > 0  # the coarse triangles are in the pattern
-    eq3 = ArapSystem(system.X, system.tris[paper], system.groups[paper], system.weights,
-                     system.C)  # mesh, links and sketch triangles only: Eq. 3
+    # Eq. 3 with the paper's weights written out (1, gamma_l = 0.01, gamma_s = 1) and every
+    # triangle at its plain Igarashi weight, not the rig's own weights
+    eq3 = ArapSystem(system.X, system.tris[paper], system.groups[paper], [1.0, 0.01, 1.0],
+                     system.C)
     T = fold(H, 0.5)
     U = system.solve(T)
     assert np.abs(U - eq3.solve(T)).max() <= 1e-9 * np.ptp(V)
@@ -121,3 +124,45 @@ def test_a_rigid_stroke_keeps_the_exact_invariances():
     assert np.abs(U - (X @ R.T + [5.0, -3.0])).max() <= 1e-6 * scale
     U1 = rig.solve(1.6 * H @ R.T + [2.0, 1.0], step1_only=True)[0]  # step 1: any similarity
     assert np.abs(U1 - (1.6 * X @ R.T + [2.0, 1.0])).max() <= 1e-6 * scale
+
+
+def test_slider_stays_exact_with_the_coarse_groups():
+    # an open wave (coarse triangles), a closed ring (coarse triangles wrapping around) and
+    # a tick of three samples (no coarse triangle, its coarse group empty)
+    x = np.linspace(0, 120, 40)
+    wave = np.column_stack([x, 15 * np.sin(x / 20)])
+    t = np.linspace(0, 2 * np.pi, 60, endpoint=False)
+    ring = np.column_stack([60 + 25 * np.cos(t), 40 + 18 * np.sin(t)])
+    tick = np.array([[100.0, 40.0], [104.0, 44.0], [108.0, 40.0]])
+    strokes, closed = [wave, ring, tick], [False, True, False]
+    V, F = build_mesh(strokes, np.full(3, 2.0), vertex_budget=500, closed=closed)
+    H = np.array([wave[0], wave[-1], ring[15], wave[20], ring[40]])
+    T = H + np.array([[0, 0], [10, -30], [-15, 20], [5, 5.0], [3, -8]])
+    rig = precompute(V, F, H, strokes=strokes, closed=closed)
+    system = rig.tiers[0].system
+    coarse = [np.count_nonzero(system.groups == 3 + 3 + s) for s in range(3)]
+    assert coarse[0] > 0 and coarse[1] >= len(rig.layers[0].samples[1]) and coarse[2] == 0
+    factor = system._K1f
+
+    def same_as_fresh(r):
+        rig.set_rigidity(r)
+        assert system._update is not None  # a low-rank update, not a re-factorisation
+        fresh = precompute(V, F, H, strokes=strokes, closed=closed, rigidity=r)
+        for step1 in (True, False):
+            U, W = rig.solve(T, step1_only=step1)[0], fresh.solve(T, step1_only=step1)[0]
+            assert np.abs(U - W).max() <= 1e-9
+
+    rig.prepare_rigidity([2])  # the tick
+    for v in (2.0, 10.0, 5.0):
+        same_as_fresh([1.0, 1.0, v])
+    rig.prepare_rigidity([1])  # the ring, with the tick still at 5
+    for v in (2.0, 10.0, 3.0):
+        same_as_fresh([1.0, v, 5.0])
+    rig.prepare_rigidity([0, 1])  # two strokes at once
+    for v in (2.0, 10.0, 1.5):
+        same_as_fresh([v, 11.0 - v, 5.0])
+    same_as_fresh([4.0, 6.0, 8.0])  # all three, not prepared together
+    assert system._K1f is factor  # every event above kept the first factors
+    rig.refactor()
+    assert system._update is None
+    same_as_fresh([1.0, 1.0, 1.0])  # back to the paper's energy from the new factors
