@@ -54,30 +54,21 @@ _EDGES = ((0, 1), (1, 2), (2, 0))
 class _WeightedPattern:
     """Sparse matrix ``sum_g w_g M_g`` on a fixed pattern, re-summed in one bincount.
 
-    Each group's entries are summed once (scipy's COO to CSC conversion), then placed in
-    the union pattern, so a re-weighting is one ``bincount`` over the reduced entries.
+    Each group's entries are summed once, all groups in one scipy COO to CSC conversion
+    (group ``g``'s rows stacked at ``g * n``, so duplicates sum within a group only), then
+    placed in the union pattern, so a re-weighting is one ``bincount`` over the reduced
+    entries.
     """
 
     def __init__(self, n: int, rows, cols, vals, groups, n_groups: int) -> None:
-        small = groups.astype(np.int16) if n_groups < 2**15 else groups
-        order = np.argsort(small, kind="stable")  # radix sort for small integers
-        bounds = np.searchsorted(small[order], np.arange(n_groups + 1))
-        keys, vals_g, grp = [], [], []
-        for g in range(n_groups):
-            sel = order[bounds[g] : bounds[g + 1]]
-            if sel.size == 0:
-                continue
-            m = sp.csc_matrix((vals[sel], (rows[sel], cols[sel])), shape=(n, n))
-            m.sum_duplicates()
-            col_of = np.repeat(np.arange(n, dtype=np.int64), np.diff(m.indptr))
-            keys.append(col_of * n + m.indices)
-            vals_g.append(m.data)
-            grp.append(np.full(m.data.size, g, dtype=np.int64))
-        keys_all = np.concatenate(keys) if keys else np.zeros(0, dtype=np.int64)
+        m = sp.csc_matrix((vals, (groups * n + rows, cols)), shape=(n_groups * n, n))
+        m.sum_duplicates()
+        grp, row = np.divmod(m.indices.astype(np.int64), n)
+        col_of = np.repeat(np.arange(n, dtype=np.int64), np.diff(m.indptr))
+        keys_all = col_of * n + row
         pattern = np.unique(keys_all)  # column-major order = CSC order
         self.red_pos = np.searchsorted(pattern, keys_all)
-        self.red_val = np.concatenate(vals_g) if vals_g else np.zeros(0)
-        self.red_grp = np.concatenate(grp) if grp else np.zeros(0, dtype=np.int64)
+        self.red_val, self.red_grp = m.data, grp
         self.indices = (pattern % n).astype(np.int32)
         self.indptr = np.searchsorted(pattern // n, np.arange(n + 1)).astype(np.int32)
         self.cols = (pattern // n).astype(np.int32)
