@@ -29,6 +29,18 @@ def test_coarse_sketch_triangles_span_every_power_of_two_scale():
     assert [len(a) for a in none] == [0, 0, 0]
 
 
+@pytest.mark.parametrize("k", [5, 6, 12, 13, 24, 48, 49])
+def test_coarse_triangles_of_a_closed_stroke_are_each_there_once(k):
+    # at k = 3d the triangles (i, i + d, i + 2d) of i, i + d and i + 2d are one triangle
+    tris, _, span = coarse_sketch_triangles(np.array([k]), np.array([True]))
+    assert len({tuple(sorted(t)) for t in tris.tolist()}) == len(tris)
+    d = 2
+    while 2 * d < k:
+        assert np.count_nonzero(span == d) == (d if 3 * d == k else k)
+        d *= 2
+    assert set(span.tolist()) == set(2 ** np.arange(1, d.bit_length() - 1))
+
+
 def test_coarse_triangles_of_a_hairpin_are_left_out():
     # a stroke that doubles back: samples 0 and 4 nearly meet, so (0, 2, 4) would have an
     # edge 50 times shorter than the others

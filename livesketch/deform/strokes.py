@@ -133,8 +133,8 @@ def coarse_sketch_triangles(
     tris : ndarray of int, shape (m, 3)
         Indices into the concatenated samples. An open stroke of ``k`` samples gets
         scales ``d`` with ``2d <= k - 1``, ``k - 2d`` triangles each; a closed one
-        scales with ``2d < k``, ``k`` triangles each (indices wrap around), before the
-        filter above.
+        scales with ``2d < k``, ``k`` triangles each (indices wrap around; ``d`` when
+        ``k = 3d``, each triangle once), before the filter above.
     stroke : ndarray of int, shape (m,)
         The stroke each triangle belongs to.
     span : ndarray of int, shape (m,)
@@ -146,7 +146,9 @@ def coarse_sketch_triangles(
         k = int(k)
         d = 2
         while (2 * d < k) if c else (2 * d <= k - 1):
-            i = np.arange(k) if c else np.arange(k - 2 * d)
+            # closed with k = 3d: (i, i + d, i + 2d) for i, i + d and i + 2d is one
+            # triangle, which would weigh that scale three times
+            i = np.arange(k - 2 * d) if not c else np.arange(d if 3 * d == k else k)
             t = np.column_stack([i, (i + d) % k, (i + 2 * d) % k]) + start
             tris.append(t)
             owner.append(np.full(len(t), s))
