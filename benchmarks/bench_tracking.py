@@ -176,6 +176,8 @@ def davis_section(rows, quick):
         n = len(video)
         n_masks = len(list((DATA / "masks" / clip).glob("*.png")))
         counts = [[0, 0], [0, 0]]
+        clip_shown = [[0, 0], [0, 0]]
+        clip_inside = [[0, 0], [0, 0]]
         for t in range(1, min(n, n_masks)):
             # Each mask is read and dilated once, for both trackers.
             dil = cv2.dilate(_mask(clip, t).astype(np.uint8), np.ones((11, 11), np.uint8))
@@ -186,12 +188,16 @@ def davis_section(rows, quick):
                 inside = dil[p[:, 1], p[:, 0]] > 0
                 counts[c][0] += int(inside[vis[t]].sum())
                 counts[c][1] += int(vis[t].sum())
-                shown[c][0] += int(vis[t].sum())
-                shown[c][1] += len(p)
-                inside_all[c][0] += int(inside.sum())
-                inside_all[c][1] += len(p)
-        per.append(f"{clip} {counts[0][0] / max(counts[0][1], 1):.3f}/"
-                   f"{counts[1][0] / max(counts[1][1], 1):.3f}")
+                for acc, hits in ((shown, vis[t]), (clip_shown, vis[t]),
+                                  (inside_all, inside), (clip_inside, inside)):
+                    acc[c][0] += int(hits.sum())
+                    acc[c][1] += len(p)
+
+        def pair(fractions):
+            return "/".join(f"{a / max(b, 1):.3f}" for a, b in fractions)
+
+        per.append(f"  {clip:12s} visible inside {pair(counts)}, reported visible "
+                   f"{pair(clip_shown)}, all positions inside {pair(clip_inside)}")
         tot_o += counts[0][0]
         n_o += counts[0][1]
         tot_k += counts[1][0]
@@ -205,7 +211,7 @@ def davis_section(rows, quick):
         rows.append((f"DAVIS {len(per)} clips, 20 pts", "all positions inside dilated mask",
                      inside_all[0][0] / inside_all[0][1], inside_all[1][0] / inside_all[1][1],
                      None))
-        print("per clip (ours/KLT): " + ", ".join(per))
+        print("DAVIS per clip (ours/KLT):\n" + "\n".join(per))
     else:
         rows.append(("DAVIS", "clips absent", float("nan"), float("nan"), None))
 

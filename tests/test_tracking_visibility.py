@@ -78,6 +78,54 @@ def test_a_reacquisition_must_move_with_the_neighbours():
     assert calls == [(1, 2), (1, 3), (1, 4), (1, 5)]
 
 
+def test_a_failed_flow_step_is_bridged_by_the_flow_when_the_neighbours_agree():
+    n = 10
+    kf = np.zeros(n, bool)
+    kf[0] = True
+    step = np.ones(n, bool)
+    step[4] = False  # the step 3 -> 4 fails the flow test
+    step[7] = False  # and so does 6 -> 7
+    a = np.full(n, 1.5)  # never looks like the keyframe (fur far from it)
+    a[0] = 0.0
+    asked = []
+
+    def agree(t0, t1):
+        asked.append((t0, t1))
+        return True
+
+    out = verified_visibility(np.ones(n, bool), a, _desc(n), step, kf, relock=agree, **RULE)
+    # 4 is reached by the failed step: hidden; 5 by an agreeing one: re-locked; the
+    # run goes on to 6; 7 is hidden again and 8 re-locks from 6.
+    np.testing.assert_array_equal(out, [1, 1, 1, 1, 0, 1, 1, 0, 1, 1])
+    assert asked == [(3, 5), (6, 8)]
+    # Without the re-lock the first failed step hides the rest.
+    out = verified_visibility(np.ones(n, bool), a, _desc(n), step, kf, **RULE)
+    np.testing.assert_array_equal(out, [1, 1, 1, 1, 0, 0, 0, 0, 0, 0])
+    # The neighbours refusing it: hidden as well.
+    out = verified_visibility(np.ones(n, bool), a, _desc(n), step, kf,
+                              relock=lambda t0, t1: False, **RULE)
+    np.testing.assert_array_equal(out, [1, 1, 1, 1, 0, 0, 0, 0, 0, 0])
+
+
+def test_no_relock_by_the_flow_after_a_skip_edge():
+    n = 8
+    kf = np.zeros(n, bool)
+    kf[0] = True
+    vis = np.ones(n, bool)
+    vis[3] = False  # a skip edge jumps over frame 3: it may land anywhere
+    a = np.full(n, 1.5)
+    a[0] = 0.0
+    asked = []
+
+    def agree(t0, t1):
+        asked.append((t0, t1))
+        return True
+
+    out = verified_visibility(vis, a, _desc(n), np.ones(n, bool), kf, relock=agree, **RULE)
+    np.testing.assert_array_equal(out, [1, 1, 1, 0, 0, 0, 0, 0])
+    assert asked == []
+
+
 def test_frames_before_a_later_keyframe_are_verified_backwards():
     n = 8
     kf = np.zeros(n, bool)
@@ -112,8 +160,44 @@ def test_neighbour_check_compares_with_the_nearest_points_motion():
     assert not check(0, 4)
     pos[0, 4, 0] = 0.0  # moves like the far point only
     assert not check(0, 4)
-    vis[1:, 4] = False  # nobody to compare with
-    assert neighbour_check(0, pos, vis, 2.0)(0, 4)
+    vis[1:, 4] = False  # three other points, all lost: no support
+    assert not neighbour_check(0, pos, vis, 2.0)(0, 4)
+    vis[1, 4] = vis[2, 4] = True  # two of three verified: still fewer than three
+    assert not neighbour_check(0, pos, vis, 2.0)(0, 4)
+    vis[3, 4] = True  # all three: the median of 40, 40 and 0 px is 40 px
+    pos[0, 4, 0] = 40.0
+    assert neighbour_check(0, pos, vis, 2.0, neighbours=3)(0, 4)
+    pos[0, 4, 0] = 0.0
+    assert not neighbour_check(0, pos, vis, 2.0, neighbours=3)(0, 4)
+
+
+def test_neighbour_check_passes_when_there_is_nobody_to_compare_with():
+    pos = np.zeros((3, 3, 2))
+    pos[0, :, 0] = [0.0, 50.0, 100.0]  # a lone jump no neighbour could vouch for
+    vis = np.ones((3, 3), bool)
+    vis[1:, 2] = False
+    # Two other points only (fewer than min_neighbours = 3): nothing to compare with.
+    assert neighbour_check(0, pos, vis, 1.0)(0, 2)
+    assert neighbour_check(0, pos[:1], vis[:1], 1.0)(0, 2)  # a lone point
+    assert not neighbour_check(0, pos, vis, 1.0, alone=False)(0, 2)
+    vis[1:, 2] = True  # they are verified and stand still: the jump is refused
+    assert not neighbour_check(0, pos, vis, 1.0)(0, 2)
+    # With min_neighbours 2 the two lost points are no support either.
+    vis[1:, 2] = False
+    assert not neighbour_check(0, pos, vis, 1.0, min_neighbours=2)(0, 2)
+
+
+def test_neighbour_check_without_growth_keeps_the_radius():
+    t = 10
+    pos = np.zeros((4, t, 2))
+    pos[1:, :, 1] = [[5.0], [10.0], [15.0]]
+    vis = np.ones((4, t), bool)
+    pos[0, 9, 0] = 2.99  # 2.99 px off the neighbours (who stand still) after 9 frames
+    assert neighbour_check(0, pos, vis, 1.0)(0, 9)  # 1 px * sqrt(9) = 3 px
+    assert not neighbour_check(0, pos, vis, 1.0, grow=False)(0, 9)
+    assert neighbour_check(0, pos, vis, 3.0, grow=False)(0, 9)
+    pos[0, 9, 0] = 3.01
+    assert not neighbour_check(0, pos, vis, 3.0, grow=False)(0, 9)
 
 
 def test_steps_agree_with_lucas_kanade_on_a_translation():

@@ -90,12 +90,16 @@ class TrackerParams:
         has no "not found": a point lost for longer than a skip is given a position on
         every frame, usually a steady background texture; with this on, such frames are
         reported occluded. DAVIS, 20 points on each of five clips: visible positions
-        inside the object mask 0.814 -> 0.966, at the price of fewer positions shown
-        (0.762 -> 0.522 of all); synthetic occlusion accuracy 0.979 -> 0.969 (13 of the
-        frames it now hides are a track 35 px off).
+        inside the object mask 0.814 -> 0.976, at the price of fewer positions shown
+        (0.762 -> 0.540 of all; goat 0.704, where Eq. 1's own skip edges hide 0.168).
+        With a fixed 2 px flow tolerance, no re-lock and an empty neighbour vote taken
+        as agreement: 0.966, 0.522, goat 0.644.
     flow_tolerance : float
-        Largest gap in px between the track's next position and the local tracker's, and
-        largest forward-backward error, for a step to count as verified by the flow.
+        Largest gap between the track's next position and the local tracker's, and
+        largest forward-backward error, for a step to count as verified by the flow, in
+        motion scales (0.4: 3.9 px at 854x480, 1.6 px at 320x240; a fixed 2 px was
+        strict at DAVIS size, where goat's fur steps miss by 2-4.5 px while staying on
+        the goat, and loose on small frames).
     reacquire_ratio, reacquire_limit, reacquire_update : float
         After a skipped frame or a failed flow step a position is visible again when it
         looks like the point: ``min_k a`` at most ``reacquire_ratio`` times the median
@@ -109,6 +113,14 @@ class TrackerParams:
         on both frames (the points a
         user clicks on one object move together; a position on the background moves
         with the camera instead). None skips the test.
+    relock_radius : float or None
+        Re-lock by the flow after a failed flow step (see
+        :func:`livesketch.tracking.visibility.verified_visibility`): a position reached by
+        an agreeing flow step, with no skip since the point's last verified frame, is
+        visible again when its displacement since that frame is within this many motion
+        scales of the median displacement of its nearest other points (verified without
+        re-locks), however long ago that frame was. None: a failed step is followed only
+        by an appearance re-acquisition.
     appearance_memory : int
         Verified frames that median is taken over (the most recent ones).
     fill_hidden : bool
@@ -147,11 +159,12 @@ class TrackerParams:
     steady_update: float = 0.3
     untangle_crossings: bool = True
     verify_visibility: bool = True
-    flow_tolerance: float = 2.0
+    flow_tolerance: float = 0.4
     reacquire_ratio: float = 2.0
     reacquire_limit: float = 0.5
     reacquire_update: float = 0.5
     coherence_radius: float | None = 1.0
+    relock_radius: float | None = 0.75
     appearance_memory: int = 10
     fill_hidden: bool = True
     cache_bytes: int = 512 * 1024 * 1024

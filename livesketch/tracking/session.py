@@ -60,7 +60,15 @@ VERIFY_BATCH_BYTES = 64 * 1024 * 1024
 
 @dataclass
 class TrackResult:
-    """A point's trajectory: positions (T, 2), visible (T,) bool, cost E_tr (Eq. 1)."""
+    """A point's trajectory: positions (T, 2), visible (T,) bool, cost E_tr (Eq. 1).
+
+    ``cost`` is E_tr of the path that Eq. 1 (and the ambiguity selection) chose, on that
+    path's own positions and skip edges: the figure the joint selection and the
+    crossing exchange compare. It is not recomputed after the visibility check and the
+    neighbour fill (``TrackerParams.verify_visibility``, ``fill_hidden``), which hide
+    frames and move the hidden ones' positions: for such a track it is the energy of
+    the path before them, not of ``positions`` and ``visible`` as reported.
+    """
 
     positions: np.ndarray
     visible: np.ndarray
@@ -713,7 +721,8 @@ class TrackerSession:
     def _verify(self, results: dict[int, TrackResult], snapshot: dict[int, dict],
                 check) -> dict[int, TrackResult]:
         """Tracks with only the frames the evidence supports visible (see
-        :mod:`livesketch.tracking.visibility`); positions and costs are kept.
+        :mod:`livesketch.tracking.visibility`); costs are kept (those of the paths, see
+        :class:`TrackResult`), positions too unless ``fill_hidden`` moves hidden ones.
 
         The flow tests and descriptors of every track position are cached per point, so
         a re-solve computes them only where the track changed; the work left is gathered
@@ -768,7 +777,7 @@ class TrackerSession:
             ends = np.array([results[pid].positions[t] for pid, _ in items])
             ok = steps_agree(self.cache.get(int(t) - 1).gray, self.cache.get(int(t)).gray,
                              starts, ends, window=p.lk_window, levels=p.lk_levels,
-                             tolerance=p.flow_tolerance)
+                             tolerance=p.flow_tolerance * self.motion_scale)
             for (pid, sk), o in zip(items, ok, strict=True):
                 self._points[pid].seen_step[sk] = bool(o)
         evidence = {}
@@ -795,23 +804,27 @@ class TrackerSession:
             kf[list(snapshot[pid])] = True
             evidence[pid] = (res.visible, appearance, desc, step_ok, kf)
 
-        def verify(pid, coherent=None):
+        def verify(pid, coherent=None, relock=None):
             return verified_visibility(*evidence[pid], ratio=p.reacquire_ratio,
                                        limit=p.reacquire_limit,
                                        update_limit=p.reacquire_update,
-                                       memory=p.appearance_memory, coherent=coherent)
+                                       memory=p.appearance_memory, coherent=coherent,
+                                       relock=relock)
 
         asked: set[int] = set()
 
-        def note(pid):
-            # Records that a re-acquisition was tested: only those tracks need the
-            # neighbour test (the second pass); the others are final after the first.
-            def coherent(t0, t1):
+        def note(pid, answer):
+            # Records that a neighbour test was asked for: only those tracks need the
+            # second pass; the others are final after the first.
+            def test(t0, t1):
                 asked.add(pid)
-                return True
-            return coherent
+                return answer
+            return test
 
-        first = {pid: verify(pid, note(pid) if p.coherence_radius is not None else None)
+        # First pass: no re-lock by the flow (its answer is False), so the neighbours
+        # the second pass compares with are verified without it.
+        first = {pid: verify(pid, note(pid, True) if p.coherence_radius is not None else None,
+                             note(pid, False) if p.relock_radius is not None else None)
                  for pid in results}
         # Every point's track for the neighbour test and the fill: the new ones and the
         # published ones of the points not re-solved.
@@ -823,12 +836,18 @@ class TrackerSession:
                               for q in order])
         visible = np.stack([first[q] if q in results else rest[q].visible for q in order])
         radius = (p.coherence_radius or 1.0) * self.motion_scale
-        if p.coherence_radius is not None and asked:
-            checked = visible.copy()  # the neighbours as verified without the test
+        if asked:
+            checked = visible.copy()  # the neighbours as verified without the tests
             for row, pid in enumerate(results):
                 if pid in asked:
-                    visible[row] = verify(pid, neighbour_check(row, positions, checked,
-                                                               radius))
+                    coherent = relock = None
+                    if p.coherence_radius is not None:
+                        coherent = neighbour_check(row, positions, checked, radius)
+                    if p.relock_radius is not None:
+                        relock = neighbour_check(row, positions, checked,
+                                                 p.relock_radius * self.motion_scale,
+                                                 grow=False, alone=False)
+                    visible[row] = verify(pid, coherent, relock)
         if p.fill_hidden:
             positions = neighbour_fill(positions, visible, radius)
         return {pid: TrackResult(positions[row], visible[row], res.cost)

@@ -20,7 +20,17 @@ evidence the motion of the point's neighbours where the path departs from it
   ``memory`` verified frames, never above ``limit``) or like its last verified position
   (``||p_t - p_last||^2 <= update_limit``), *and* it moved since that last verified
   frame as its neighbours did (the other points' verified tracks, see
-  :func:`neighbour_check`).
+  :func:`neighbour_check`);
+- **re-lock by the flow** (after a failed flow step, with no skipped frame since the last
+  verified one): the step into the frame agrees with the local tracker again and the
+  position moved since the last verified frame as its neighbours did, within a fixed
+  distance (``relock`` of :func:`verified_visibility`; the neighbours are those verified
+  without this rule, so points that drifted onto the background together cannot vouch
+  for each other). On fur, a deforming object's points fail one flow step now and then
+  (DAVIS goat: 48 of the 57 failed steps start and end on the goat, median gap 2.6 px,
+  median forward-backward error 1.6 px) and their appearance is far from any keyframe
+  (``min_k a`` 1.2-1.7 on the goat's correctly placed positions, the keyframe test asks
+  at most 0.5), so without this a single failed step hid the rest of the track.
 
 Measured on the five DAVIS clips of the benchmark (20 points each, positions of the
 default tracker): every run of positions outside the object mask begins at such a
@@ -91,7 +101,8 @@ def steps_agree(prev_gray: np.ndarray, next_gray: np.ndarray, starts: np.ndarray
 
 
 def neighbour_check(index: int, positions: np.ndarray, visible: np.ndarray, radius: float,
-                    neighbours: int = 5) -> Callable[[int, int], bool]:
+                    neighbours: int = 5, grow: bool = True,
+                    min_neighbours: int = 3, alone: bool = True) -> Callable[[int, int], bool]:
     """The coherence test of a re-acquisition for point ``index``.
 
     Parameters
@@ -108,13 +119,26 @@ def neighbour_check(index: int, positions: np.ndarray, visible: np.ndarray, radi
         points drift apart like a random walk, not at a steady speed).
     neighbours : int
         How many of the nearest other points (on the earlier frame) vote.
+    grow : bool
+        False: the allowed distance stays ``radius`` however long the gap (the stricter
+        test of a re-lock by the flow, see :func:`verified_visibility`).
+    min_neighbours : int
+        With at least this many other points, fewer than this many verified on both
+        frames is no support and the test fails: the other points are lost as well
+        (DAVIS dance-twirl: a point let back in on the crowd by the empty vote then
+        kept re-acquiring the crowd, 60 frames outside the dancer). With fewer other
+        points than this at all (a lone point, a pair) and none of them verified on
+        both frames, there is nothing to compare with and the answer is ``alone``.
+    alone : bool
+        That answer: True for a re-acquisition that looks like the point, False for a
+        re-lock by the flow, whose only support is the neighbours.
 
     Returns
     -------
     check : callable ``(t0, t1) -> bool``
         True when the point's displacement from frame ``t0`` to ``t1`` is within the
         allowed distance of the median displacement of the nearest other points verified on
-        both frames; True as well when no other point is (nothing to compare with).
+        both frames (see ``min_neighbours`` for too few of them).
     """
     positions = np.asarray(positions, dtype=np.float64)
     visible = np.asarray(visible, dtype=bool)
@@ -122,14 +146,17 @@ def neighbour_check(index: int, positions: np.ndarray, visible: np.ndarray, radi
 
     def check(t0: int, t1: int) -> bool:
         both = others[visible[others, t0] & visible[others, t1]]
-        if len(both) == 0:
-            return True
+        if len(others) < min_neighbours:
+            if len(both) == 0:
+                return alone
+        elif len(both) < min_neighbours:
+            return False
         gap = np.linalg.norm(positions[both, t0] - positions[index, t0], axis=1)
         near = both[np.argsort(gap, kind="stable")[:neighbours]]
         moved = positions[near, t1] - positions[near, t0]
         own = positions[index, t1] - positions[index, t0]
         # Neighbours drift apart as the object deforms, more the longer the gap.
-        allowed = radius * np.sqrt(abs(t1 - t0))
+        allowed = radius * np.sqrt(abs(t1 - t0)) if grow else radius
         return bool(np.linalg.norm(own - np.median(moved, axis=0)) <= allowed)
 
     return check
@@ -138,7 +165,8 @@ def neighbour_check(index: int, positions: np.ndarray, visible: np.ndarray, radi
 def verified_visibility(visible: np.ndarray, appearance: np.ndarray, desc: np.ndarray,
                         step_ok: np.ndarray, keyframes: np.ndarray, *, ratio: float,
                         limit: float, update_limit: float, memory: int,
-                        coherent: Callable[[int, int], bool] | None = None) -> np.ndarray:
+                        coherent: Callable[[int, int], bool] | None = None,
+                        relock: Callable[[int, int], bool] | None = None) -> np.ndarray:
     """Frames of one track that the evidence supports.
 
     One sweep runs forward from the first keyframe to the last frame, and one backward
@@ -166,6 +194,12 @@ def verified_visibility(visible: np.ndarray, appearance: np.ndarray, desc: np.nd
         Verified frames the median is taken over (the most recent ones).
     coherent : callable ``(t_last, t) -> bool``, optional
         Also required of a re-acquisition (:func:`neighbour_check`); None skips it.
+    relock : callable ``(t_last, t) -> bool``, optional
+        Re-lock by the flow: a frame that does not look like the point, reached by a
+        step that passes the flow check, is verified when ``relock(t_last, t)`` is True
+        and the sweep skipped no frame since ``t_last`` (the point's last verified
+        frame). A skip edge lands anywhere, a failed flow step stays near the track;
+        None: no re-lock.
 
     Returns
     -------
@@ -185,29 +219,34 @@ def verified_visibility(visible: np.ndarray, appearance: np.ndarray, desc: np.nd
     sweeps += [(range(int(k), int(lo), -1), 1) for lo, k in zip(bounds[:-1], kf, strict=True)]
     for frames, offset in sweeps:
         recent: list[float] = []
-        locked = False
+        locked = skipped = False
         prev = last = -1
         for t in frames:
             if keyframes[t]:
                 out[t] = True
-                locked, prev, last = True, t, t
+                locked, skipped, prev, last = True, False, t, t
                 recent.append(0.0)
                 continue
             if not visible[t]:
                 locked = False  # a skipped frame breaks the run of flow steps
+                skipped = True
                 continue
             # The step between t and its neighbour in the sweep: step_ok[t] going forward,
             # step_ok[t + 1] going backward.
-            ok = locked and abs(t - prev) == 1 and bool(step_ok[t + offset])
+            flow = abs(t - prev) == 1 and bool(step_ok[t + offset])
+            ok = locked and flow
             if not ok:
                 recent_a = sorted(recent[-memory:])
                 median = 0.5 * (recent_a[(len(recent_a) - 1) // 2] + recent_a[len(recent_a) // 2])
                 looks = appearance[t] <= min(limit, ratio * median) or \
                     float(np.sum((desc[t] - desc[last]) ** 2)) <= update_limit
-                ok = looks and (coherent is None or coherent(last, t))
+                if looks:
+                    ok = coherent is None or coherent(last, t)
+                else:
+                    ok = relock is not None and flow and not skipped and relock(last, t)
             if ok:
                 out[t] = True
-                locked, last = True, t
+                locked, skipped, last = True, False, t
                 recent.append(float(appearance[t]))
             else:
                 locked = False
