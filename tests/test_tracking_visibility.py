@@ -295,3 +295,48 @@ def test_neighbour_fill_needs_enough_neighbours():
     np.testing.assert_array_equal(neighbour_fill(pos, verified, radius=1.0), pos)
     out = neighbour_fill(pos, verified, radius=1.0, min_neighbours=2)
     np.testing.assert_allclose(out[0, 4], _moving_group(n_points=3)[0, 4], atol=1e-9)
+
+
+def test_the_session_scales_the_flow_tests_with_the_frame(monkeypatch):
+    """The flow tolerance and the re-lock radius are in motion scales (1% of the frame
+    diagonal, 2 px at 160x120); the re-lock's neighbour test does not grow with the
+    gap and fails with nobody to vote."""
+    import livesketch.tracking.session as session_module
+
+    tolerances, checks = [], []
+    real_steps, real_check = session_module.steps_agree, session_module.neighbour_check
+
+    def steps(*args, **kwargs):
+        tolerances.append(kwargs["tolerance"])
+        return real_steps(*args, **kwargs)
+
+    def check(index, positions, visible, radius, **kwargs):
+        checks.append((radius, kwargs))
+        return real_check(index, positions, visible, radius, **kwargs)
+
+    monkeypatch.setattr(session_module, "steps_agree", steps)
+    monkeypatch.setattr(session_module, "neighbour_check", check)
+    frames, shift = translation_clip(n_frames=12, velocity=(1.0, 0.5))
+    params = TrackerParams(flow_tolerance=0.3, relock_radius=0.6, coherence_radius=1.5)
+    s = TrackerSession(ArrayVideo(frames), params)
+    assert s.motion_scale == 2.0
+    starts = [(50.0, 40.0), (80.0, 60.0), (100.0, 50.0), (60.0, 80.0)]
+    for i, xy in enumerate(starts):
+        s.add_point(i, {0: xy})
+    # One point whose track fails the flow test from frame 5 on: its neighbour tests run.
+    real_solve = session_module.TrackerSession._solve_group
+
+    def shifted(self, group, snapshot, versions):
+        out = real_solve(self, group, snapshot, versions)
+        if 0 in out:
+            out[0].positions[5:] += [6.0, 0.0]
+        return out
+
+    monkeypatch.setattr(session_module.TrackerSession, "_solve_group", shifted)
+    res = s.solve()
+    assert tolerances and set(tolerances) == {0.3 * 2.0}
+    assert (1.5 * 2.0, {}) in checks
+    assert (0.6 * 2.0, {"grow": False, "alone": False}) in checks
+    assert res[0].visible[:5].all() and not res[0].visible[5]
+    for i in range(1, 4):
+        assert res[i].visible.all()

@@ -38,7 +38,16 @@ break, with a skip edge landing on the crowd behind the dancer or a flow step wh
 backward check misses; within a run of verified flow steps the positions stay on the
 object. Appearance alone cannot reject the crowd (a spinning dress matches its keyframe
 no better than the crowd does), the neighbours' motion does: the crowd moves with the
-panning camera, the points still on the dancer do not.
+panning camera, the points still on the dancer do not. The neighbours must be there to
+vote, though: when the other points are lost too, an empty vote let a dance-twirl
+point back in on the crowd for 60 frames (:func:`neighbour_check`, ``min_neighbours``).
+
+What stays hidden on DAVIS goat (visible 0.704 of its positions): Eq. 1's own skip
+edges, 0.168 of the positions (points whose fur changes faster than ``lambda_o`` pays
+for: four of them are skipped on 43-72% of the frames), and after them positions that
+depart from the neighbours' motion by 12-80 px (a head moving apart from the body
+points 50-120 px away) and do not look like the point. A dearer skip (``lambda_o`` 40)
+shows goat 0.765, but costs the synthetic clip 0.912 -> 0.806 delta_avg and a swap.
 """
 
 from __future__ import annotations
