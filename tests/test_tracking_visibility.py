@@ -6,6 +6,7 @@ from livesketch.io.video import ArrayVideo
 from livesketch.tracking import TrackerParams, TrackerSession
 from livesketch.tracking.synthetic import translation_clip
 from livesketch.tracking.visibility import (
+    masked_median,
     neighbour_check,
     neighbour_fill,
     steps_agree,
@@ -340,3 +341,29 @@ def test_the_session_scales_the_flow_tests_with_the_frame(monkeypatch):
     assert res[0].visible[:5].all() and not res[0].visible[5]
     for i in range(1, 4):
         assert res[i].visible.all()
+
+
+def test_masked_median_is_nanmedian_of_the_valid_entries():
+    rng = np.random.default_rng(3)
+    values = rng.normal(size=(5, 40, 2))
+    valid = rng.random((5, 40)) < 0.6
+    valid[:, 0] = False  # no valid entry: 0
+    valid[:, 1] = True
+    expected = np.nanmedian(np.where(valid[:, :, None], values, np.nan)[:, 1:], axis=0)
+    got = masked_median(values, valid)
+    np.testing.assert_array_equal(got[0], [0.0, 0.0])
+    np.testing.assert_allclose(got[1:], expected, rtol=0, atol=1e-12)
+
+
+def test_neighbour_fill_of_chosen_rows_leaves_the_others():
+    pos = _moving_group(n_points=5, n_frames=10)
+    verified = np.ones((5, 10), bool)
+    pos[0, 4:7] = [[500.0, 500.0]] * 3
+    pos[1, 4:7] = [[400.0, 400.0]] * 3
+    verified[0, 4:7] = verified[1, 4:7] = False
+    every = neighbour_fill(pos, verified, radius=1.0)
+    only = neighbour_fill(pos, verified, radius=1.0, rows=np.array([1]))
+    np.testing.assert_array_equal(only[1], every[1])
+    np.testing.assert_allclose(only[1], _moving_group(n_points=5, n_frames=10)[1])
+    np.testing.assert_array_equal(only[0], pos[0])  # not asked for: as it was
+    np.testing.assert_array_equal(only[2:], pos[2:])

@@ -849,7 +849,9 @@ class TrackerSession:
                                                  grow=False, alone=False)
                     visible[row] = verify(pid, coherent, relock)
         if p.fill_hidden:
-            positions = neighbour_fill(positions, visible, radius)
+            # Only the re-solved tracks are filled: the published ones keep theirs.
+            positions = neighbour_fill(positions, visible, radius,
+                                       rows=np.arange(len(results)))
         return {pid: TrackResult(positions[row], visible[row], res.cost)
                 for row, (pid, res) in enumerate(results.items())}
 

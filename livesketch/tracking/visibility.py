@@ -52,7 +52,6 @@ shows goat 0.765, but costs the synthetic clip 0.912 -> 0.806 delta_avg and a sw
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -263,8 +262,33 @@ def verified_visibility(visible: np.ndarray, appearance: np.ndarray, desc: np.nd
     return out & (visible | keyframes)
 
 
+def masked_median(values: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """Median over axis 0 of the valid entries, 0 where none is (as ``np.nanmedian``
+    of the values with the invalid ones NaN, without its masked-array cost).
+
+    Parameters
+    ----------
+    values : ndarray, shape (K, L, 2)
+    valid : ndarray of bool, shape (K, L)
+
+    Returns
+    -------
+    median : ndarray, shape (L, 2)
+    """
+    ordered = np.sort(np.where(valid[:, :, None], values, np.inf), axis=0)  # invalid last
+    count = valid.sum(axis=0)  # (L,)
+    lo = np.maximum(count - 1, 0) // 2
+    hi = count // 2
+    take = np.arange(values.shape[1])
+    low = ordered[np.minimum(lo, len(values) - 1), take]
+    high = ordered[np.minimum(hi, len(values) - 1), take]
+    med = 0.5 * (low + high)
+    return np.where((count > 0)[:, None], med, 0.0)
+
+
 def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
-                   neighbours: int = 5, min_neighbours: int = 3) -> np.ndarray:
+                   neighbours: int = 5, min_neighbours: int = 3,
+                   rows: np.ndarray | None = None) -> np.ndarray:
     """Positions of the frames a track is not verified on, carried by its neighbours.
 
     A stretch of unverified frames between verified frames ``a`` and ``b`` is filled
@@ -291,6 +315,9 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
     min_neighbours : int
         With fewer other points verified on an anchor frame, that end carries nothing
         (two points are often a look-alike pair crossing: one must not carry the other).
+    rows : ndarray of int, optional
+        Only these points are filled (a re-solve fills the points it changed; the others
+        still carry them); default all.
 
     Returns
     -------
@@ -312,13 +339,9 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
         gap = np.linalg.norm(positions[others, anchor] - positions[i, anchor], axis=1)
         near = others[np.argsort(gap, kind="stable")[:neighbours]]
         ok = both[near, lo:hi]  # (k, L)
-        st = np.where(ok[:, :, None], steps[near, lo:hi], np.nan)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)  # a step no neighbour verifies
-            med = np.nanmedian(st, axis=0)
-        return np.nan_to_num(med)
+        return masked_median(steps[near, lo:hi], ok)
 
-    for i in range(n_points):
+    for i in (range(n_points) if rows is None else rows):
         vis = verified[i]
         if vis.all() or not vis.any():
             continue
