@@ -148,13 +148,17 @@ def propose(feat: FrameFeatures, templates: list[tuple[np.ndarray, np.ndarray]],
     return found[order][keep]
 
 
-def refine(feat: FrameFeatures, proposals: np.ndarray, owner: np.ndarray,
+def refine(feat: FrameFeatures | list[FrameFeatures], proposals: np.ndarray,
+           owner: np.ndarray,
            kf_desc: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Snap proposals to the SIFT-distance minimum of a 5x5 pixel grid, with sub-pixel fit.
 
     Parameters
     ----------
-    feat : FrameFeatures
+    feat : FrameFeatures, or list of N of them
+        The frame of the proposals, or each proposal's own frame (frames of one size):
+        one call for the proposals of many frames does the numpy work once, with the
+        same result per proposal as a call per frame.
     proposals : ndarray, shape (N, 2)
         Full-res positions (any point's).
     owner : ndarray, shape (N,), int
@@ -174,13 +178,17 @@ def refine(feat: FrameFeatures, proposals: np.ndarray, owner: np.ndarray,
     n = len(proposals)
     if n == 0:
         return np.zeros((0, 2)), np.zeros((0, 128), np.float32), np.zeros(0)
+    if isinstance(feat, FrameFeatures):
+        shape, blurred = feat.shape, feat.blurred
+    else:
+        shape, blurred = feat[0].shape, [f.blurred for f in feat]
     g = REFINE_RADIUS
     side = 2 * g + 1
-    centers = pixel_of(proposals, feat.shape)
-    height, width = feat.shape
+    centers = pixel_of(proposals, shape)
+    height, width = shape
     centers[:, 0] = np.clip(centers[:, 0], g, width - 1 - g)
     centers[:, 1] = np.clip(centers[:, 1], g, height - 1 - g)
-    grid = descriptor_grid(feat.blurred, feat.shape, centers, g).reshape(n, side * side, -1)
+    grid = descriptor_grid(blurred, shape, centers, g).reshape(n, side * side, -1)
     dist = np.empty((n, side * side))
     for i in np.unique(owner):
         sel = owner == i
@@ -208,7 +216,7 @@ def refine(feat: FrameFeatures, proposals: np.ndarray, owner: np.ndarray,
     positions = np.column_stack([centers[:, 0] + bx - g + off_x,
                                  centers[:, 1] + by - g + off_y]).astype(np.float64)
     # Descriptor and appearance at the sub-pixel vertex itself.
-    desc = descriptors_at(feat.blurred, feat.shape, positions)
+    desc = descriptors_at(blurred, shape, positions)
     appearance = np.empty(n)
     for i in np.unique(owner):
         sel = owner == i

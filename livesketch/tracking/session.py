@@ -392,7 +392,12 @@ class TrackerSession:
     def _refresh_appearance(self, pid: int, frame: int, keyframes: dict[int, tuple],
                             check) -> None:
         """After an edit, search the frames near it for positions that look like the new
-        keyframe and merge them into the point's candidates (best by ``min_k a``)."""
+        keyframe and merge them into the point's candidates (best by ``min_k a``).
+
+        The proposals of all those frames are refined in one call (in batches of frames
+        bounded in bytes, as in ``_verify``): a call per frame spent most of the re-solve
+        after an edit in numpy's per-call overhead on a few proposals each.
+        """
         pt = self._points[pid]
         p = self.params
         n_app = pt.app_pos.shape[1]
@@ -400,17 +405,33 @@ class TrackerSession:
                                    p.template_radius)]
         q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
         lo, hi = max(0, frame - p.refresh_window), min(self.n_frames, frame + p.refresh_window + 1)
-        for t in range(lo, hi):
-            if t in keyframes:
-                continue
+        todo = [t for t in range(lo, hi) if t not in keyframes]
+        batch: list = []  # (t, proposals, features) of frames not yet refined
+        held = 0
+        for n, t in enumerate(todo):
             check()
             feat = self.cache.get(t)
             # Look around where the track is now (the edit moves it near there).
             center = pt.best.positions[t] if pt.best is not None else None
             found = cand.propose(feat, tmpl, max(2, n_app // 2), center,
                                  p.refresh_radius if center is not None else None)
-            new_pos, new_desc, new_a = cand.refine(feat, found, np.zeros(len(found), np.int64),
-                                                   [q])
+            batch.append((t, found, feat))
+            held += feat.blurred.nbytes
+            if n + 1 == len(todo) or held >= VERIFY_BATCH_BYTES:
+                self._merge_refined(pt, batch, q, n_app)
+                batch, held = [], 0
+
+    def _merge_refined(self, pt: _Point, batch: list, q: np.ndarray, n_app: int) -> None:
+        """Refine the proposals of ``batch`` (list of (t, proposals (N_t, 2), features)) in
+        one call and keep, per frame, the best ``n_app`` of old and new candidates."""
+        feats = [feat for _, found, feat in batch for _ in range(len(found))]
+        found = np.concatenate([f for _, f, _ in batch])
+        ref_pos, ref_desc, ref_a = cand.refine(feats, found, np.zeros(len(found), np.int64),
+                                               [q])
+        bounds = np.cumsum([0] + [len(f) for _, f, _ in batch])
+        for b, (t, _, _) in enumerate(batch):
+            rows = slice(bounds[b], bounds[b + 1])
+            new_pos, new_desc, new_a = ref_pos[rows], ref_desc[rows], ref_a[rows]
             have = np.isfinite(pt.app_pos[t, :, 0])
             old_a = squared_distances(pt.app_desc[t][have], q).min(axis=1) if have.any() \
                 else np.zeros(0)
