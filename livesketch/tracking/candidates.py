@@ -334,15 +334,17 @@ def dedupe(positions: np.ndarray, scores: np.ndarray, limit: int,
     """Indices of the best-scoring positions, at most ``limit``, none within ``radius`` of a
     better one. (N, 2), (N,) -> (n',) int, best first."""
     order = np.argsort(scores, kind="stable")
+    order = order[np.isfinite(scores[order])]
+    # Every pair's gap at once: the greedy pass below then only reads a table (a numpy
+    # call per position cost more than the rest of the keyframe refresh after an edit).
+    diff = positions[:, None, :] - positions[None, :, :]
+    close = (np.sum(diff * diff, axis=-1) < radius * radius).tolist()
     keep: list[int] = []
-    for i in order:
-        if not np.isfinite(scores[i]):
+    for i in order.tolist():
+        row = close[i]
+        if any(row[k] for k in keep):
             continue
-        if keep:
-            gap = np.sum((positions[keep] - positions[i]) ** 2, axis=1)
-            if np.any(gap < radius * radius):
-                continue
-        keep.append(int(i))
+        keep.append(i)
         if len(keep) >= limit:
             break
     return np.asarray(keep, dtype=np.int64)
