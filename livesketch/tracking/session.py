@@ -96,6 +96,9 @@ class _Point:
     app_pos: np.ndarray | None = None  # (T, Ka, 2), NaN where empty
     app_desc: np.ndarray | None = None  # (T, Ka, D)
     chains: dict[tuple, _Chain] = field(default_factory=dict)
+    # Chain starts (direction, frame, xy) whose first Lucas-Kanade step failed: they give
+    # no chain whatever their end, so they are not re-run on every solve.
+    dead_chains: set = field(default_factory=set)
     best_version: int = -1
     best: TrackResult | None = None
     # Evidence for the visibility check of the last track, keyed by rounded positions:
@@ -609,13 +612,16 @@ class TrackerSession:
                 new_chains[(*base, end)] = _Chain((*base, end), chain.frames[sel],
                                                   chain.pos[sel], chain.desc[sel])
         have = {key[:3] for key in new_chains}
+        pt.dead_chains &= set(wanted)
         for base, end in wanted.items():
-            if base in have:
+            if base in have or base in pt.dead_chains:
                 continue
             check()
             chain = self._run_chain(base, end, check)
             if chain is not None:
                 new_chains[chain.key] = chain
+            else:
+                pt.dead_chains.add(base)
         pt.chains = new_chains
 
     def _run_chain(self, base: tuple, end: int, check) -> _Chain | None:
