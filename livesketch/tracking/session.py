@@ -409,20 +409,27 @@ class TrackerSession:
         q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
         lo, hi = max(0, frame - p.refresh_window), min(self.n_frames, frame + p.refresh_window + 1)
         todo = [t for t in range(lo, hi) if t not in keyframes]
-        batch: list = []  # (t, proposals, features) of frames not yet refined
-        held = 0
-        for n, t in enumerate(todo):
-            check()
-            feat = self.cache.get(t)
-            # Look around where the track is now (the edit moves it near there).
-            center = pt.best.positions[t] if pt.best is not None else None
-            found = cand.propose(feat, tmpl, max(2, n_app // 2), center,
-                                 p.refresh_radius if center is not None else None)
-            batch.append((t, found, feat))
-            held += feat.blurred.nbytes
-            if n + 1 == len(todo) or held >= VERIFY_BATCH_BYTES:
-                self._merge_refined(pt, batch, q, n_app)
-                batch, held = [], 0
+        for frames in self._frame_batches(todo):
+            batch = []  # (t, proposals, features)
+            for t in frames:
+                check()
+                feat = self.cache.get(t)
+                # Look around where the track is now (the edit moves it near there).
+                center = pt.best.positions[t] if pt.best is not None else None
+                found = cand.propose(feat, tmpl, max(2, n_app // 2), center,
+                                     p.refresh_radius if center is not None else None)
+                batch.append((t, found, feat))
+            self._merge_refined(pt, batch, q, n_app)
+
+    def _frame_batches(self, frames: list[int]) -> list[list[int]]:
+        """``frames`` in consecutive runs whose blurred frames take at most
+        ``VERIFY_BATCH_BYTES`` together (at least one frame per run): the batched
+        descriptor calls hold a run's frames at once, and every frame of a video has
+        the same size."""
+        if not frames:
+            return []
+        per_run = max(1, VERIFY_BATCH_BYTES // self.cache.get(int(frames[0])).blurred.nbytes)
+        return [frames[i:i + per_run] for i in range(0, len(frames), per_run)]
 
     def _merge_refined(self, pt: _Point, batch: list, q: np.ndarray, n_app: int) -> None:
         """Refine the proposals of ``batch`` (list of (t, proposals (N_t, 2), features)) in
@@ -777,26 +784,17 @@ class TrackerSession:
             for sk in step_keys:
                 if sk not in pt.seen_step:
                     need_step.setdefault(sk[0], []).append((pid, sk))
-        jobs = sorted((t, pid, dk) for t, items in need_desc.items() for pid, dk in items)
         # Few calls for many frames (descriptors_at takes a blurred frame per position),
         # in batches of frames bounded in bytes: holding every blurred frame of a long
         # 1080p clip at once would take gigabytes.
-        batch: list = []
-        frames: dict[int, np.ndarray] = {}
-        held = 0
-        for n, job in enumerate(jobs):
-            t = job[0]
-            if t not in frames:
-                frames[t] = self.cache.get(int(t)).blurred
-                held += frames[t].nbytes
-            batch.append(job)
-            if n + 1 == len(jobs) or (held >= VERIFY_BATCH_BYTES and jobs[n + 1][0] != t):
-                check()
-                desc = descriptors_at([frames[b[0]] for b in batch], (self.height, self.width),
-                                      np.array([results[b[1]].positions[b[0]] for b in batch]))
-                for (_, pid, dk), d in zip(batch, desc, strict=True):
-                    self._points[pid].seen_desc[dk] = d
-                batch, frames, held = [], {}, 0
+        for frames in self._frame_batches(sorted(need_desc)):
+            check()
+            blurred = {t: self.cache.get(int(t)).blurred for t in frames}
+            jobs = [(t, pid, dk) for t in frames for pid, dk in need_desc[t]]
+            desc = descriptors_at([blurred[t] for t, _, _ in jobs], (self.height, self.width),
+                                  np.array([results[pid].positions[t] for t, pid, _ in jobs]))
+            for (_, pid, dk), d in zip(jobs, desc, strict=True):
+                self._points[pid].seen_desc[dk] = d
         for t in sorted(need_step):
             check()
             items = need_step[t]
