@@ -9,6 +9,9 @@ points; a point is reported visible where its flow status is 1. In one run:
   ``delta_avg`` (mean over 1, 2, 4, 8, 16 px of the fraction of visible ground-truth
   positions within the threshold), median error over visible frames, occlusion accuracy;
   and whether the look-alikes swap or collapse (also for the look-alike pair alone);
+  beside them, ``1 - delta_avg`` of KLT (the most any tracker can lead it by on this
+  clip) and both trackers' ``delta_avg`` on the frames after each point's first
+  occlusion, where finding the point again is what counts;
 - real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
   ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
   tracked positions inside the mask dilated by 5 px; beside it, the fraction of
@@ -88,10 +91,13 @@ def run_klt(video, queries, start=0, start_pts=None):
 
 
 # ------------------------------------------------------------------ metrics
-def tapvid(pred, pred_vis, gt, gt_vis):
-    """delta_avg, median error, occlusion accuracy (query frame 0 excluded)."""
+def tapvid(pred, pred_vis, gt, gt_vis, where=None):
+    """delta_avg, median error, occlusion accuracy (query frame 0 excluded).
+
+    ``where`` (T, P) bool, optional, restricts the scores to those positions.
+    """
     err = np.linalg.norm(pred[1:] - gt[1:], axis=-1)
-    gv = gt_vis[1:]
+    gv = gt_vis[1:] if where is None else gt_vis[1:] & where[1:]
     deltas = [np.mean(err[gv] < th) for th in THRESHOLDS]
     oa = np.mean(pred_vis[1:] == gv)
     return float(np.mean(deltas)), float(np.median(err[gv])), float(oa)
@@ -124,6 +130,14 @@ def synthetic_section(rows, quick):
     rows.append((label, "delta_avg (>= 0.90, >= KLT + 0.30)", o[0], k[0],
                  o[0] >= 0.90 and o[0] >= k[0] + 0.30))
     rows.append((label, "median error px", o[1], k[1], None))
+    # The gap to KLT is capped by the frames before any occlusion, which both track
+    # alike: the best delta_avg KLT can be beaten by is 1 - KLT. The frames after each
+    # point's first occlusion are where re-finding it counts.
+    rows.append((label, "  most ours can lead KLT by (1 - KLT)", 1.0 - k[0], float("nan"), None))
+    after = np.cumsum(~sc.visible, axis=0) > 0
+    oa = tapvid(ours, ovis, sc.tracks, sc.visible, after)
+    ka = tapvid(klt, kvis, sc.tracks, sc.visible, after)
+    rows.append((label, "  delta_avg after a point's occlusion", oa[0], ka[0], None))
     rows.append((label, "occlusion accuracy", o[2], k[2], None))
     ours_pair = lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike)
     rows.append((label, "look-alikes (never swap/collapse)", ours_pair,
