@@ -19,7 +19,10 @@ Rows:
   each in OUT_DIR, and the temporal smoothness: mean second difference of the deformed
   stroke points over that of the handle targets (bar: <= 1.0); beside it, the frames on
   which the targets' own arrangement folds over (tracks crossing each other, where the
-  drawing has to fold too) and the ratio over the frames away from them.
+  drawing has to fold too) and the ratio over the frames away from them; and the same
+  ratio for the rest strokes carried by each frame's least-squares affine fit of the
+  targets (no deformation at all): a drawing spread wider than its handles exceeds 1.0
+  there under any rotation or scaling, so this is the part the geometry alone gives.
 
 Run: ``python benchmarks/bench_transfer.py`` (``--quick`` for two clips only).
 """
@@ -262,6 +265,25 @@ def _second_difference(x: np.ndarray, where: np.ndarray | None = None) -> float:
     return float((d if where is None else d[where]).mean())
 
 
+def affine_carried(geo) -> np.ndarray:
+    """The rest strokes carried by the least-squares affine map of the handles' rest
+    positions onto each frame's targets (T, N, 2): no mesh, no deformation.
+
+    A drawing spread wider than its handles has larger second differences than the
+    handles under any rotation or scaling, so the smoothness ratio of this motion is
+    the part of the pipeline's ratio that the geometry alone gives.
+    """
+    from skimage.transform import AffineTransform
+
+    rest = geo.mesh_vertices[geo.handle_vertices]
+    out = np.empty_like(geo.frames)
+    for t, targets in enumerate(geo.handle_targets):
+        fit = AffineTransform()
+        fit.estimate(rest, targets)
+        out[t] = fit(geo.rest_points)
+    return out
+
+
 def contact_sheet(gif: Path, video: Path, out: Path) -> None:
     """Six frames, each the video frame beside the animation frame, as one PNG."""
     import imageio.v3 as iio
@@ -330,6 +352,11 @@ def pipeline_rows(out_dir: Path) -> list[tuple]:
         ))
         rows.append((f"smoothness ratio {name} (bar <= 1.0)", f"{ratio:.3f}", "", "",
                      "met" if ratio <= 1.0 else "MISSED"))
+        carried = affine_carried(geo)
+        carried_sd = _second_difference(carried)
+        rows.append((f"  {name}: same ratio, strokes carried by the targets' affine fit",
+                     f"{carried_sd / _second_difference(geo.handle_targets):.3f}", "", "",
+                     f"deformed / carried {_second_difference(geo.frames) / carried_sd:.3f}"))
         rows.append((f"  {name}: frames whose targets fold over", f"{int(folds.sum())}",
                      "", "", f"of {geo.n_frames}; ratio on the {int(calm.sum())} "
                      f"second differences away from folds {calm_ratio:.3f}"))
