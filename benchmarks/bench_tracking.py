@@ -103,16 +103,37 @@ def tapvid(pred, pred_vis, gt, gt_vis, where=None):
     return float(np.mean(deltas)), float(np.median(err[gv])), float(oa)
 
 
-def lookalike_outcome(pred, pred_vis, gt, pair):
+def lookalike_outcome(pred, pred_vis, gt, pair, gt_vis=None):
+    """"ok", or what went wrong with the two look-alike tracks ``pair``.
+
+    "collapse": both reported visible less than 3 px apart on some frame. "on the other
+    disc k/T": on k frames where the discs are apart (both visible in the ground truth)
+    a track is more than 8 px from its own disc and nearer the other one: it has
+    jumped onto its look-alike, even while the two tracks stay a few px apart. "swap": the
+    tracks end on each other's disc.
+    """
     a, b = pair
     gap = np.linalg.norm(pred[:, a] - pred[:, b], axis=-1)
     both = pred_vis[:, a] & pred_vis[:, b]
     collapse = bool(np.any(gap[both] < 3.0))
+    apart = np.ones(len(gt), bool) if gt_vis is None else gt_vis[:, a] & gt_vis[:, b]
+    wrong = np.zeros(len(gt), bool)
+    for own, other in ((a, b), (b, a)):
+        e_own = np.linalg.norm(pred[:, own] - gt[:, own], axis=-1)
+        e_other = np.linalg.norm(pred[:, own] - gt[:, other], axis=-1)
+        wrong |= (e_own > 8.0) & (e_other < e_own) & apart
     end_a = np.linalg.norm(pred[-1, a] - gt[-1, a])
     end_b = np.linalg.norm(pred[-1, b] - gt[-1, b])
     swap_a = np.linalg.norm(pred[-1, a] - gt[-1, b])
     swap = bool(swap_a < end_a and end_b > 8.0)
-    return ("collapse" if collapse else "") + ("swap" if swap else "") or "ok"
+    what = []
+    if collapse:
+        what.append("collapse")
+    if swap:
+        what.append("swap")
+    elif wrong.any():
+        what.append(f"on the other disc {int(wrong.sum())}/{len(gt)}")
+    return " ".join(what) or "ok"
 
 
 # ------------------------------------------------------------------ sections
@@ -139,9 +160,10 @@ def synthetic_section(rows, quick):
     ka = tapvid(klt, kvis, sc.tracks, sc.visible, after)
     rows.append((label, "  delta_avg after a point's occlusion", oa[0], ka[0], None))
     rows.append((label, "occlusion accuracy", o[2], k[2], None))
-    ours_pair = lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike)
+    ours_pair = lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike, sc.visible)
     rows.append((label, "look-alikes (never swap/collapse)", ours_pair,
-                 lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike), ours_pair == "ok"))
+                 lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike, sc.visible),
+                 ours_pair == "ok"))
 
 
 def lookalike_section(rows, quick):
@@ -154,9 +176,10 @@ def lookalike_section(rows, quick):
         q = sc.tracks[0, pair]
         ours, ovis, _, _ = run_ours(video, q)
         klt, kvis, _ = run_klt(video, q)
-        gt = sc.tracks[:, pair]
+        gt, gt_vis = sc.tracks[:, pair], sc.visible[:, pair]
         outcomes[f"{size[0]}x{size[1]}x{n_frames}"] = (
-            lookalike_outcome(ours, ovis, gt, (0, 1)), lookalike_outcome(klt, kvis, gt, (0, 1)))
+            lookalike_outcome(ours, ovis, gt, (0, 1), gt_vis),
+            lookalike_outcome(klt, kvis, gt, (0, 1), gt_vis))
     for label, (o, k) in outcomes.items():
         rows.append((f"look-alike pair alone {label}", "never swap/collapse", o, k, o == "ok"))
 
