@@ -90,8 +90,8 @@ class TrackerParams:
         has no "not found": a point lost for longer than a skip is given a position on
         every frame, usually a steady background texture; with this on, such frames are
         reported occluded. DAVIS, 20 points on each of five clips: visible positions
-        inside the object mask 0.814 -> 0.976, at the price of fewer positions shown
-        (0.762 -> 0.540 of all; goat 0.704, where Eq. 1's own skip edges hide 0.168).
+        inside the object mask 0.814 -> 0.997, at the price of fewer positions shown
+        (0.762 -> 0.540 of all; goat 0.754; see ``bridge_skips`` and ``flow_voters``).
         With a fixed 2 px flow tolerance, no re-lock and an empty neighbour vote taken
         as agreement: 0.966, 0.522, goat 0.644.
     flow_tolerance : float
@@ -123,6 +123,24 @@ class TrackerParams:
         by an appearance re-acquisition.
     appearance_memory : int
         Verified frames that median is taken over (the most recent ones).
+    flow_voters : bool
+        The neighbour tests (re-acquisition and re-lock) count a neighbour only on the
+        frames an unbroken run of agreeing flow steps from one of its keyframes verifies,
+        not where it was re-acquired by its looks. On DAVIS dance-twirl the points lost
+        on the crowd behind the dancer look like themselves there now and then, and as
+        voters they let each other back in (visible positions inside the mask 0.680 with
+        ``bridge_skips``, 0.964 with this). False: a neighbour votes wherever its
+        appearance alone re-acquired it (the earlier rule).
+    bridge_skips : bool
+        Before the check, a skip edge of the path that a chain of agreeing Lucas-Kanade
+        steps crosses (from the position before the skip to within the flow tolerance
+        of the one after it) is no occlusion: its frames become visible path frames on
+        the flow's positions (see :func:`livesketch.tracking.visibility.bridge_skips`).
+        Eq. 1 skips m frames whenever their appearance deviations cost more than a
+        skip, which on a deforming object is often (DAVIS goat: 0.170 of the positions
+        skipped, 0.063 with this). DAVIS five clips, with ``flow_voters``: positions
+        reported visible 0.515 -> 0.540 (goat 0.675 -> 0.754), visible inside the mask
+        0.997 both; synthetic delta_avg and occlusion accuracy unchanged (0.912, 0.970).
     fill_hidden : bool
         Positions of the frames not verified follow the verified motion of the point's
         nearest neighbours from the verified frames on either side (see
@@ -166,6 +184,8 @@ class TrackerParams:
     coherence_radius: float | None = 1.0
     relock_radius: float | None = 0.75
     appearance_memory: int = 10
+    bridge_skips: bool = True
+    flow_voters: bool = True
     fill_hidden: bool = True
     cache_bytes: int = 512 * 1024 * 1024
 

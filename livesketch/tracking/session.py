@@ -46,6 +46,7 @@ from livesketch.tracking.frame_cache import FrameCache
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.shortest_path import path_energy, shortest_paths
 from livesketch.tracking.visibility import (
+    bridge_skips,
     neighbour_check,
     neighbour_fill,
     steps_agree,
@@ -105,6 +106,11 @@ class _Point:
     # (t, xy) -> descriptor, (t, xy_prev, xy) -> flow step agrees.
     seen_desc: dict = field(default_factory=dict)
     seen_step: dict = field(default_factory=dict)
+    # (a, b, xy_a, xy_b) -> the flow's positions across a skip edge, or None (no bridge).
+    seen_bridge: dict = field(default_factory=dict)
+    # Frames of the last track verified by the first pass of the check (the neighbour
+    # tests of the other points count it there only).
+    voter_frames: np.ndarray | None = None
 
 
 class TrackerSession:
@@ -763,10 +769,9 @@ class TrackerSession:
         by frame and done in one pass over the frames, for all points at once.
         """
         p = self.params
-
-        def key(xy) -> tuple:
-            return (round(float(xy[0]), 3), round(float(xy[1]), 3))
-
+        key = _xy_key
+        if p.bridge_skips:
+            results = self._bridge(results, check)
         need_desc: dict[int, list] = {}
         need_step: dict[int, list] = {}
         plans = {}
@@ -847,10 +852,14 @@ class TrackerSession:
             return test
 
         # First pass: no re-lock by the flow (its answer is False), so the neighbours
-        # the second pass compares with are verified without it.
-        first = {pid: verify(pid, note(pid, True) if p.coherence_radius is not None else None,
+        # the second pass compares with are verified without it; with ``flow_voters``
+        # no re-acquisition either, only the runs of agreeing flow steps from keyframes.
+        first = {pid: verify(pid, note(pid, not p.flow_voters)
+                             if p.coherence_radius is not None else None,
                              note(pid, False) if p.relock_radius is not None else None)
                  for pid in results}
+        for pid in results:
+            self._points[pid].voter_frames = first[pid]
         # Every point's track for the neighbour test and the fill: the new ones and the
         # published ones of the points not re-solved.
         with self._lock:
@@ -859,10 +868,15 @@ class TrackerSession:
         order = list(results) + list(rest)
         positions = np.stack([results[q].positions if q in results else rest[q].positions
                               for q in order])
-        visible = np.stack([first[q] if q in results else rest[q].visible for q in order])
+        visible = np.stack([first[q] if q in results else self._voter_frames(q, rest[q])
+                            for q in order])
         radius = (p.coherence_radius or 1.0) * self.motion_scale
+        checked = visible.copy()  # the neighbours as verified without the tests
+        # The points not re-solved count as published for the fill (their voter frames
+        # stand for them in the neighbour tests only).
+        for row, q in enumerate(order[len(results):], start=len(results)):
+            visible[row] = rest[q].visible
         if asked:
-            checked = visible.copy()  # the neighbours as verified without the tests
             for row, pid in enumerate(results):
                 if pid in asked:
                     coherent = relock = None
@@ -879,6 +893,63 @@ class TrackerSession:
                                        rows=np.arange(len(results)))
         return {pid: TrackResult(positions[row], visible[row], res.cost)
                 for row, (pid, res) in enumerate(results.items())}
+
+    def _voter_frames(self, pid: int, published: TrackResult) -> np.ndarray:
+        """The frames on which a point not re-solved votes in the neighbour tests: those
+        of its first verification pass (see ``_verify``), or its published visible frames
+        where it has none (visibility checked with other switches)."""
+        frames = self._points[pid].voter_frames
+        if frames is None or len(frames) != self.n_frames:
+            return published.visible
+        return frames
+
+    def _bridge(self, results: dict[int, TrackResult], check) -> dict[int, TrackResult]:
+        """The tracks with the skip edges that the flow crosses made visible, on the
+        flow's positions (see :func:`livesketch.tracking.visibility.bridge_skips`); their
+        steps are recorded as agreeing flow steps for the check. Cached per point by the
+        skip's ends, so a re-solve runs the flow only across skips that changed."""
+        p = self.params
+        tol = p.flow_tolerance * self.motion_scale
+        spans: dict[int, list] = {}
+        todo = []
+        for pid, res in results.items():
+            pt = self._points[pid]
+            vis = res.visible
+            edges = np.diff(np.concatenate([[1], vis.astype(np.int8), [1]]))
+            spans[pid] = []
+            for start, stop in zip(np.flatnonzero(edges == -1), np.flatnonzero(edges == 1),
+                                   strict=True):
+                a, b = int(start) - 1, int(stop)
+                if a < 0 or b >= self.n_frames:
+                    continue  # no skip edge: the path starts or ends hidden
+                k = (a, b, _xy_key(res.positions[a]), _xy_key(res.positions[b]))
+                spans[pid].append(k)
+                if k not in pt.seen_bridge:
+                    todo.append((pid, k))
+        found = bridge_skips(lambda t: self.cache.get(int(t)).gray,
+                             [(k[0], k[1], results[pid].positions[k[0]],
+                               results[pid].positions[k[1]]) for pid, k in todo],
+                             window=p.lk_window, levels=p.lk_levels, tolerance=tol,
+                             check=check)
+        for (pid, k), chain in zip(todo, found, strict=True):
+            self._points[pid].seen_bridge[k] = chain
+        out = {}
+        for pid, res in results.items():
+            pt = self._points[pid]
+            pt.seen_bridge = {k: pt.seen_bridge[k] for k in spans[pid]}
+            positions = res.positions.copy()
+            visible = res.visible.copy()
+            for k in spans[pid]:
+                chain = pt.seen_bridge[k]
+                if chain is None:
+                    continue
+                a, b = k[0], k[1]
+                positions[a + 1:b] = chain
+                visible[a + 1:b] = True
+                for t in range(a + 1, b + 1):
+                    pt.seen_step[(t, _xy_key(positions[t - 1]), _xy_key(positions[t]))] = True
+            out[pid] = TrackResult(positions, visible, res.cost)
+        return out
 
     def _untangle(self, group: list[int], out: dict[int, TrackResult],
                   snapshot: dict[int, dict]) -> None:
@@ -910,6 +981,11 @@ class TrackerSession:
         node_w[frames] = squared_distances(desc[frames], q).min(axis=1)
         return path_energy(track.positions, track.visible, desc, node_w,
                            **self._dp_args())
+
+
+def _xy_key(xy) -> tuple:
+    """A position as a cache key (rounded to 1/1000 px)."""
+    return (round(float(xy[0]), 3), round(float(xy[1]), 3))
 
 
 def _exchange(head: TrackResult, tail: TrackResult, frame: int) -> TrackResult:

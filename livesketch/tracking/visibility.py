@@ -42,12 +42,31 @@ panning camera, the points still on the dancer do not. The neighbours must be th
 vote, though: when the other points are lost too, an empty vote let a dance-twirl
 point back in on the crowd for 60 frames (:func:`neighbour_check`, ``min_neighbours``).
 
-What stays hidden on DAVIS goat (visible 0.704 of its positions): Eq. 1's own skip
-edges, 0.168 of the positions (points whose fur changes faster than ``lambda_o`` pays
-for: four of them are skipped on 43-72% of the frames), and after them positions that
-depart from the neighbours' motion by 12-80 px (a head moving apart from the body
-points 50-120 px away) and do not look like the point. A dearer skip (``lambda_o`` 40)
-shows goat 0.765, but costs the synthetic clip 0.912 -> 0.806 delta_avg and a swap.
+Two rules come before and around the sweep:
+
+- **bridges** (:func:`bridge_skips`): a skip edge of the path that a chain of agreeing
+  Lucas-Kanade steps crosses, from the position before it to within the flow tolerance
+  of the one after it, is no occlusion; its frames become path frames on the flow's
+  positions. Eq. 1 skips whenever the skipped node weights cost more than ``lambda_o``,
+  which on changing fur is often: DAVIS goat had 0.170 of its positions on skipped
+  frames, 0.063 after the bridges (a dearer skip, ``lambda_o`` 40, costs the synthetic
+  clip 0.912 -> 0.806 delta_avg and a swap). On libby (fence) and the synthetic
+  occluder the flow does not cross: 2 of libby's 87 skips are bridged.
+- **voters**: the neighbour tests count a neighbour only where an unbroken run of flow
+  steps from its keyframe verifies it. A point re-acquired by its looks alone may be on
+  the crowd behind a dancer, and such points let each other back in there (DAVIS
+  dance-twirl with the bridges: visible positions inside the mask 0.680 with the
+  looks-only voters, 0.964 with these).
+
+What stays hidden on DAVIS goat (visible 0.754 of its positions; 0.958 of all its
+positions inside the mask): a failed re-lock, 0.092 (head points whose nearest
+neighbours are 120 px away on the body and move 10-100 px differently: the neighbour
+vote cannot tell them from a jump, and on the frames where they are off the goat they
+depart by 30-200 px as well), skips the flow does not cross, 0.063, and flow steps after
+them, 0.048 (0.25 of those on the goat). Re-locks whose distance grows with the square
+root of the gap, or re-locks allowed after a skip, show goat 0.770 / 0.754 but let the
+dance-twirl crowd back in (visible inside 0.757 / 0.742, all positions inside 0.576 /
+0.610).
 """
 
 from __future__ import annotations
@@ -64,6 +83,48 @@ CROP_BELOW = 3
 #: Margin in px of such a crop around the step (the crop spans the step's start and end
 #: and this much more each side: room for the window at the pyramid levels that fit).
 CROP_MARGIN = 64
+
+
+def flow_steps(prev_gray: np.ndarray, next_gray: np.ndarray, starts: np.ndarray,
+               ends: np.ndarray, *, window: int,
+               levels: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Lucas-Kanade steps from ``starts`` to the next frame, and their backward error.
+
+    Parameters
+    ----------
+    prev_gray, next_gray : ndarray, shape (H, W), uint8
+    starts, ends : ndarray, shape (N, 2)
+        Positions on the earlier frame, and where the steps are expected to end (only
+        the size of a crop reads them, see ``CROP_BELOW``).
+    window, levels : int
+        Lucas-Kanade window and pyramid levels.
+
+    Returns
+    -------
+    moved : ndarray, shape (N, 2)
+    fb : ndarray, shape (N,)
+        Forward-backward error in px.
+    ok : ndarray of bool, shape (N,)
+        The flow converged both ways and stayed inside the frame.
+    """
+    starts = np.asarray(starts, dtype=np.float64).reshape(-1, 2)
+    ends = np.asarray(ends, dtype=np.float64).reshape(-1, 2)
+    if len(starts) >= CROP_BELOW:
+        return lk_flow(prev_gray, next_gray, starts, window, levels)
+    moved = np.zeros_like(starts)
+    fb = np.zeros(len(starts))
+    ok = np.zeros(len(starts), bool)
+    height, width = next_gray.shape
+    for n, (x, y) in enumerate(starts):
+        reach = CROP_MARGIN + int(np.ceil(np.linalg.norm(ends[n] - starts[n])))
+        x0, y0 = int(max(0, x - reach)), int(max(0, y - reach))
+        x1 = int(min(width, x + reach + 1))
+        y1 = int(min(height, y + reach + 1))
+        m, f, k = lk_flow(np.ascontiguousarray(prev_gray[y0:y1, x0:x1]),
+                          np.ascontiguousarray(next_gray[y0:y1, x0:x1]),
+                          np.array([[x - x0, y - y0]]), window, levels)
+        moved[n], fb[n], ok[n] = m[0] + [x0, y0], f[0], k[0]
+    return moved, fb, ok
 
 
 def steps_agree(prev_gray: np.ndarray, next_gray: np.ndarray, starts: np.ndarray,
@@ -86,26 +147,79 @@ def steps_agree(prev_gray: np.ndarray, next_gray: np.ndarray, starts: np.ndarray
     -------
     ok : ndarray of bool, shape (N,)
     """
-    starts = np.asarray(starts, dtype=np.float64).reshape(-1, 2)
     ends = np.asarray(ends, dtype=np.float64).reshape(-1, 2)
-    if len(starts) >= CROP_BELOW:
-        moved, fb, ok = lk_flow(prev_gray, next_gray, starts, window, levels)
-    else:
-        moved = np.zeros_like(starts)
-        fb = np.zeros(len(starts))
-        ok = np.zeros(len(starts), bool)
-        height, width = next_gray.shape
-        for n, (x, y) in enumerate(starts):
-            reach = CROP_MARGIN + int(np.ceil(np.linalg.norm(ends[n] - starts[n])))
-            x0, y0 = int(max(0, x - reach)), int(max(0, y - reach))
-            x1 = int(min(width, x + reach + 1))
-            y1 = int(min(height, y + reach + 1))
-            m, f, k = lk_flow(np.ascontiguousarray(prev_gray[y0:y1, x0:x1]),
-                              np.ascontiguousarray(next_gray[y0:y1, x0:x1]),
-                              np.array([[x - x0, y - y0]]), window, levels)
-            moved[n], fb[n], ok[n] = m[0] + [x0, y0], f[0], k[0]
+    moved, fb, ok = flow_steps(prev_gray, next_gray, starts, ends, window=window,
+                               levels=levels)
     gap = np.linalg.norm(moved - ends, axis=1)
     return ok & (gap <= tolerance) & (fb <= tolerance)
+
+
+def bridge_skips(gray: Callable[[int], np.ndarray], spans: list[tuple[int, int, np.ndarray,
+                                                                         np.ndarray]],
+                 *, window: int, levels: int, tolerance: float,
+                 check: Callable[[], None] = lambda: None) -> list[np.ndarray | None]:
+    """Skip edges of Eq. 1 that the local tracker crosses: the point was not hidden.
+
+    Eq. 1 skips frames whenever their node weights cost more than a skip: on a
+    deforming object whose appearance drifts from the keyframe (DAVIS goat: ``min_k a``
+    1.2-1.7 on correctly placed positions), a skip of m frames is cheaper than walking
+    through them, and the skipped frames are reported occluded although the point is in
+    plain view. A skip from ``x_a`` (frame ``a``) to ``x_b`` (frame ``b``) is bridged
+    when a chain of Lucas-Kanade steps from ``x_a`` passes the flow test of
+    :func:`steps_agree` on every step (forward-backward error within ``tolerance``) and
+    its step into frame ``b`` ends within ``tolerance`` of ``x_b``: the same evidence as
+    a run of agreeing flow steps. A point that is really covered fails it: its flow
+    follows the occluder, or breaks, and does not come out where the path lands.
+
+    Parameters
+    ----------
+    gray : callable ``t -> ndarray (H, W) uint8``
+        The gray frames (read in increasing order).
+    spans : list of ``(a, b, x_a, x_b)``
+        Skip edges, ``b - a >= 2``; ``x_a``, ``x_b`` of shape (2,).
+    window, levels : int
+        Lucas-Kanade window and pyramid levels.
+    tolerance : float
+        px, as in :func:`steps_agree`.
+    check : callable, optional
+        Called once per frame (cancellation).
+
+    Returns
+    -------
+    bridges : list of (ndarray, shape (b - a - 1, 2)) or None
+        Per span, the chain's positions on frames ``a + 1 .. b - 1``, or None where the
+        flow does not bridge it.
+    """
+    if not spans:
+        return []
+    cur = np.array([np.asarray(s[2], dtype=np.float64) for s in spans]).reshape(-1, 2)
+    alive = np.ones(len(spans), bool)
+    chains = [[] for _ in spans]
+    first = min(s[0] for s in spans) + 1
+    last = max(s[1] for s in spans)
+    prev = None
+    for t in range(first, last + 1):
+        active = np.flatnonzero(alive & np.array([s[0] < t <= s[1] for s in spans]))
+        if len(active) == 0:
+            prev = None
+            continue
+        check()
+        prev = gray(t - 1) if prev is None else prev
+        nxt = gray(t)
+        moved, fb, ok = flow_steps(prev, nxt, cur[active], cur[active], window=window,
+                                   levels=levels)
+        ok &= fb <= tolerance
+        for j, n in enumerate(active):
+            a, b, _, xb = spans[n]
+            if not ok[j] or (t == b and np.linalg.norm(moved[j] - xb) > tolerance):
+                alive[n] = False
+                continue
+            cur[n] = moved[j]
+            if t < b:
+                chains[n].append(moved[j].copy())
+        prev = nxt
+    return [np.array(chains[n]).reshape(-1, 2) if alive[n] else None
+            for n in range(len(spans))]
 
 
 def neighbour_check(index: int, positions: np.ndarray, visible: np.ndarray, radius: float,
