@@ -5,10 +5,11 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
+from conftest import shared_data_or_skip
 
 from livesketch.core.errors import TransferError
 from livesketch.transfer.motion_seeds import motion_masks
-from livesketch.transfer.sketch_contour import sketch_contour
+from livesketch.transfer.sketch_contour import bounded_space, sketch_contour
 from livesketch.transfer.video_contour import (
     drawn_contour,
     polygon_mask,
@@ -117,13 +118,59 @@ def test_sketch_outline_bridges_a_small_gap_and_ignores_inner_strokes():
     assert np.pi * 30**2 < area < np.pi * 31.5**2
 
 
+ZIGZAG = np.array([[10.0, 50.0], [30.0, 20.0], [50.0, 50.0], [70.0, 20.0], [90.0, 50.0]])
+NARROW_V = np.array([[10.0, 50.0], [30.0, 20.0], [50.0, 50.0]])
+
+
 @pytest.mark.parametrize(
     "strokes",
-    [[np.array([[0.0, 0.0], [100.0, 0.0]])], [np.array([[0.0, 0.0], [50.0, 40.0], [100, 0]])]],
+    [
+        [np.array([[0.0, 0.0], [100.0, 0.0]])],
+        [np.array([[0.0, 0.0], [50.0, 40.0], [100, 0]])],
+        # The closing fills the bays of a zig-zag and the inside of a narrow V, but the
+        # strokes bound nothing there: they were accepted before, with a made-up outline.
+        [ZIGZAG],
+        [NARROW_V],
+    ],
+    ids=["line", "arc", "zig-zag", "narrow V"],
 )
 def test_sketch_without_a_closed_outline_is_refused(strokes):
     with pytest.raises(TransferError, match="no closed outline"):
         sketch_contour(strokes, [2.0] * len(strokes), (100, 100))
+
+
+def test_a_gap_narrower_than_the_space_behind_it_bounds_that_space():
+    ink = np.zeros((200, 200), np.uint8)
+    cv2.circle(ink, (100, 100), 60, 1, 6)
+    ink[90:111, 150:170] = 0  # a 21 px gap in the ring's right side
+    inside = np.zeros_like(ink)
+    cv2.circle(inside, (100, 100), 56, 1, -1)
+    # Discs of radius 10 get through the gap (free width about 21 px) ...
+    assert not bounded_space(ink, 8.0)[100, 100]
+    # ... discs of radius 11 up to the ring's inner radius (57) fit inside and cannot.
+    bounded = bounded_space(ink, 16.0)
+    assert bounded[inside > 0].mean() > 0.95
+    assert not bounded[:, :30].any() and not bounded[100, 175]
+
+
+def test_a_notch_bounds_nothing_however_wide_the_gap_allowed():
+    ink = np.zeros((320, 320), np.uint8)  # the border is free space wider than 60 px
+    cv2.polylines(ink, [np.array([[80, 220], [160, 100], [240, 220]], np.int32)[:, None]],
+                  False, 1, 6)
+    assert not bounded_space(ink, 60.0).any()
+
+
+def test_every_real_outline_drawing_still_has_an_outline():
+    folder = shared_data_or_skip("sketches", "openmoji")
+    from livesketch.io.sketch_file import load_sketch
+
+    files = sorted(folder.glob("*.svg"))
+    assert len(files) == 9
+    for f in files:
+        sk = load_sketch(f)
+        outline = sketch_contour([s.points for s in sk.strokes], [s.width for s in sk.strokes],
+                                 (sk.width, sk.height), [s.closed for s in sk.strokes])
+        assert len(outline) > 50, f.name
 
 
 def test_sketch_without_strokes_is_refused():

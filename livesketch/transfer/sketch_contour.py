@@ -27,6 +27,7 @@ def sketch_contour(
     dilate: float = 0.01,
     close: float = 0.04,
     min_enclosed: float = 0.15,
+    min_bounded: float = 0.05,
 ) -> np.ndarray:
     """Outer outline of the union of a drawing's strokes.
 
@@ -50,6 +51,11 @@ def sketch_contour(
     min_enclosed : float
         The outline must enclose more than this fraction of its area beyond the ink
         itself; a drawing that encloses nothing (a line, a zig-zag) has no outline.
+    min_bounded : float
+        And more than this fraction of its area must be space the strokes themselves
+        bound: space behind a gap narrower than the space is (see :func:`bounded_space`).
+        The closing fills the notches of a V or a zig-zag too, but nothing stands behind
+        their openings, so they bound nothing and are refused.
 
     Returns
     -------
@@ -84,8 +90,15 @@ def sketch_contour(
     # only once wider gaps are bridged: widen the closing until something is enclosed.
     for factor in (1, 2, 4):
         region = _enclosing_region(grown, _disc(factor * close_px), min_enclosed)
-        if region is not None:
+        if region is None:
+            continue
+        # The closing also fills notches (the inside of a V), which the strokes do not
+        # enclose: the outline must hold space the strokes bound through gaps this closing
+        # bridges, or it is a notch filled in, not an outline.
+        bounded = bounded_space(grown, factor * close_px)
+        if np.count_nonzero(bounded & region) > min_bounded * np.count_nonzero(region):
             break
+        region = None
     if region is None:
         raise TransferError(
             "the sketch has no closed outline: its strokes enclose no region, so control "
@@ -182,6 +195,51 @@ def keep_on_drawing(
     r, c = rows[ij[moved, 1], ij[moved, 0]], cols[ij[moved, 1], ij[moved, 0]]
     out[moved] = np.column_stack([c, r]) / px + origin
     return out, moved
+
+
+def bounded_space(ink: np.ndarray, max_gap: float, step: float = 2 ** 0.5) -> np.ndarray:
+    """The space that ink bounds through gaps up to about ``2 * max_gap`` pixels wide.
+
+    A space is bounded when it lies behind a gap narrower than itself: for some radius
+    ``r <= max_gap`` a disc of radius ``r`` fits inside it but cannot slide out to the
+    border without touching ink. A notch (a V, the bays of a zig-zag) narrows all the way
+    from its opening, so every disc that fits in it slides out and it bounds nothing,
+    however wide the closing that fills it.
+
+    Parameters
+    ----------
+    ink : ndarray of uint8, shape (H, W)
+        1 on the (thickened) strokes; the border must be free space wider than
+        ``max_gap``.
+    max_gap : float
+        Largest disc radius tried, raster pixels.
+    step : float
+        Ratio between successive radii tried (1, ``step``, ``step**2`` ... ``max_gap``):
+        a space counts when it is wider than its gap by about this ratio.
+
+    Returns
+    -------
+    ndarray of uint8, shape (H, W)
+        1 on the bounded space: the discs that cannot get out, and the holes of the ink.
+    """
+    free = (ink == 0).astype(np.uint8)
+    # Distance transforms cost O(pixels) per radius, where dilating with a large disc
+    # costs O(pixels x radius).
+    to_ink = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    bounded = _fill_holes(ink) & free  # what the ink closes off by itself
+    h, w = ink.shape
+    n_radii = 1 + max(0, int(np.floor(np.log(max(max_gap, 1.0)) / np.log(step))))
+    for r in np.unique(np.append(step ** np.arange(n_radii), max_gap)):
+        centres = (to_ink > r).astype(np.uint8)  # where a disc of radius r fits
+        # The centres a disc can reach from the border; 8-connected, so a disc squeezing
+        # through diagonally counts as getting out.
+        flood = centres.copy()
+        cv2.floodFill(flood, np.zeros((h + 2, w + 2), np.uint8), (0, 0), 2, flags=8)
+        trapped = (flood == 1).astype(np.uint8)
+        if trapped.any():
+            to_trapped = cv2.distanceTransform(1 - trapped, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+            bounded |= (to_trapped <= r).astype(np.uint8)
+    return bounded
 
 
 def _usable_strokes(strokes, widths, closed) -> tuple[list[np.ndarray], np.ndarray, list[bool]]:
