@@ -138,3 +138,45 @@ def test_only_flow_runs_vote_in_the_neighbour_tests(monkeypatch):
         # other neighbours ran unbroken.
         np.testing.assert_array_equal(np.flatnonzero(~res[0].visible), [4, 5])
         np.testing.assert_array_equal(np.flatnonzero(~res[1].visible), [8, 9])
+
+
+def test_a_re_solve_counts_the_other_points_on_their_flow_runs_only(monkeypatch):
+    """After an edit of point 2, point 0 (not re-solved, re-acquired after a jump on
+    frames 4..5) votes for point 2 only on its flow run, as in the first solve."""
+    calls = []
+    real_check = session_module.neighbour_check
+
+    def check(index, positions, visible, radius, **kwargs):
+        calls.append((positions.copy(), visible.copy()))
+        return real_check(index, positions, visible, radius, **kwargs)
+
+    monkeypatch.setattr(session_module, "neighbour_check", check)
+    real_solve = session_module.TrackerSession._solve_group
+
+    def jumping(self, group, snapshot, versions):
+        out = real_solve(self, group, snapshot, versions)
+        for pid, frames in ((0, slice(4, 6)), (2, slice(8, 10))):
+            if pid in out:
+                out[pid].positions[frames] += [6.0, 0.0]
+        return out
+
+    monkeypatch.setattr(session_module.TrackerSession, "_solve_group", jumping)
+    frames, shift = translation_clip(n_frames=12, velocity=(1.0, 0.5))
+    starts = np.vstack([STARTS, [[70.0, 90.0]]])
+    s = TrackerSession(ArrayVideo(frames))
+    for i, xy in enumerate(starts):
+        s.add_point(i, {0: tuple(xy)})
+    first = s.solve()
+    np.testing.assert_array_equal(np.flatnonzero(~first[0].visible), [4, 5])
+    calls.clear()
+    s.set_keyframe(2, 11, *map(float, starts[2] + shift[11]))
+    again = s.solve()
+    assert list(again) == [2]
+    assert calls
+    positions, visible = calls[0]
+    row = int(np.flatnonzero(np.all(positions[:, 0] == starts[0], axis=1))[0])
+    assert row != 0  # point 0 is one of the published tracks, after the re-solved one
+    expected = np.ones(12, bool)
+    expected[4:] = False  # its flow run ends at the jump; the re-acquisition does not vote
+    np.testing.assert_array_equal(visible[row], expected)
+    np.testing.assert_array_equal(s.track(0).visible, first[0].visible)
