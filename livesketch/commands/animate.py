@@ -3,8 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
+import signal
 import sys
+import tempfile
+import threading
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +28,8 @@ Run the whole pipeline: track the control points of POINTS.json through VIDEO (u
 points on the drawing, retarget their motion and deform the drawing on every frame.
 OUT ending in .npz gets the raw geometry; .gif, .svg, .mp4, .json (Lottie) and PNG
 frames go to the export writers. --project also saves the project it built, which the
-app opens (tracks and point placements included).
+app opens (tracks and point placements included). The animation and the project are
+written together or not at all: an error or Ctrl-C leaves both as they were.
 
 --outline OUTLINE.json replaces the automatic object outline: {"outline": [[x, y], ...]}
 in video pixels on the first frame (or a bare list of [x, y]).
@@ -135,12 +142,99 @@ def run(args: argparse.Namespace) -> int:
     result = run_pipeline(project, stage_progress=stage_bar)
     for note in result.notes:
         print(f"note: {note}", file=sys.stderr)
-    written = write_animation(result.geometry, args.out, options=options_from_args(args),
-                              progress=ProgressBar("writing"))
+    written = write_outputs(
+        lambda path: write_animation(result.geometry, path, options=options_from_args(args),
+                                     progress=ProgressBar("writing")),
+        args.out, project, args.project,
+    )
     if args.project:
-        from livesketch.core.project_file import save_project
-
-        save_project(project, args.project)
         print(Path(args.project).resolve())
-    print(Path(written if written is not None else args.out).resolve())
+    print(Path(written).resolve())
     return 0
+
+
+def write_outputs(write, out: str, project, project_path: str | None) -> Path:
+    """Write the animation (``write(path)``) and the project: both, or neither.
+
+    Each goes first to a hidden name beside its destination; the two are renamed into
+    place only when both are complete, with Ctrl-C held off during the renames. An error
+    or Ctrl-C before then removes both hidden files, so files already at ``out`` and
+    ``project_path`` are untouched and nothing new appears. PNG frames (many files) are
+    moved into place by their own writer, all or nothing, with the project renamed just
+    after.
+
+    Parameters
+    ----------
+    write : callable(path) -> path or None
+        Writes the animation to the path it is given, in the format ``out``'s ending names.
+    out : str
+        The animation's destination.
+    project : Project
+        Saved to ``project_path`` when that is given.
+    project_path : str, optional
+        The project file's destination.
+
+    Returns
+    -------
+    Path
+        What was written for the animation (a folder for PNG frames).
+    """
+    from livesketch.core.project_file import save_project
+    from livesketch.io.writers.png_frames import is_frames_target
+
+    with contextlib.ExitStack() as stack:
+        renames: list[tuple[Path, Path]] = []
+        already: list[Path] = []  # written in place before the renames (PNG frames)
+        if project_path:
+            project_tmp = stack.enter_context(_hidden_beside(Path(project_path)))
+            save_project(project, project_tmp)
+            renames.append((project_tmp, Path(project_path)))
+        if is_frames_target(out):
+            written = write(out)
+            written = Path(out) if written is None else Path(written)
+            already.append(written)
+        else:
+            out_tmp = stack.enter_context(_hidden_beside(Path(out)))
+            write(out_tmp)
+            renames.insert(0, (out_tmp, Path(out)))
+            written = Path(out)
+        _rename_all(renames, already)
+    return written
+
+
+@contextlib.contextmanager
+def _hidden_beside(dest: Path) -> Iterator[Path]:
+    """A hidden temporary name beside ``dest`` with its ending (writers choose the format
+    by it); the file is removed on leaving unless it was renamed onto ``dest`` by then."""
+    folder = dest.parent if str(dest.parent) else Path(".")
+    fd, name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=dest.suffix, dir=folder)
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+
+
+def _rename_all(renames: list[tuple[Path, Path]], already: list[Path]) -> None:
+    """Rename each temporary file onto its destination, Ctrl-C held off until all are.
+
+    A Ctrl-C that arrives during the renames finds the job complete: it is not raised
+    afterwards, so the program reports what it wrote.
+    """
+    held = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if held else None
+    try:
+        for k, (tmp, dest) in enumerate(renames):
+            try:
+                os.replace(tmp, dest)
+            except OSError as exc:
+                done = ", ".join(str(d) for d in [*already, *(d for _, d in renames[:k])])
+                raise ExportError(
+                    f"cannot write {dest}: {exc.strerror or exc}"
+                    + (f"; {done} was written" if done else "; nothing was written")
+                ) from exc
+    finally:
+        if held:
+            signal.signal(signal.SIGINT, previous)
