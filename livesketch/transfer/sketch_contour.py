@@ -95,8 +95,11 @@ def sketch_contour(
         # The closing also fills notches (the inside of a V), which the strokes do not
         # enclose: the outline must hold space the strokes bound through gaps this closing
         # bridges, or it is a notch filled in, not an outline.
-        bounded = bounded_space(grown, factor * close_px)
-        if np.count_nonzero(bounded & region) > min_bounded * np.count_nonzero(region):
+        needed = min_bounded * np.count_nonzero(region)
+        # Stop at the first radius that shows enough: a drawing closed by its own ink
+        # needs none of the distance transforms.
+        if any(np.count_nonzero(bounded & region) > needed
+               for bounded in _bounded_growing(grown, factor * close_px)):
             break
         region = None
     if region is None:
@@ -222,11 +225,19 @@ def bounded_space(ink: np.ndarray, max_gap: float, step: float = 2 ** 0.5) -> np
     ndarray of uint8, shape (H, W)
         1 on the bounded space: the discs that cannot get out, and the holes of the ink.
     """
+    *_, bounded = _bounded_growing(ink, max_gap, step)
+    return bounded
+
+
+def _bounded_growing(ink: np.ndarray, max_gap: float, step: float = 2 ** 0.5):
+    """The bounded space of :func:`bounded_space` after each radius: first the ink's own
+    holes, then growing by the discs trapped at each radius in turn (uint8 masks)."""
     free = (ink == 0).astype(np.uint8)
+    bounded = _fill_holes(ink) & free  # what the ink closes off by itself
+    yield bounded
     # Distance transforms cost O(pixels) per radius, where dilating with a large disc
     # costs O(pixels x radius).
     to_ink = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    bounded = _fill_holes(ink) & free  # what the ink closes off by itself
     h, w = ink.shape
     n_radii = 1 + max(0, int(np.floor(np.log(max(max_gap, 1.0)) / np.log(step))))
     for r in np.unique(np.append(step ** np.arange(n_radii), max_gap)):
@@ -238,8 +249,8 @@ def bounded_space(ink: np.ndarray, max_gap: float, step: float = 2 ** 0.5) -> np
         trapped = (flood == 1).astype(np.uint8)
         if trapped.any():
             to_trapped = cv2.distanceTransform(1 - trapped, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-            bounded |= (to_trapped <= r).astype(np.uint8)
-    return bounded
+            bounded = bounded | (to_trapped <= r).astype(np.uint8)
+            yield bounded
 
 
 def _usable_strokes(strokes, widths, closed) -> tuple[list[np.ndarray], np.ndarray, list[bool]]:
