@@ -195,11 +195,11 @@ def bridge_skips(gray: Callable[[int], np.ndarray], spans: list[tuple[int, int, 
     cur = np.array([np.asarray(s[2], dtype=np.float64) for s in spans]).reshape(-1, 2)
     alive = np.ones(len(spans), bool)
     chains = [[] for _ in spans]
-    first = min(s[0] for s in spans) + 1
-    last = max(s[1] for s in spans)
+    lo = np.array([s[0] for s in spans])
+    hi = np.array([s[1] for s in spans])
     prev = None
-    for t in range(first, last + 1):
-        active = np.flatnonzero(alive & np.array([s[0] < t <= s[1] for s in spans]))
+    for t in range(int(lo.min()) + 1, int(hi.max()) + 1):
+        active = np.flatnonzero(alive & (lo < t) & (t <= hi))
         if len(active) == 0:
             prev = None
             continue
