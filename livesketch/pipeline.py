@@ -41,7 +41,12 @@ from livesketch.transfer.folds import fold_report
 from livesketch.transfer.mapping import PointTransfer, transfer_points
 from livesketch.transfer.retarget import retarget
 from livesketch.transfer.similarity import fit_similarity
-from livesketch.transfer.sketch_contour import keep_on_drawing, sketch_contour
+from livesketch.transfer.sketch_contour import (
+    OpenDrawingError,
+    ink_hull,
+    keep_on_drawing,
+    sketch_contour,
+)
 from livesketch.transfer.video_contour import (
     ObjectContour,
     check_points_in_frame,
@@ -70,6 +75,8 @@ class MotionTransfer:
         Where each point sits on the sketch (the user's binding where there is one).
     moved_onto_drawing : list of int
         Points whose automatic place fell off the drawing and were moved onto it.
+    sketch_note : str
+        Empty, or what the user should know about the placement (an open drawing).
     """
 
     motion_id: int
@@ -79,6 +86,7 @@ class MotionTransfer:
     mapping: PointTransfer
     sketch_points: np.ndarray
     moved_onto_drawing: list[int] = field(default_factory=list)
+    sketch_note: str = ""
 
 
 @dataclass
@@ -181,6 +189,7 @@ def transfer_motion(
     frame_rgb: np.ndarray | None = None,
     video_outline: np.ndarray | None = None,
     sketch_outline: np.ndarray | None = None,
+    open_drawing: bool = False,
 ) -> MotionTransfer:
     """Place one motion's control points on the drawing and update the bindings.
 
@@ -195,6 +204,11 @@ def transfer_motion(
         An outline the user drew on the reference frame, used instead of GrabCut.
     sketch_outline : ndarray, shape (m, 2), optional
         An outline of the drawing the user drew, used instead of the traced one.
+    open_drawing : bool
+        When the drawing encloses no region (a stick figure), place the points inside
+        its convex hull (``MotionTransfer.sketch_note`` says so) instead of refusing:
+        for the app, where the user then drags them where they belong. A drawing whose
+        points are all placed by the user never needs an outline.
 
     Returns
     -------
@@ -203,7 +217,8 @@ def transfer_motion(
     Raises
     ------
     TransferError
-        Points outside the frame, a drawing without a closed outline, no strokes.
+        Points outside the frame, a drawing without a closed outline (unless
+        ``open_drawing`` or every point is placed by hand), no strokes.
     """
     tracks = motion_tracks(motion)
     ref = int(project.reference_frame)
@@ -231,16 +246,22 @@ def transfer_motion(
     else:
         outline = video_object_contour(frame_rgb, pts, neighbour_frame=neighbour)
     strokes = driven_strokes(project, motion.id)
+    sketch_note = ""
     if sketch_outline is None:
-        if not strokes:
-            raise TransferError(
-                f"no strokes of the drawing are driven by motion {motion.id}: nothing to "
-                "place its control points on"
-            )
-        sketch_outline = sketch_contour(
-            [s.points for s in strokes], [s.width for s in strokes],
-            (project.sketch.width, project.sketch.height), [s.closed for s in strokes],
-        )
+        # Every point placed by hand: the outline only seeds placements that are not used.
+        by_hand = all((b := project.binding(motion.id, p.id)) is not None and b.user_set
+                      for p in motion.points)
+        try:
+            sketch_outline = drawing_outline(project, motion.id)
+        except OpenDrawingError:
+            if not (open_drawing or by_hand):
+                raise
+            sketch_outline = ink_hull([s.points for s in strokes])
+            if not by_hand:
+                sketch_note = (
+                    "The drawing has no closed outline, so the points were placed inside "
+                    "its extent only roughly: drag each one where it belongs."
+                )
     mapping = transfer_points(outline.contour, sketch_outline, pts)
     placed, moved = keep_on_drawing(mapping.sketch_points, [s.points for s in strokes],
                                     [s.width for s in strokes], [s.closed for s in strokes])
@@ -248,6 +269,7 @@ def transfer_motion(
         b = project.binding(motion.id, p.id)
         if b is not None and b.user_set:
             placed[k] = (b.x, b.y)
+            moved[k] = False  # the user's place, not the automatic one, is used
         elif b is not None:
             b.x, b.y = float(placed[k, 0]), float(placed[k, 1])
         else:
@@ -255,7 +277,28 @@ def transfer_motion(
                                             float(placed[k, 1])))
     return MotionTransfer(motion.id, [p.id for p in motion.points], outline,
                           np.asarray(sketch_outline, dtype=np.float64), mapping, placed,
-                          [p.id for p, m in zip(motion.points, moved, strict=True) if m])
+                          [p.id for p, m in zip(motion.points, moved, strict=True) if m],
+                          sketch_note)
+
+
+def drawing_outline(project: Project, motion_id: int) -> np.ndarray:
+    """The traced outline (m, 2) of the strokes motion ``motion_id`` drives.
+
+    Raises
+    ------
+    TransferError
+        No driven strokes; :class:`OpenDrawingError` when they enclose no region.
+    """
+    strokes = driven_strokes(project, motion_id)
+    if not strokes:
+        raise TransferError(
+            f"no strokes of the drawing are driven by motion {motion_id}: nothing to "
+            "place its control points on"
+        )
+    return sketch_contour(
+        [s.points for s in strokes], [s.width for s in strokes],
+        (project.sketch.width, project.sketch.height), [s.closed for s in strokes],
+    )
 
 
 def motion_targets(project: Project, transfer: MotionTransfer) -> np.ndarray:
@@ -384,6 +427,14 @@ def run_pipeline(
 
         return report
 
+    # A drawing that cannot take the points is refused before the long tracking stage;
+    # the outlines are kept for the transfer. Points all placed by hand need none.
+    drawing_outlines = {}
+    for motion in project.motions:
+        if not all((b := project.binding(motion.id, p.id)) is not None and b.user_set
+                   for p in motion.points):
+            drawing_outlines[motion.id] = drawing_outline(project, motion.id)
+
     t0 = time.perf_counter()
     n = len(project.motions)
     for k, motion in enumerate(project.motions):
@@ -395,7 +446,8 @@ def run_pipeline(
     report = stage("transfer")
     for k, motion in enumerate(project.motions):
         outline = (video_outlines or {}).get(motion.id, motion.outline)
-        mt = transfer_motion(project, motion, video_outline=outline)
+        mt = transfer_motion(project, motion, video_outline=outline,
+                             sketch_outline=drawing_outlines.get(motion.id))
         if mt.video_outline.fallback:
             result_notes.append(f"motion {motion.id}: {mt.video_outline.message}")
         folded = fold_note(motion, project.reference_frame)
@@ -407,7 +459,8 @@ def run_pipeline(
                 f"motion {motion.id}: control point(s) {labels} landed off the drawing and "
                 "were moved onto its nearest part; check them"
             )
-        if mt.mapping.correspondence.agreement < 0.5:
+        # With every point placed by hand (no outline needed) the match is not used.
+        if motion.id in drawing_outlines and mt.mapping.correspondence.agreement < 0.5:
             result_notes.append(
                 f"motion {motion.id}: the video object's outline and the drawing's outline "
                 f"differ a lot (only {100 * mt.mapping.correspondence.agreement:.0f}% of the "

@@ -230,3 +230,58 @@ def test_crossing_tracks_are_reported_by_point_and_frame():
     for p, row in zip(points, still, strict=True):
         p.track = Track(np.repeat(row[None], T, axis=0), np.ones(T, bool))
     assert fold_note(motion) is None
+
+
+def stick_figure_project(clip: Path) -> Project:
+    """The model project with a stick figure (five open strokes, enclosing nothing)."""
+    project = model_project(clip)
+    # The arms' line runs through where the video points land under the similarity of
+    # test_stick_figure_placed_by_hand_is_animated, so hand-placed points can sit on ink.
+    lines = [[(100, 40), (100, 120)], [(60, 60), (140, 100)], [(100, 120), (70, 170)],
+             [(100, 120), (130, 170)], [(90, 30), (110, 30)]]
+    project.sketch = Sketch(200, 200, [Stroke(k, np.array(line, float))
+                                       for k, line in enumerate(lines)])
+    return project
+
+
+def test_stick_figure_is_refused_before_tracking(clip, monkeypatch):
+    import livesketch.pipeline as pipeline
+    from livesketch.transfer.sketch_contour import OpenDrawingError
+
+    project = stick_figure_project(clip)
+    tracked = []
+    monkeypatch.setattr(pipeline, "track_motion", lambda motion, **kw: tracked.append(motion))
+    with pytest.raises(OpenDrawingError, match="no closed outline"):
+        run_pipeline(project)
+    assert tracked == []  # the long stage never started
+    assert project.bindings == []  # nothing placed
+
+
+def test_stick_figure_placed_by_hand_is_animated(clip, capsys):
+    project = stick_figure_project(clip)
+    # The video points scaled by 1.5 about (60, 60) and moved to (100, 80).
+    spots = [(100.0 + 1.5 * (x - 60.0), 80.0 + 1.5 * (y - 60.0)) for x, y in POINTS]
+    project.bindings = [Binding(0, i, x, y, user_set=True) for i, (x, y) in enumerate(spots)]
+    geometry = animation_from_project(project)
+    np.testing.assert_allclose(geometry.handle_targets[0], spots, atol=1e-9)
+    # The points' own similarity carries the video's 3 px steps: 4.5 px on the drawing.
+    steps = np.diff(geometry.handle_targets, axis=0)
+    np.testing.assert_allclose(steps, np.broadcast_to([1.5 * STEP, 0.0], steps.shape),
+                               atol=1e-9)
+    assert capsys.readouterr().err == ""  # no note about automatic placements not used
+
+
+def test_app_places_a_stick_figure_inside_its_extent_and_says_so(clip):
+    from livesketch.pipeline import transfer_motion
+    from livesketch.transfer.sketch_contour import OpenDrawingError
+
+    project = stick_figure_project(clip)
+    with pytest.raises(OpenDrawingError):
+        transfer_motion(project, project.motions[0], frame_rgb=disc_frame(0))
+    mt = transfer_motion(project, project.motions[0], frame_rgb=disc_frame(0),
+                         open_drawing=True)
+    assert "no closed outline" in mt.sketch_note and "drag" in mt.sketch_note
+    lo, hi = np.array([60.0, 30.0]), np.array([140.0, 170.0])  # the ink's extent
+    assert np.all(mt.sketch_points >= lo - 1e-6) and np.all(mt.sketch_points <= hi + 1e-6)
+    assert len(project.bindings) == len(POINTS)
+    assert not any(b.user_set for b in project.bindings)

@@ -19,6 +19,29 @@ from livesketch.core.errors import TransferError
 RESOLUTION = 512
 
 
+class OpenDrawingError(TransferError):
+    """The drawing's strokes enclose no region (a stick figure, a squiggle, a zig-zag)."""
+
+
+def ink_hull(strokes: list[np.ndarray]) -> np.ndarray:
+    """The convex hull of a drawing's stroke points, shape (n, 2).
+
+    The outline an open drawing (a stick figure) is given when the user will place
+    the points by hand: the automatic placement then only needs a closed shape of the
+    drawing's extent to start from.
+
+    Raises
+    ------
+    TransferError
+        When the strokes span no area (fewer than 3 distinct, non-collinear points).
+    """
+    pts = np.vstack([np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes])
+    hull = cv2.convexHull(pts.astype(np.float32))[:, 0, :].astype(np.float64)
+    if len(hull) < 3 or abs(cv2.contourArea(hull.astype(np.float32))) <= 1e-9:
+        raise TransferError("the drawing's strokes span no area: nothing to place points on")
+    return hull
+
+
 def sketch_contour(
     strokes: list[np.ndarray],
     widths: np.ndarray | list[float] | None = None,
@@ -103,10 +126,11 @@ def sketch_contour(
             break
         region = None
     if region is None:
-        raise TransferError(
+        raise OpenDrawingError(
             "the sketch has no closed outline: its strokes enclose no region, so control "
-            "points cannot be placed on it automatically; draw the sketch's outline or "
-            "place the points by hand"
+            "points cannot be placed on it automatically; place them by hand in the app "
+            "(Map Points puts them inside the drawing's extent, then drag each one where "
+            "it belongs and save the project), or add a closed outline to the drawing"
         )
     # Shrink back by the thickening, so the outline hugs the ink's outer edge: the video
     # outline is the object's edge too, and a margin here would bias the similarity scale.

@@ -36,8 +36,10 @@ def map_points(project: Project, reference_rgb: np.ndarray | None):
     transfers = []
     for k, motion in enumerate(work.motions):
         frame = reference_rgb if k == 0 else None
+        # A stick figure encloses nothing: the app places the points roughly inside it
+        # and says so, since the user can drag them (the command line refuses instead).
         transfers.append(transfer_motion(work, motion, frame_rgb=frame,
-                                         video_outline=motion.outline))
+                                         video_outline=motion.outline, open_drawing=True))
     return transfers, work.bindings
 
 
@@ -264,6 +266,8 @@ class SketchWorkflow(QObject):
                    "to see it move.")
         if notes:
             message += " " + " ".join(notes) + " You can draw the outline on the video."
+        message += "".join(f" {note}" for note in dict.fromkeys(
+            t.sketch_note for t in transfers if t.sketch_note))
         self.window.status(message, 15000)
         self.mapping_done.emit(message)
 
