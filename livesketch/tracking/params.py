@@ -110,7 +110,7 @@ class TrackerParams:
         The neighbour test of a re-acquisition, in motion scales per square root of the
         frames since the point's last verified frame: its displacement since then must
         be within this of the median displacement of its nearest other points verified
-        on both frames (the points a
+        on both frames (by their flow runs only, see ``flow_voters``; the points a
         user clicks on one object move together; a position on the background moves
         with the camera instead). None skips the test.
     relock_radius : float or None
@@ -119,7 +119,8 @@ class TrackerParams:
         an agreeing flow step, with no skip since the point's last verified frame, is
         visible again when its displacement since that frame is within this many motion
         scales of the median displacement of its nearest other points (verified without
-        re-locks), however long ago that frame was. None: a failed step is followed only
+        re-locks; by their flow runs only with ``flow_voters``), however long ago that
+        frame was. None: a failed step is followed only
         by an appearance re-acquisition.
     appearance_memory : int
         Verified frames that median is taken over (the most recent ones).

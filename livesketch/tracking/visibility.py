@@ -25,8 +25,9 @@ evidence the motion of the point's neighbours where the path departs from it
   verified one): the step into the frame agrees with the local tracker again and the
   position moved since the last verified frame as its neighbours did, within a fixed
   distance (``relock`` of :func:`verified_visibility`; the neighbours are those verified
-  without this rule, so points that drifted onto the background together cannot vouch
-  for each other). On fur, a deforming object's points fail one flow step now and then
+  without this rule, and with the session's ``flow_voters`` by their flow runs alone, so
+  points that drifted onto the background together cannot vouch for each other). On
+  fur, a deforming object's points fail one flow step now and then
   (DAVIS goat: 48 of the 57 failed steps start and end on the goat, median gap 2.6 px,
   median forward-backward error 1.6 px) and their appearance is far from any keyframe
   (``min_k a`` 1.2-1.7 on the goat's correctly placed positions, the keyframe test asks
