@@ -36,6 +36,23 @@ def test_tracks_that_cross_straight_are_kept():
     assert crossing_swaps([(far, vis), (left, vis)], radius=8.0) == []
 
 
+def test_tracks_that_turn_back_while_both_hidden_are_exchanged():
+    # Both skip frames 7-13 (positions interpolated there, as the shortest path reports
+    # them) and come back each on its own side: they are never within the radius, but
+    # continued at their velocities into the hidden stretch they meet at t = 10.
+    right, left = _lines()
+    vis = np.ones(T, bool)
+    vis[7:14] = False
+    bounce_a = np.concatenate([right[:11], right[9::-1]])
+    bounce_b = np.concatenate([left[:11], left[9::-1]])
+    bounce_a[7:14] = bounce_a[6]  # x 22 at frames 6 and 14
+    bounce_b[7:14] = bounce_b[6]
+    assert np.linalg.norm(bounce_a - bounce_b, axis=1).min() > 8.0
+    assert crossing_swaps([(bounce_a, vis), (bounce_b, vis)], radius=8.0) == [(0, 1, 11)]
+    # The same hidden stretch crossed straight (interpolated through it): kept.
+    assert crossing_swaps([(right, vis), (left, vis)], radius=8.0) == []
+
+
 def test_path_energy_equals_the_shortest_path_cost_of_a_one_candidate_graph():
     rng = np.random.default_rng(3)
     pos = np.cumsum(rng.normal(0, 0.7, (T, 2)), axis=0) + 50
@@ -70,3 +87,30 @@ def test_lookalike_pair_crossing_in_a_small_clip_is_not_swapped():
     for i, gt in enumerate(pair):
         end = np.linalg.norm(res[i].positions[-1] - sc.tracks[-1, gt])
         assert end < 8.0, (i, end)
+
+
+def test_lookalike_pair_at_320x240_never_jumps_onto_the_other_disc():
+    # The benchmark's 320x240x48 pair: one disc passes behind the other for 10 frames.
+    # Point 0 used to follow the front disc from frame 24 to the end, 3.4-3.8 px from
+    # point 1 (the common motion of the two points' chains was then the front disc's,
+    # so moving with it was free), and without that the two skipped the crossing
+    # together and came back turned.
+    sc = object_clip(320, 240, n_frames=48, n_points=2, occluder=False, seed=0)
+    pair = list(sc.lookalike)
+    gt, gt_vis = sc.tracks[:, pair], sc.visible[:, pair]
+    s = TrackerSession(ArrayVideo(sc.frames))
+    for i, p in enumerate(gt[0]):
+        s.add_point(i, {0: (float(p[0]), float(p[1]))})
+    res = s.solve()
+    apart = gt_vis[:, 0] & gt_vis[:, 1]
+    for i in range(2):
+        own = np.linalg.norm(res[i].positions - gt[:, i], axis=1)
+        other = np.linalg.norm(res[i].positions - gt[:, 1 - i], axis=1)
+        wrong = (own > 8.0) & (other < own) & apart
+        assert not wrong.any(), (i, np.flatnonzero(wrong))
+        # Shown or not, every position while its disc is in view is on that disc.
+        assert own[gt_vis[:, i]].max() < 8.0, (i, own)
+    gap = np.linalg.norm(res[0].positions - res[1].positions, axis=1)
+    both = res[0].visible & res[1].visible
+    assert np.all(gap[both] > 3.0)  # never collapsed onto one disc
+    assert both[:19].all()  # seen up to the crossing

@@ -220,6 +220,16 @@ def crossing_swaps(tracks: list[tuple[np.ndarray, np.ndarray]], radius: float,
     from before the meeting to after it, summed over both tracks; the exchange is
     proposed when it is smaller.
 
+    Two tracks can also meet while hidden: when one look-alike passes in front of the
+    other, both tracks may skip the same frames (Fig. 4's skip edges) and come back on
+    each other's part, the turn made out of sight and the tracks never near (at 320x240
+    the benchmark's pair skip together while a disc radius, 13 px, apart). So over a
+    hidden stretch a track is also continued with its velocity entering the stretch, and
+    the tracks meet where either the tracks or these continuations come within
+    ``radius`` on frames where both are hidden (a track seen there is where it is seen);
+    the velocities are then compared on the frames where both are seen, before and after
+    the hidden stretches around the meeting.
+
     Parameters
     ----------
     tracks : list of (positions (T, 2), visible (T,))
@@ -236,10 +246,14 @@ def crossing_swaps(tracks: list[tuple[np.ndarray, np.ndarray]], radius: float,
     """
     out = []
     n_frames = len(tracks[0][0]) if tracks else 0
+    ahead = [_continue_hidden(pos, vis, reach) for pos, vis in tracks]
     for i in range(len(tracks)):
         for j in range(i + 1, len(tracks)):
             pi, pj = tracks[i][0], tracks[j][0]
             gap = np.linalg.norm(pi - pj, axis=1)
+            unseen = ~tracks[i][1] & ~tracks[j][1]
+            gap[unseen] = np.minimum(gap[unseen],
+                                     np.linalg.norm(ahead[i] - ahead[j], axis=1)[unseen])
             near = np.flatnonzero(gap < radius)
             if len(near) == 0:
                 continue
@@ -247,16 +261,38 @@ def crossing_swaps(tracks: list[tuple[np.ndarray, np.ndarray]], radius: float,
             a = int(near[0])
             run_end = np.flatnonzero(np.diff(near) > 1)
             b = int(near[run_end[0]]) if len(run_end) else int(near[-1])
+            closest = a + int(np.argmin(gap[a:b + 1]))
+            if unseen[a:b + 1].any():
+                # Met out of sight: widened to the frames where both are seen.
+                seen = np.flatnonzero(tracks[i][1] & tracks[j][1])
+                before, after = seen[seen <= a], seen[seen >= b]
+                if len(before) == 0 or len(after) == 0:
+                    continue
+                a, b = int(before[-1]), int(after[0])
             lo, hi = a - reach, b + reach
             if lo < 0 or hi >= n_frames:
                 continue  # met at the clip's edge: no before or after to compare
-            closest = a + int(np.argmin(gap[a:b + 1]))
             window = (lo, a, b, hi)
             kept = _turn(pi, pi, window) + _turn(pj, pj, window)
             exchanged = _turn(pi, pj, window) + _turn(pj, pi, window)
             if exchanged < kept:
                 out.append((i, j, closest + 1))
     return sorted(out, key=lambda s: s[2])
+
+
+def _continue_hidden(positions: np.ndarray, visible: np.ndarray, reach: int) -> np.ndarray:
+    """Positions (T, 2) with each hidden stretch after a seen frame continued at the
+    velocity over the ``reach`` frames before it (seen frames unchanged)."""
+    out = np.array(positions, dtype=np.float64, copy=True)
+    edges = np.diff(np.concatenate([[0], (~visible).astype(np.int8), [0]]))
+    for h0, h1 in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True):
+        if h0 == 0:
+            continue  # hidden from the start: no velocity to continue
+        last = h0 - 1
+        first = max(0, last - reach)
+        v = (out[last] - out[first]) / max(last - first, 1)
+        out[h0:h1] = out[last] + v * np.arange(1, h1 - h0 + 1)[:, None]
+    return out
 
 
 def _turn(before: np.ndarray, after: np.ndarray, window: tuple[int, int, int, int]) -> float:

@@ -44,7 +44,7 @@ from livesketch.tracking.descriptors import (
 )
 from livesketch.tracking.frame_cache import FrameCache
 from livesketch.tracking.params import TrackerParams
-from livesketch.tracking.shortest_path import path_energy, shortest_paths
+from livesketch.tracking.shortest_path import interpolate_hidden, path_energy, shortest_paths
 from livesketch.tracking.visibility import (
     neighbour_check,
     neighbour_fill,
@@ -331,7 +331,7 @@ class TrackerSession:
         ref = np.zeros((n, 2))
         if not p.coherent_motion or n < 2:
             return ref
-        starts, steps = [], []
+        starts, steps, wheres = [], [], []
         for pid in pids:
             for chain in self._points[pid].chains.values():
                 direction, kf, xy = chain.key[:3]
@@ -342,22 +342,33 @@ class TrackerSession:
                 # A step whose patch changes a lot (the point covered, the flow jumping to
                 # an occluder's edge) says nothing about the object's motion.
                 steady = np.sum((desc[1:] - desc[:-1]) ** 2, axis=1) <= p.steady_update
-                first = frames[:-1]
+                first, where = frames[:-1], pos[:-1]
                 if direction == "b":  # frames descend: the step t+1 -> t, reversed
-                    first, step = frames[1:], -step
+                    first, step, where = frames[1:], -step, pos[1:]
                 starts.append(first[steady])
                 steps.append(step[steady])
+                wheres.append(where[steady])
         if not starts:
             return ref
         first = np.concatenate(starts)
         step = np.concatenate(steps)
+        where = np.concatenate(wheres)
         order = np.argsort(first, kind="stable")
-        first, step = first[order], step[order]
+        first, step, where = first[order], step[order], where[order]
         bounds = np.searchsorted(first, np.arange(n))
         bounds = np.append(bounds, len(first))
+        tolerance = p.flow_tolerance * self.motion_scale
         med = np.zeros((n - 1, 2))
         for t in np.flatnonzero(bounds[1:n] > bounds[:n - 1]):
-            med[t] = np.median(step[bounds[t]:bounds[t + 1]], axis=0)
+            # A common motion is one that two places share: chains within half a
+            # Lucas-Kanade window of each other follow one patch (two look-alikes' chains
+            # once one has jumped onto the other), which is no more than a chain of its
+            # own; and the median of two chains that disagree is a motion neither has.
+            sl = slice(bounds[t], bounds[t + 1])
+            m = np.median(step[sl], axis=0)
+            share = np.sum((step[sl] - m) ** 2, axis=1) <= (0.5 * tolerance) ** 2
+            if share.sum() >= 2 and np.ptp(where[sl][share], axis=0).max() >= 0.5 * p.lk_window:
+                med[t] = m
         ref[1:] = np.cumsum(med, axis=0)
         return ref
 
@@ -916,6 +927,8 @@ def _exchange(head: TrackResult, tail: TrackResult, frame: int) -> TrackResult:
     """``head`` up to ``frame - 1`` followed by ``tail`` from ``frame`` on (cost unset)."""
     positions = np.concatenate([head.positions[:frame], tail.positions[frame:]])
     visible = np.concatenate([head.visible[:frame], tail.visible[frame:]])
+    # Hidden frames around the exchange lie between a seen frame of each track.
+    positions = interpolate_hidden(positions[None], visible[None])[0]
     return TrackResult(positions, visible, float("nan"))
 
 
