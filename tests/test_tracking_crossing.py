@@ -1,6 +1,7 @@
 """The crossing check after Eq. 2 and the energy of a given trajectory (exact answers)."""
 
 import numpy as np
+import pytest
 
 from livesketch.io.video import ArrayVideo
 from livesketch.tracking import TrackerSession
@@ -89,13 +90,15 @@ def test_lookalike_pair_crossing_in_a_small_clip_is_not_swapped():
         assert end < 8.0, (i, end)
 
 
-def test_lookalike_pair_at_320x240_never_jumps_onto_the_other_disc():
+@pytest.mark.parametrize("n_frames", [48, 60])
+def test_lookalike_pair_at_320x240_never_jumps_onto_the_other_disc(n_frames):
     # The benchmark's 320x240x48 pair: one disc passes behind the other for 10 frames.
     # Point 0 used to follow the front disc from frame 24 to the end, 3.4-3.8 px from
     # point 1 (the common motion of the two points' chains was then the front disc's,
     # so moving with it was free), and without that the two skipped the crossing
-    # together and came back turned.
-    sc = object_clip(320, 240, n_frames=48, n_points=2, occluder=False, seed=0)
+    # together and came back turned. Over 60 frames (hidden 12 frames, longer than a
+    # skip) it stayed 3-4 px from the other track, which a 3 px overlap radius missed.
+    sc = object_clip(320, 240, n_frames=n_frames, n_points=2, occluder=False, seed=0)
     pair = list(sc.lookalike)
     gt, gt_vis = sc.tracks[:, pair], sc.visible[:, pair]
     s = TrackerSession(ArrayVideo(sc.frames))
@@ -113,4 +116,4 @@ def test_lookalike_pair_at_320x240_never_jumps_onto_the_other_disc():
     gap = np.linalg.norm(res[0].positions - res[1].positions, axis=1)
     both = res[0].visible & res[1].visible
     assert np.all(gap[both] > 3.0)  # never collapsed onto one disc
-    assert both[:19].all()  # seen up to the crossing
+    assert both[:np.flatnonzero(~apart)[0]].all()  # seen up to the crossing

@@ -58,7 +58,10 @@ class TrackerParams:
         Points whose keyframe descriptors are closer than this (squared distance) form an
         ambiguity group.
     overlap_radius : float
-        Two tracks closer than this (px) on a frame overlap there (E_o of Eq. 2).
+        Two tracks closer than this (px) on a frame overlap there (E_o of Eq. 2): half
+        the 9x9 descriptor patch, so the two read more than half of one patch and Eq. 1
+        cannot tell them apart (at 3 px, look-alike tracks 3-4 px apart on one 13 px disc
+        of a 320x240x60 clip did not overlap).
     ambiguity_radius : float
         Members of a group whose best tracks come this close (px) get alternative
         trajectories and a joint selection; others keep their best track.
@@ -149,7 +152,7 @@ class TrackerParams:
     lk_levels: int = 3
     lk_fb_threshold: float | None = None
     group_threshold: float = 0.5
-    overlap_radius: float = 3.0
+    overlap_radius: float = 4.5
     ambiguity_radius: float = 8.0
     beta: float = 0.25
     n_paths: int = 4
