@@ -90,15 +90,21 @@ def test_lookalike_pair_crossing_in_a_small_clip_is_not_swapped():
         assert end < 8.0, (i, end)
 
 
-@pytest.mark.parametrize("n_frames", [48, 60])
-def test_lookalike_pair_at_320x240_never_jumps_onto_the_other_disc(n_frames):
+@pytest.mark.parametrize("size", [(320, 240, 48), (320, 240, 60), (160, 120, 30),
+                                  (384, 288, 48)])
+def test_lookalike_pair_never_jumps_onto_the_other_disc(size):
     # The benchmark's 320x240x48 pair: one disc passes behind the other for 10 frames.
     # Point 0 used to follow the front disc from frame 24 to the end, 3.4-3.8 px from
     # point 1 (the common motion of the two points' chains was then the front disc's,
     # so moving with it was free), and without that the two skipped the crossing
     # together and came back turned. Over 60 frames (hidden 12 frames, longer than a
     # skip) it stayed 3-4 px from the other track, which a 3 px overlap radius missed.
-    sc = object_clip(320, 240, n_frames=n_frames, n_points=2, occluder=False, seed=0)
+    # At 160x120x30 and 384x288x48 the two came back turned from hiding together, and
+    # the tails exchanged as they were cost too much (Eq. 1 charges a skip the square of
+    # its whole displacement) or were hidden for longer than a skip: each point's own
+    # path along its new tail is taken instead.
+    width, height, n_frames = size
+    sc = object_clip(width, height, n_frames=n_frames, n_points=2, occluder=False, seed=0)
     pair = list(sc.lookalike)
     gt, gt_vis = sc.tracks[:, pair], sc.visible[:, pair]
     s = TrackerSession(ArrayVideo(sc.frames))

@@ -33,7 +33,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from livesketch.tracking.descriptors import squared_distances
-from livesketch.tracking.shortest_path import ViaNodes
+from livesketch.tracking.shortest_path import ViaNodes, shortest_paths
 
 
 def appearance_groups(desc: np.ndarray, threshold: float) -> list[list[int]]:
@@ -293,6 +293,41 @@ def _continue_hidden(positions: np.ndarray, visible: np.ndarray, reach: int) -> 
         v = (out[last] - out[first]) / max(last - first, 1)
         out[h0:h1] = out[last] + v * np.arange(1, h1 - h0 + 1)[:, None]
     return out
+
+
+def follow_path(pos, desc, node_w, keyframes, target_positions, target_visible,
+                radius: float, **dp) -> tuple[float, np.ndarray, np.ndarray]:
+    """The cheapest trajectory of one point (Eq. 1) that stays within ``radius`` of a given
+    track on the frames that track is seen, and is free on the others.
+
+    An exchange of tails (:func:`crossing_swaps`) joins the hidden stretch of one track
+    before the meeting to the other's after it; when the two together are longer than a
+    skip can jump, the exchanged track is no path of the graph, and this finds the point's
+    own path along it (its candidates through the stretch, e.g. the front look-alike,
+    never hidden, seen while the other passes behind it).
+
+    Parameters
+    ----------
+    pos, desc, node_w, keyframes : ndarray
+        One point's graph, shapes (T, K, 2), (T, K, D), (T, K), (T,).
+    target_positions : ndarray, shape (T, 2)
+    target_visible : ndarray of bool, shape (T,)
+    radius : float
+    **dp
+        As for :func:`shortest_paths`.
+
+    Returns
+    -------
+    cost : float
+        E_tr of the path (``inf`` when there is none).
+    positions : ndarray, shape (T, 2)
+    visible : ndarray of bool, shape (T,)
+    """
+    near = np.sum((pos - target_positions[:, None]) ** 2, axis=-1) < radius * radius
+    keep = near | ~target_visible[:, None] | keyframes[:, None]
+    res = shortest_paths(pos[None], desc[None], np.where(keep, node_w, np.inf)[None],
+                         keyframes[None], **dp)
+    return float(res.cost[0]), res.positions[0], res.visible[0]
 
 
 def _turn(before: np.ndarray, after: np.ndarray, window: tuple[int, int, int, int]) -> float:

@@ -34,6 +34,7 @@ from livesketch.tracking.ambiguity import (
     alternative_paths,
     appearance_groups,
     crossing_swaps,
+    follow_path,
     joint_selection,
 )
 from livesketch.tracking.blas_threads import single_blas_thread
@@ -895,7 +896,8 @@ class TrackerSession:
                   snapshot: dict[int, dict]) -> None:
         """Exchange the tails of two tracks that met and turned back (see
         :func:`livesketch.tracking.ambiguity.crossing_swaps`, an addition to the paper),
-        when the exchanged pair's E_tr stays within ``max_cost_ratio`` of the kept one."""
+        when the exchanged pair's E_tr stays within ``max_cost_ratio`` of the kept one;
+        failing that, each point's cheapest path along its new tail, on the same test."""
         p = self.params
         tracks = [(out[pid].positions, out[pid].visible) for pid in group]
         for i, j, frame in crossing_swaps(tracks, p.ambiguity_radius):
@@ -906,8 +908,21 @@ class TrackerSession:
             new_b = _exchange(b, a, frame)
             new_a.cost = self._energy(group[i], new_a, snapshot[group[i]])
             new_b.cost = self._energy(group[j], new_b, snapshot[group[j]])
+            if not new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
+                # Each point's own path along its new tail (where joining the two hidden
+                # stretches makes one longer than a skip, or costlier than its own path).
+                new_a = self._follow(group[i], new_a, snapshot[group[i]])
+                new_b = self._follow(group[j], new_b, snapshot[group[j]])
             if new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
                 out[group[i]], out[group[j]] = new_a, new_b
+
+    def _follow(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> TrackResult:
+        """The point's cheapest path along ``track`` (see
+        :func:`livesketch.tracking.ambiguity.follow_path`)."""
+        cost, positions, visible = follow_path(
+            *self._graph(pid, keyframes), track.positions, track.visible,
+            self.params.ambiguity_radius, **self._dp_args())
+        return TrackResult(positions, visible, cost)
 
     def _energy(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> float:
         """E_tr of a given track of a point (descriptors read at its visible positions)."""
