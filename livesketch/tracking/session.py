@@ -361,15 +361,17 @@ class TrackerSession:
         tolerance = p.flow_tolerance * self.motion_scale
         med = np.zeros((n - 1, 2))
         for t in np.flatnonzero(bounds[1:n] > bounds[:n - 1]):
-            # A common motion is one that two places share: chains within half a
-            # Lucas-Kanade window of each other follow one patch (two look-alikes' chains
-            # once one has jumped onto the other), which is no more than a chain of its
-            # own; and the median of two chains that disagree is a motion neither has.
-            sl = slice(bounds[t], bounds[t + 1])
-            m = np.median(step[sl], axis=0)
-            share = np.sum((step[sl] - m) ** 2, axis=1) <= (0.5 * tolerance) ** 2
-            if share.sum() >= 2 and np.ptp(where[sl][share], axis=0).max() >= 0.5 * p.lk_window:
-                med[t] = m
+            med[t] = np.median(step[bounds[t]:bounds[t + 1]], axis=0)
+        # A common motion is one that two places share: chains within half a Lucas-Kanade
+        # window of each other follow one patch (two look-alikes' chains once one has
+        # jumped onto the other), which is no more than a chain of its own; and the
+        # median of two chains that disagree is a motion neither has.
+        share = np.sum((step - med[first]) ** 2, axis=1) <= (0.5 * tolerance) ** 2
+        hi = np.full((n - 1, 2), -np.inf)
+        lo = np.full((n - 1, 2), np.inf)
+        np.maximum.at(hi, first[share], where[share])
+        np.minimum.at(lo, first[share], where[share])
+        med[~((hi - lo).max(axis=1) >= 0.5 * p.lk_window)] = 0.0
         ref[1:] = np.cumsum(med, axis=0)
         return ref
 
