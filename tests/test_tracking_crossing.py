@@ -121,5 +121,7 @@ def test_lookalike_pair_never_jumps_onto_the_other_disc(size):
         assert own[gt_vis[:, i]].max() < 8.0, (i, own)
     gap = np.linalg.norm(res[0].positions - res[1].positions, axis=1)
     both = res[0].visible & res[1].visible
-    assert np.all(gap[both] > 3.0)  # never collapsed onto one disc
+    # Never collapsed onto one disc while the discs are apart (where they overlap, the
+    # two right positions are as close as the discs).
+    assert np.all(gap[both & apart] > 3.0)
     assert both[:np.flatnonzero(~apart)[0]].all()  # seen up to the crossing
