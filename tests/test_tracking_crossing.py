@@ -1,6 +1,7 @@
 """The crossing check after Eq. 2 and the energy of a given trajectory (exact answers)."""
 
 import numpy as np
+import pytest
 
 from livesketch.io.video import ArrayVideo
 from livesketch.tracking import TrackerSession
@@ -34,6 +35,23 @@ def test_tracks_that_cross_straight_are_kept():
     # Never meeting: nothing to compare.
     far = right + [0.0, 40.0]
     assert crossing_swaps([(far, vis), (left, vis)], radius=8.0) == []
+
+
+def test_tracks_that_turn_back_while_both_hidden_are_exchanged():
+    # Both skip frames 7-13 (positions interpolated there, as the shortest path reports
+    # them) and come back each on its own side: they are never within the radius, but
+    # continued at their velocities into the hidden stretch they meet at t = 10.
+    right, left = _lines()
+    vis = np.ones(T, bool)
+    vis[7:14] = False
+    bounce_a = np.concatenate([right[:11], right[9::-1]])
+    bounce_b = np.concatenate([left[:11], left[9::-1]])
+    bounce_a[7:14] = bounce_a[6]  # x 22 at frames 6 and 14
+    bounce_b[7:14] = bounce_b[6]
+    assert np.linalg.norm(bounce_a - bounce_b, axis=1).min() > 8.0
+    assert crossing_swaps([(bounce_a, vis), (bounce_b, vis)], radius=8.0) == [(0, 1, 11)]
+    # The same hidden stretch crossed straight (interpolated through it): kept.
+    assert crossing_swaps([(right, vis), (left, vis)], radius=8.0) == []
 
 
 def test_path_energy_equals_the_shortest_path_cost_of_a_one_candidate_graph():
@@ -70,3 +88,40 @@ def test_lookalike_pair_crossing_in_a_small_clip_is_not_swapped():
     for i, gt in enumerate(pair):
         end = np.linalg.norm(res[i].positions[-1] - sc.tracks[-1, gt])
         assert end < 8.0, (i, end)
+
+
+@pytest.mark.parametrize("size", [(320, 240, 48), (320, 240, 60), (160, 120, 30),
+                                  (384, 288, 48)])
+def test_lookalike_pair_never_jumps_onto_the_other_disc(size):
+    # The benchmark's 320x240x48 pair: one disc passes behind the other for 10 frames.
+    # Point 0 used to follow the front disc from frame 24 to the end, 3.4-3.8 px from
+    # point 1 (the common motion of the two points' chains was then the front disc's,
+    # so moving with it was free), and without that the two skipped the crossing
+    # together and came back turned. Over 60 frames (hidden 12 frames, longer than a
+    # skip) it stayed 3-4 px from the other track, which a 3 px overlap radius missed.
+    # At 160x120x30 and 384x288x48 the two came back turned from hiding together, and
+    # the tails exchanged as they were cost too much (Eq. 1 charges a skip the square of
+    # its whole displacement) or were hidden for longer than a skip: each point's own
+    # path along its new tail is taken instead.
+    width, height, n_frames = size
+    sc = object_clip(width, height, n_frames=n_frames, n_points=2, occluder=False, seed=0)
+    pair = list(sc.lookalike)
+    gt, gt_vis = sc.tracks[:, pair], sc.visible[:, pair]
+    s = TrackerSession(ArrayVideo(sc.frames))
+    for i, p in enumerate(gt[0]):
+        s.add_point(i, {0: (float(p[0]), float(p[1]))})
+    res = s.solve()
+    apart = gt_vis[:, 0] & gt_vis[:, 1]
+    for i in range(2):
+        own = np.linalg.norm(res[i].positions - gt[:, i], axis=1)
+        other = np.linalg.norm(res[i].positions - gt[:, 1 - i], axis=1)
+        wrong = (own > 8.0) & (other < own) & apart
+        assert not wrong.any(), (i, np.flatnonzero(wrong))
+        # Shown or not, every position while its disc is in view is on that disc.
+        assert own[gt_vis[:, i]].max() < 8.0, (i, own)
+    gap = np.linalg.norm(res[0].positions - res[1].positions, axis=1)
+    both = res[0].visible & res[1].visible
+    # Never collapsed onto one disc while the discs are apart (where they overlap, the
+    # two right positions are as close as the discs).
+    assert np.all(gap[both & apart] > 3.0)
+    assert both[:np.flatnonzero(~apart)[0]].all()  # seen up to the crossing

@@ -33,7 +33,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from livesketch.tracking.descriptors import squared_distances
-from livesketch.tracking.shortest_path import ViaNodes
+from livesketch.tracking.shortest_path import ViaNodes, shortest_paths
 
 
 def appearance_groups(desc: np.ndarray, threshold: float) -> list[list[int]]:
@@ -220,6 +220,16 @@ def crossing_swaps(tracks: list[tuple[np.ndarray, np.ndarray]], radius: float,
     from before the meeting to after it, summed over both tracks; the exchange is
     proposed when it is smaller.
 
+    Two tracks can also meet while hidden: when one look-alike passes in front of the
+    other, both tracks may skip the same frames (Fig. 4's skip edges) and come back on
+    each other's part, the turn made out of sight and the tracks never near (at 320x240
+    the benchmark's pair skip together while a disc radius, 13 px, apart). So over a
+    hidden stretch a track is also continued with its velocity entering the stretch, and
+    the tracks meet where either the tracks or these continuations come within
+    ``radius`` on frames where both are hidden (a track seen there is where it is seen);
+    the velocities are then compared on the frames where both are seen, before and after
+    the hidden stretches around the meeting.
+
     Parameters
     ----------
     tracks : list of (positions (T, 2), visible (T,))
@@ -236,10 +246,14 @@ def crossing_swaps(tracks: list[tuple[np.ndarray, np.ndarray]], radius: float,
     """
     out = []
     n_frames = len(tracks[0][0]) if tracks else 0
+    ahead = [_continue_hidden(pos, vis, reach) for pos, vis in tracks]
     for i in range(len(tracks)):
         for j in range(i + 1, len(tracks)):
             pi, pj = tracks[i][0], tracks[j][0]
             gap = np.linalg.norm(pi - pj, axis=1)
+            unseen = ~tracks[i][1] & ~tracks[j][1]
+            gap[unseen] = np.minimum(gap[unseen],
+                                     np.linalg.norm(ahead[i] - ahead[j], axis=1)[unseen])
             near = np.flatnonzero(gap < radius)
             if len(near) == 0:
                 continue
@@ -247,16 +261,73 @@ def crossing_swaps(tracks: list[tuple[np.ndarray, np.ndarray]], radius: float,
             a = int(near[0])
             run_end = np.flatnonzero(np.diff(near) > 1)
             b = int(near[run_end[0]]) if len(run_end) else int(near[-1])
+            closest = a + int(np.argmin(gap[a:b + 1]))
+            if unseen[a:b + 1].any():
+                # Met out of sight: widened to the frames where both are seen.
+                seen = np.flatnonzero(tracks[i][1] & tracks[j][1])
+                before, after = seen[seen <= a], seen[seen >= b]
+                if len(before) == 0 or len(after) == 0:
+                    continue
+                a, b = int(before[-1]), int(after[0])
             lo, hi = a - reach, b + reach
             if lo < 0 or hi >= n_frames:
                 continue  # met at the clip's edge: no before or after to compare
-            closest = a + int(np.argmin(gap[a:b + 1]))
             window = (lo, a, b, hi)
             kept = _turn(pi, pi, window) + _turn(pj, pj, window)
             exchanged = _turn(pi, pj, window) + _turn(pj, pi, window)
             if exchanged < kept:
                 out.append((i, j, closest + 1))
     return sorted(out, key=lambda s: s[2])
+
+
+def _continue_hidden(positions: np.ndarray, visible: np.ndarray, reach: int) -> np.ndarray:
+    """Positions (T, 2) with each hidden stretch after a seen frame continued at the
+    velocity over the ``reach`` frames before it (seen frames unchanged)."""
+    out = np.array(positions, dtype=np.float64, copy=True)
+    edges = np.diff(np.concatenate([[0], (~visible).astype(np.int8), [0]]))
+    for h0, h1 in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True):
+        if h0 == 0:
+            continue  # hidden from the start: no velocity to continue
+        last = h0 - 1
+        first = max(0, last - reach)
+        v = (out[last] - out[first]) / max(last - first, 1)
+        out[h0:h1] = out[last] + v * np.arange(1, h1 - h0 + 1)[:, None]
+    return out
+
+
+def follow_path(pos, desc, node_w, keyframes, target_positions, target_visible,
+                radius: float, **dp) -> tuple[float, np.ndarray, np.ndarray]:
+    """The cheapest trajectory of one point (Eq. 1) that stays within ``radius`` of a given
+    track on the frames that track is seen, and is free on the others.
+
+    An exchange of tails (:func:`crossing_swaps`) joins the hidden stretch of one track
+    before the meeting to the other's after it; when the two together are longer than a
+    skip can jump, the exchanged track is no path of the graph, and this finds the point's
+    own path along it (its candidates through the stretch, e.g. the front look-alike,
+    never hidden, seen while the other passes behind it).
+
+    Parameters
+    ----------
+    pos, desc, node_w, keyframes : ndarray
+        One point's graph, shapes (T, K, 2), (T, K, D), (T, K), (T,).
+    target_positions : ndarray, shape (T, 2)
+    target_visible : ndarray of bool, shape (T,)
+    radius : float
+    **dp
+        As for :func:`shortest_paths`.
+
+    Returns
+    -------
+    cost : float
+        E_tr of the path (``inf`` when there is none).
+    positions : ndarray, shape (T, 2)
+    visible : ndarray of bool, shape (T,)
+    """
+    near = np.sum((pos - target_positions[:, None]) ** 2, axis=-1) < radius * radius
+    keep = near | ~target_visible[:, None] | keyframes[:, None]
+    res = shortest_paths(pos[None], desc[None], np.where(keep, node_w, np.inf)[None],
+                         keyframes[None], **dp)
+    return float(res.cost[0]), res.positions[0], res.visible[0]
 
 
 def _turn(before: np.ndarray, after: np.ndarray, window: tuple[int, int, int, int]) -> float:

@@ -34,6 +34,7 @@ from livesketch.tracking.ambiguity import (
     alternative_paths,
     appearance_groups,
     crossing_swaps,
+    follow_path,
     joint_selection,
 )
 from livesketch.tracking.blas_threads import single_blas_thread
@@ -44,7 +45,7 @@ from livesketch.tracking.descriptors import (
 )
 from livesketch.tracking.frame_cache import FrameCache
 from livesketch.tracking.params import TrackerParams
-from livesketch.tracking.shortest_path import path_energy, shortest_paths
+from livesketch.tracking.shortest_path import interpolate_hidden, path_energy, shortest_paths
 from livesketch.tracking.visibility import (
     bridge_skips,
     neighbour_check,
@@ -337,7 +338,7 @@ class TrackerSession:
         ref = np.zeros((n, 2))
         if not p.coherent_motion or n < 2:
             return ref
-        starts, steps = [], []
+        starts, steps, wheres = [], [], []
         for pid in pids:
             for chain in self._points[pid].chains.values():
                 direction, kf, xy = chain.key[:3]
@@ -348,22 +349,35 @@ class TrackerSession:
                 # A step whose patch changes a lot (the point covered, the flow jumping to
                 # an occluder's edge) says nothing about the object's motion.
                 steady = np.sum((desc[1:] - desc[:-1]) ** 2, axis=1) <= p.steady_update
-                first = frames[:-1]
+                first, where = frames[:-1], pos[:-1]
                 if direction == "b":  # frames descend: the step t+1 -> t, reversed
-                    first, step = frames[1:], -step
+                    first, step, where = frames[1:], -step, pos[1:]
                 starts.append(first[steady])
                 steps.append(step[steady])
+                wheres.append(where[steady])
         if not starts:
             return ref
         first = np.concatenate(starts)
         step = np.concatenate(steps)
+        where = np.concatenate(wheres)
         order = np.argsort(first, kind="stable")
-        first, step = first[order], step[order]
+        first, step, where = first[order], step[order], where[order]
         bounds = np.searchsorted(first, np.arange(n))
         bounds = np.append(bounds, len(first))
+        tolerance = p.flow_tolerance * self.motion_scale
         med = np.zeros((n - 1, 2))
         for t in np.flatnonzero(bounds[1:n] > bounds[:n - 1]):
             med[t] = np.median(step[bounds[t]:bounds[t + 1]], axis=0)
+        # A common motion is one that two places share: chains within half a Lucas-Kanade
+        # window of each other follow one patch (two look-alikes' chains once one has
+        # jumped onto the other), which is no more than a chain of its own; and the
+        # median of two chains that disagree is a motion neither has.
+        share = np.sum((step - med[first]) ** 2, axis=1) <= (0.5 * tolerance) ** 2
+        hi = np.full((n - 1, 2), -np.inf)
+        lo = np.full((n - 1, 2), np.inf)
+        np.maximum.at(hi, first[share], where[share])
+        np.minimum.at(lo, first[share], where[share])
+        med[~((hi - lo).max(axis=1) >= 0.5 * p.lk_window)] = 0.0
         ref[1:] = np.cumsum(med, axis=0)
         return ref
 
@@ -955,7 +969,8 @@ class TrackerSession:
                   snapshot: dict[int, dict]) -> None:
         """Exchange the tails of two tracks that met and turned back (see
         :func:`livesketch.tracking.ambiguity.crossing_swaps`, an addition to the paper),
-        when the exchanged pair's E_tr stays within ``max_cost_ratio`` of the kept one."""
+        when the exchanged pair's E_tr stays within ``max_cost_ratio`` of the kept one;
+        failing that, each point's cheapest path along its new tail, on the same test."""
         p = self.params
         tracks = [(out[pid].positions, out[pid].visible) for pid in group]
         for i, j, frame in crossing_swaps(tracks, p.ambiguity_radius):
@@ -966,8 +981,21 @@ class TrackerSession:
             new_b = _exchange(b, a, frame)
             new_a.cost = self._energy(group[i], new_a, snapshot[group[i]])
             new_b.cost = self._energy(group[j], new_b, snapshot[group[j]])
+            if not new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
+                # Each point's own path along its new tail (where joining the two hidden
+                # stretches makes one longer than a skip, or costlier than its own path).
+                new_a = self._follow(group[i], new_a, snapshot[group[i]])
+                new_b = self._follow(group[j], new_b, snapshot[group[j]])
             if new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
                 out[group[i]], out[group[j]] = new_a, new_b
+
+    def _follow(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> TrackResult:
+        """The point's cheapest path along ``track`` (see
+        :func:`livesketch.tracking.ambiguity.follow_path`)."""
+        cost, positions, visible = follow_path(
+            *self._graph(pid, keyframes), track.positions, track.visible,
+            self.params.ambiguity_radius, **self._dp_args())
+        return TrackResult(positions, visible, cost)
 
     def _energy(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> float:
         """E_tr of a given track of a point (descriptors read at its visible positions)."""
@@ -992,6 +1020,8 @@ def _exchange(head: TrackResult, tail: TrackResult, frame: int) -> TrackResult:
     """``head`` up to ``frame - 1`` followed by ``tail`` from ``frame`` on (cost unset)."""
     positions = np.concatenate([head.positions[:frame], tail.positions[frame:]])
     visible = np.concatenate([head.visible[:frame], tail.visible[frame:]])
+    # Hidden frames around the exchange lie between a seen frame of each track.
+    positions = interpolate_hidden(positions[None], visible[None])[0]
     return TrackResult(positions, visible, float("nan"))
 
 
