@@ -273,15 +273,13 @@ def affine_carried(geo) -> np.ndarray:
     handles under any rotation or scaling, so the smoothness ratio of this motion is
     the part of the pipeline's ratio that the geometry alone gives.
     """
-    from skimage.transform import AffineTransform
-
     rest = geo.mesh_vertices[geo.handle_vertices]
-    out = np.empty_like(geo.frames)
-    for t, targets in enumerate(geo.handle_targets):
-        fit = AffineTransform()
-        fit.estimate(rest, targets)
-        out[t] = fit(geo.rest_points)
-    return out
+    ones = np.ones((len(rest), 1))
+    # One least-squares solve for every frame: [rest 1] @ A_t = targets_t, A_t (3, 2).
+    rhs = np.concatenate(list(geo.handle_targets), axis=1)  # (H, 2T)
+    maps = np.linalg.lstsq(np.hstack([rest, ones]), rhs, rcond=None)[0]
+    carried = np.hstack([geo.rest_points, np.ones((len(geo.rest_points), 1))]) @ maps
+    return carried.reshape(len(geo.rest_points), -1, 2).transpose(1, 0, 2)
 
 
 def contact_sheet(gif: Path, video: Path, out: Path) -> None:
