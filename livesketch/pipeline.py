@@ -248,12 +248,11 @@ def transfer_motion(
     strokes = driven_strokes(project, motion.id)
     sketch_note = ""
     if sketch_outline is None:
-        # Every point placed by hand: the outline only seeds placements that are not used.
-        by_hand = all((b := project.binding(motion.id, p.id)) is not None and b.user_set
-                      for p in motion.points)
         try:
             sketch_outline = drawing_outline(project, motion.id)
         except OpenDrawingError:
+            # Every point placed by hand: the outline only seeds placements not used.
+            by_hand = all(placed_by_hand(project, motion.id, [p.id for p in motion.points]))
             if not (open_drawing or by_hand):
                 raise
             sketch_outline = ink_hull([s.points for s in strokes])
@@ -279,6 +278,12 @@ def transfer_motion(
                           np.asarray(sketch_outline, dtype=np.float64), mapping, placed,
                           [p.id for p, m in zip(motion.points, moved, strict=True) if m],
                           sketch_note)
+
+
+def placed_by_hand(project: Project, motion_id: int, point_ids: list[int]) -> list[bool]:
+    """For each point, whether the user placed it on the drawing (a ``user_set`` binding)."""
+    return [(b := project.binding(motion_id, pid)) is not None and b.user_set
+            for pid in point_ids]
 
 
 def drawing_outline(project: Project, motion_id: int) -> np.ndarray:
@@ -309,8 +314,8 @@ def motion_targets(project: Project, transfer: MotionTransfer) -> np.ndarray:
     # themselves are the better evidence of how the drawing relates to the video.
     linear = transfer.mapping.similarity.linear
     tracks = motion_tracks(motion)
-    if any((b := project.binding(motion.id, pid)) is not None and b.user_set
-           for pid in transfer.point_ids) and len(transfer.point_ids) >= 3:
+    by_hand = placed_by_hand(project, motion.id, transfer.point_ids)
+    if any(by_hand) and len(by_hand) >= 3:
         ref = tracks[project.reference_frame]
         if np.ptp(ref, axis=0).max() > 0:
             linear = fit_similarity(ref, transfer.sketch_points).linear
@@ -431,8 +436,7 @@ def run_pipeline(
     # the outlines are kept for the transfer. Points all placed by hand need none.
     drawing_outlines = {}
     for motion in project.motions:
-        if not all((b := project.binding(motion.id, p.id)) is not None and b.user_set
-                   for p in motion.points):
+        if not all(placed_by_hand(project, motion.id, [p.id for p in motion.points])):
             drawing_outlines[motion.id] = drawing_outline(project, motion.id)
 
     t0 = time.perf_counter()
