@@ -494,7 +494,6 @@ def animation_from_project(
     project: Project | str | os.PathLike[str],
     progress: Progress = None,
     cancel: Cancel = None,
-    notes: Callable[[str], None] | None = None,
 ) -> AnimationGeometry:
     """The animation of a project (a :class:`Project` or the path of a ``.livesketch``).
 
@@ -502,25 +501,21 @@ def animation_from_project(
     canvas when the drawing moves out of it (core.animation.fit_canvas). A Project passed in is
     updated in place (tracks, automatic bindings).
 
-    Parameters
-    ----------
-    notes : callable(str), optional
-        Receives each of the pipeline's notes (a GrabCut fallback, points moved onto the
-        drawing, folds, an enlarged canvas). By default each is printed to stderr as
-        ``note: ...``: the callers without a window (the headless ``livesketch --example``,
-        ``livesketch export``) have no other place to show them, and stdout stays for the
-        path they print.
+    The pipeline's notes (a GrabCut fallback, points moved onto the drawing, folds, an
+    enlarged canvas) are printed to stderr (:func:`print_notes`): its callers have no
+    window (the headless ``livesketch --example``, ``livesketch export``), and stdout
+    stays for the path they print.
     """
     if not isinstance(project, Project):
         from livesketch.core.project_file import load_project
 
         project = load_project(Path(project))
     result = run_pipeline(project, progress=progress, cancel=cancel)
-    tell = notes if notes is not None else _print_note
-    for note in result.notes:
-        tell(note)
+    print_notes(result.notes)
     return result.geometry
 
 
-def _print_note(note: str) -> None:
-    print(f"note: {note}", file=sys.stderr)
+def print_notes(notes: list[str]) -> None:
+    """Print each of the pipeline's notes to stderr as ``note: ...``."""
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)

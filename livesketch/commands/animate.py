@@ -7,7 +7,6 @@ import contextlib
 import json
 import os
 import signal
-import sys
 import tempfile
 import threading
 from collections.abc import Iterator
@@ -118,7 +117,7 @@ def apply_motion_file(project, motion_path: str) -> None:
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.progress import ProgressBar
     from livesketch.io.writers import write_animation
-    from livesketch.pipeline import run_pipeline
+    from livesketch.pipeline import print_notes, run_pipeline
     from livesketch.project_builder import project_from_files
 
     _check_out(args.out)
@@ -140,8 +139,7 @@ def run(args: argparse.Namespace) -> int:
         return bars.setdefault(name, ProgressBar(name))
 
     result = run_pipeline(project, stage_progress=stage_bar)
-    for note in result.notes:
-        print(f"note: {note}", file=sys.stderr)
+    print_notes(result.notes)
     written = write_outputs(
         lambda path: write_animation(result.geometry, path, options=options_from_args(args),
                                      progress=ProgressBar("writing")),
