@@ -25,10 +25,12 @@ Run the whole pipeline: track the control points of POINTS.json through VIDEO (u
 --motion gives the tracks already), find the moving object's outline on the first frame
 (GrabCut from the points, or --outline), match it to the drawing's outline, place the
 points on the drawing, retarget their motion and deform the drawing on every frame.
-OUT ending in .npz gets the raw geometry; .gif, .svg, .mp4, .json (Lottie) and PNG
-frames go to the export writers. --project also saves the project it built, which the
-app opens (tracks and point placements included). The animation and the project are
-written together or not at all: an error or Ctrl-C leaves both as they were.
+OUT ending in .gif, .svg, .mp4 or .json (Lottie) gets that animation, a folder OUT/ or
+a pattern such as frame_%04d.png gets PNG frames, and .npz the raw geometry. --project
+also saves the project it built, which the app opens (tracks and point placements
+included). The animation and the project are written together: an error or Ctrl-C
+before both are complete leaves both as they were; if one of them then cannot be put
+in place, the error says which one was written.
 
 --outline OUTLINE.json replaces the automatic object outline: {"outline": [[x, y], ...]}
 in video pixels on the first frame (or a bare list of [x, y]).
@@ -204,8 +206,7 @@ def write_outputs(write, out: str, project, project_path: str | None) -> Path:
 def _hidden_beside(dest: Path) -> Iterator[Path]:
     """A hidden temporary name beside ``dest`` with its ending (writers choose the format
     by it); the file is removed on leaving unless it was renamed onto ``dest`` by then."""
-    folder = dest.parent if str(dest.parent) else Path(".")
-    fd, name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=dest.suffix, dir=folder)
+    fd, name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=dest.suffix, dir=dest.parent)
     os.close(fd)
     tmp = Path(name)
     try:
