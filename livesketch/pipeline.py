@@ -255,7 +255,7 @@ def transfer_motion(
             by_hand = all(placed_by_hand(project, motion.id, [p.id for p in motion.points]))
             if not (open_drawing or by_hand):
                 raise
-            sketch_outline = ink_hull([s.points for s in strokes])
+            sketch_outline = ink_hull([s.points for s in strokes], [s.width for s in strokes])
             if not by_hand:
                 sketch_note = (
                     "The drawing has no closed outline, so the points were placed inside "

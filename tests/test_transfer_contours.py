@@ -9,7 +9,7 @@ from conftest import shared_data_or_skip
 
 from livesketch.core.errors import TransferError
 from livesketch.transfer.motion_seeds import motion_masks
-from livesketch.transfer.sketch_contour import bounded_space, sketch_contour
+from livesketch.transfer.sketch_contour import bounded_space, ink_hull, sketch_contour
 from livesketch.transfer.video_contour import (
     drawn_contour,
     polygon_mask,
@@ -171,6 +171,18 @@ def test_every_real_outline_drawing_still_has_an_outline():
         outline = sketch_contour([s.points for s in sk.strokes], [s.width for s in sk.strokes],
                                  (sk.width, sk.height), [s.closed for s in sk.strokes])
         assert len(outline) > 50, f.name
+
+
+def test_ink_hull_is_the_strokes_hull_or_for_a_line_the_inks():
+    tee = [np.array([[0.0, 0.0], [100.0, 0.0]]), np.array([[50.0, 0.0], [50.0, 80.0]])]
+    hull = ink_hull(tee, [4.0, 4.0])
+    assert sorted(map(tuple, hull)) == [(0.0, 0.0), (50.0, 80.0), (100.0, 0.0)]
+    # A straight line's points bound no area; its ink (width 2) does.
+    line = ink_hull([np.array([[0.0, 0.0], [40.0, 0.0], [100.0, 0.0]])], [2.0])
+    assert sorted(map(tuple, line)) == [(-1.0, -1.0), (-1.0, 1.0), (101.0, -1.0),
+                                        (101.0, 1.0)]
+    with pytest.raises(TransferError, match="span no area"):
+        ink_hull([np.array([[0.0, 0.0], [100.0, 0.0]])], [0.0])
 
 
 def test_sketch_without_strokes_is_refused():

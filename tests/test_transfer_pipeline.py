@@ -285,3 +285,19 @@ def test_app_places_a_stick_figure_inside_its_extent_and_says_so(clip):
     assert np.all(mt.sketch_points >= lo - 1e-6) and np.all(mt.sketch_points <= hi + 1e-6)
     assert len(project.bindings) == len(POINTS)
     assert not any(b.user_set for b in project.bindings)
+
+
+def test_app_places_a_straight_line_drawing_on_its_ink(clip):
+    from livesketch.pipeline import transfer_motion
+
+    # One straight stroke: its points' hull has no area, so the app's rough placement
+    # (and the CLI's advice to use it) needs the ink's width to give it one.
+    project = model_project(clip)
+    project.sketch = Sketch(200, 200, [Stroke(0, np.array([[40.0, 100.0], [160.0, 100.0]]),
+                                              width=4.0)])
+    mt = transfer_motion(project, project.motions[0], frame_rgb=disc_frame(0),
+                         open_drawing=True)
+    assert "no closed outline" in mt.sketch_note
+    lo, hi = np.array([38.0, 98.0]), np.array([162.0, 102.0])  # the ink's extent
+    assert np.all(mt.sketch_points >= lo - 1e-6) and np.all(mt.sketch_points <= hi + 1e-6)
+    assert len(project.bindings) == len(POINTS)

@@ -23,23 +23,48 @@ class OpenDrawingError(TransferError):
     """The drawing's strokes enclose no region (a stick figure, a squiggle, a zig-zag)."""
 
 
-def ink_hull(strokes: list[np.ndarray]) -> np.ndarray:
+def ink_hull(
+    strokes: list[np.ndarray], widths: np.ndarray | list[float] | None = None
+) -> np.ndarray:
     """The convex hull of a drawing's stroke points, shape (n, 2).
 
     The outline an open drawing (a stick figure) is given when the user will place
     the points by hand: the automatic placement then only needs a closed shape of the
-    drawing's extent to start from.
+    drawing's extent to start from. The strokes of a straight line have no area between
+    them, so its hull is that of the ink: each point grown by half its stroke's width.
+
+    Parameters
+    ----------
+    strokes : list of ndarray, each shape (n_s, 2)
+        Polylines in sketch coordinates.
+    widths : array_like, shape (S,), optional
+        Line widths in sketch units (default 2).
 
     Raises
     ------
     TransferError
-        When the strokes span no area (fewer than 3 distinct, non-collinear points).
+        When even the ink spans no area (hairline strokes along one line, or one point).
     """
-    pts = np.vstack([np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes])
-    hull = cv2.convexHull(pts.astype(np.float32))[:, 0, :].astype(np.float64)
-    if len(hull) < 3 or abs(cv2.contourArea(hull.astype(np.float32))) <= 1e-9:
+    polylines, widths, _ = _usable_strokes(strokes, widths, None)
+    if not polylines:
+        raise TransferError("the sketch has no strokes to take an outline from")
+    pts = np.vstack(polylines)
+    hull = _hull(pts)
+    if hull is None:
+        half = np.repeat(0.5 * widths, [len(q) for q in polylines])
+        corners = np.array([[-1.0, -1.0], [-1.0, 1.0], [1.0, -1.0], [1.0, 1.0]])
+        hull = _hull((pts[:, None, :] + half[:, None, None] * corners).reshape(-1, 2))
+    if hull is None:
         raise TransferError("the drawing's strokes span no area: nothing to place points on")
     return hull
+
+
+def _hull(pts: np.ndarray) -> np.ndarray | None:
+    """Convex hull (n, 2) of points (m, 2), or None when it has no area."""
+    hull = cv2.convexHull(pts.astype(np.float32))[:, 0, :]
+    if len(hull) < 3 or abs(cv2.contourArea(hull)) <= 1e-9:
+        return None
+    return hull.astype(np.float64)
 
 
 def sketch_contour(
