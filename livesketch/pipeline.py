@@ -206,9 +206,9 @@ def transfer_motion(
         An outline of the drawing the user drew, used instead of the traced one.
     open_drawing : bool
         When the drawing encloses no region (a stick figure), place the points inside
-        its convex hull (``MotionTransfer.sketch_note`` says so) instead of refusing:
-        for the app, where the user then drags them where they belong. A drawing whose
-        points are all placed by the user never needs an outline.
+        its convex hull (:func:`ink_hull`; ``MotionTransfer.sketch_note`` says so) instead
+        of refusing: for the app, where the user then drags them where they belong. A
+        drawing whose points are all placed by the user never needs an outline.
 
     Returns
     -------
