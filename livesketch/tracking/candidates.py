@@ -15,6 +15,8 @@ keyframes" plus "the positions a local tracker predicts"):
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 
@@ -253,6 +255,10 @@ def lk_step(prev: FrameFeatures, nxt: FrameFeatures, points: np.ndarray, window:
     return moved, ok
 
 
+#: Lucas-Kanade's stopping rule: 30 iterations or a step under 0.01 px.
+_LK_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 0.01)
+
+
 def lk_flow(prev_gray: np.ndarray, next_gray: np.ndarray, points: np.ndarray, window: int,
             levels: int, backward: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pyramidal Lucas-Kanade flow of many points and its forward-backward error.
@@ -276,7 +282,7 @@ def lk_flow(prev_gray: np.ndarray, next_gray: np.ndarray, points: np.ndarray, wi
     if len(points) == 0:
         return np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool)
     pts = np.ascontiguousarray(points, dtype=np.float32).reshape(-1, 1, 2)
-    crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 0.01)
+    crit = _LK_CRITERIA
     moved, status, _ = cv2.calcOpticalFlowPyrLK(
         prev_gray, next_gray, pts, None, winSize=(window, window), maxLevel=levels,
         criteria=crit)
@@ -313,20 +319,46 @@ def lk_step_local(prev: FrameFeatures, nxt: FrameFeatures, point: np.ndarray, wi
     y0 = int(max(0, point[1] - reach))
     x1 = int(min(width, point[0] + reach + 1))
     y1 = int(min(height, point[1] + reach + 1))
-    crop_prev = _Crop(prev.gray[y0:y1, x0:x1])
-    crop_next = _Crop(nxt.gray[y0:y1, x0:x1])
-    moved, ok = lk_step(crop_prev, crop_next, (np.asarray(point) - [x0, y0])[None], window,
-                        levels, fb_threshold)
+    mx, my, fb, ok = lk_flow_one(prev.gray[y0:y1, x0:x1], nxt.gray[y0:y1, x0:x1],
+                                 float(point[0]) - x0, float(point[1]) - y0, window, levels,
+                                 backward=fb_threshold is not None)
+    if fb_threshold is not None:
+        ok = ok and fb <= fb_threshold
     # A step leaving the crop counts as failed: no trustworthy step moves that far.
-    return moved[0] + [x0, y0], bool(ok[0])
+    return np.array([mx + x0, my + y0]), ok
 
 
-class _Crop:
-    """The two attributes :func:`lk_step` reads, for a crop of a frame."""
+def lk_flow_one(prev_gray: np.ndarray, next_gray: np.ndarray, x: float, y: float,
+                window: int, levels: int,
+                backward: bool = True) -> tuple[float, float, float, bool]:
+    """:func:`lk_flow` of one point ``(x, y)``: ``(moved_x, moved_y, fb, ok)``, the same
+    figures.
 
-    def __init__(self, gray: np.ndarray) -> None:
-        self.gray = np.ascontiguousarray(gray)
-        self.shape = self.gray.shape
+    The chains re-run after an edit and the flow tests of a moved track are hundreds of
+    one-point calls on crops; ``lk_flow``'s array bookkeeping around the two OpenCV calls
+    cost about 45 us of each one's 160-330 us. The crops may be views of a frame (OpenCV
+    reads them by their row stride).
+    """
+    pts = np.array([[[x, y]]], dtype=np.float32)
+    win = (window, window)
+    moved, status, _ = cv2.calcOpticalFlowPyrLK(prev_gray, next_gray, pts, None,
+                                                winSize=win, maxLevel=levels,
+                                                criteria=_LK_CRITERIA)
+    ok = int(status[0, 0]) == 1
+    fb = 0.0
+    if backward:
+        back, status_b, _ = cv2.calcOpticalFlowPyrLK(next_gray, prev_gray, moved, None,
+                                                     winSize=win, maxLevel=levels,
+                                                     criteria=_LK_CRITERIA)
+        # float32 as lk_flow's norm of the float32 difference.
+        dx, dy = back[0, 0] - pts[0, 0]
+        fb = float(np.sqrt(dx * dx + dy * dy))
+        ok = ok and int(status_b[0, 0]) == 1
+    mx, my = float(moved[0, 0, 0]), float(moved[0, 0, 1])
+    height, width = next_gray.shape
+    ok = (ok and math.isfinite(mx) and math.isfinite(my) and math.isfinite(fb)
+          and 0 <= mx <= width - 1 and 0 <= my <= height - 1)
+    return mx, my, fb, bool(ok)
 
 
 def dedupe(positions: np.ndarray, scores: np.ndarray, limit: int,

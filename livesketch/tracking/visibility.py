@@ -76,7 +76,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from livesketch.tracking.candidates import lk_flow
+from livesketch.tracking.candidates import lk_flow, lk_flow_one
 
 #: Below this many steps on one frame pair, Lucas-Kanade runs on crops around each point
 #: (building pyramids of two whole frames costs more than a few crops).
@@ -121,10 +121,9 @@ def flow_steps(prev_gray: np.ndarray, next_gray: np.ndarray, starts: np.ndarray,
         x0, y0 = int(max(0, x - reach)), int(max(0, y - reach))
         x1 = int(min(width, x + reach + 1))
         y1 = int(min(height, y + reach + 1))
-        m, f, k = lk_flow(np.ascontiguousarray(prev_gray[y0:y1, x0:x1]),
-                          np.ascontiguousarray(next_gray[y0:y1, x0:x1]),
-                          np.array([[x - x0, y - y0]]), window, levels)
-        moved[n], fb[n], ok[n] = m[0] + [x0, y0], f[0], k[0]
+        mx, my, fb[n], ok[n] = lk_flow_one(prev_gray[y0:y1, x0:x1], next_gray[y0:y1, x0:x1],
+                                           x - x0, y - y0, window, levels)
+        moved[n] = mx + x0, my + y0
     return moved, fb, ok
 
 
@@ -280,9 +279,21 @@ def neighbour_check(index: int, positions: np.ndarray, visible: np.ndarray, radi
         own = positions[index, t1] - positions[index, t0]
         # Neighbours drift apart as the object deforms, more the longer the gap.
         allowed = radius * np.sqrt(abs(t1 - t0)) if grow else radius
-        return bool(np.linalg.norm(own - np.median(moved, axis=0)) <= allowed)
+        return bool(np.linalg.norm(own - _column_median(moved)) <= allowed)
 
     return check
+
+
+def _column_median(values: np.ndarray) -> np.ndarray:
+    """``np.median(values, axis=0)`` of a few rows, (N, 2) -> (2,), N >= 1: the same
+    figures (the middle value, or half the sum of the two middle ones) without
+    ``np.median``'s generic machinery, which cost more than the rest of a neighbour test
+    (about 300 tests per re-solve after an edit)."""
+    if not np.isfinite(values).all():
+        return np.median(values, axis=0)  # NaN propagates as np.median has it
+    ordered = np.sort(values, axis=0)
+    n = len(ordered)
+    return 0.5 * (ordered[(n - 1) // 2] + ordered[n // 2])
 
 
 def verified_visibility(visible: np.ndarray, appearance: np.ndarray, desc: np.ndarray,
