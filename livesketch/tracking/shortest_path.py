@@ -83,19 +83,25 @@ def _forward_tables(pos, desc, weight, keyframes, lambda_d, lambda_u, lambda_o, 
     cost[:, 0] = cost_start[:, 0]
     desc_sq = np.sum(desc.astype(np.float64) ** 2, axis=-1)  # (B, T, K)
     bidx = np.arange(n_batch)[:, None]
+    pos_x = np.ascontiguousarray(pos[..., 0])  # (B, T, K)
+    pos_y = np.ascontiguousarray(pos[..., 1])
     for t in range(1, n_frames):
         lo = max(0, t - m)
         span = t - np.arange(lo, t)  # (S,)
         # Predecessor frames before the last keyframe are unreachable (a keyframe between).
         reach = np.arange(lo, t)[None, :] >= last_kf_before[:, t, None]  # (B, S)
-        prev_pos = pos[:, lo:t]  # (B, S, K, 2)
-        diff = prev_pos[:, :, :, None, :] - pos[:, t, None, None, :, :]
-        d = np.sum(diff * diff, axis=-1)  # (B, S, K, K)
+        # x and y apart: the same sums as np.sum(diff * diff, axis=-1) (x^2 + y^2), without
+        # the reduction machinery over a length-2 axis, which took a third of the loop.
+        dx = pos_x[:, lo:t, :, None] - pos_x[:, t, None, None, :]  # (B, S, K, K)
+        dy = pos_y[:, lo:t, :, None] - pos_y[:, t, None, None, :]
+        d = dx * dx + dy * dy
         if reference is not None:
             # Moving with a reference motion is as cheap as standing still.
             shift = reference[:, :, t, None, :] - reference[:, :, lo:t]  # (B, R, S, 2)
-            rel = diff[:, None] + shift[:, :, :, None, None, :]
-            d = np.minimum(d, np.sum(rel * rel, axis=-1).min(axis=1))
+            rx = dx[:, None] + shift[:, :, :, None, None, 0]
+            ry = dy[:, None] + shift[:, :, :, None, None, 1]
+            rel = rx * rx + ry * ry  # (B, R, S, K, K)
+            d = np.minimum(d, rel[:, 0] if rel.shape[1] == 1 else rel.min(axis=1))
         d *= inv_scale2
         dots = np.einsum("bskd,bjd->bskj", desc[:, lo:t], desc[:, t])
         u = np.maximum(desc_sq[:, lo:t, :, None] + desc_sq[:, t, None, None, :] - 2.0 * dots,
