@@ -38,6 +38,7 @@ from livesketch.tracking.ambiguity import (
     joint_selection,
 )
 from livesketch.tracking.blas_threads import single_blas_thread
+from livesketch.tracking.cv_threads import single_cv_thread
 from livesketch.tracking.descriptors import (
     DESCRIPTOR_SIZE,
     descriptors_at,
@@ -85,6 +86,9 @@ class _Chain:
     frames: np.ndarray
     pos: np.ndarray
     desc: np.ndarray
+    # Its steady steps for the common motion, (first frames, steps, positions), computed
+    # once (see TrackerSession._chain_motion): a chain is replaced, never changed.
+    motion: tuple | None = None
 
 
 @dataclass
@@ -293,6 +297,26 @@ class TrackerSession:
         if need_gen:
             self._generate(need_gen, snapshot, check,
                            lambda done: report(float(done), total))
+        # What follows an edit is small OpenCV calls, cheaper on one thread (see
+        # livesketch.tracking.cv_threads); the first pass above keeps OpenCV's threads
+        # for its whole-frame searches.
+        with single_cv_thread():
+            results = self._update_and_solve(wanted, snapshot, versions, check)
+        with self._lock:
+            for pid, res in results.items():
+                pt = self._points.get(pid)
+                if pt is None or pid in self._removed:
+                    continue
+                self._published[pid] = res
+                if pt.version == versions.get(pid):
+                    self._dirty.discard(pid)
+        report(total, total)
+        return results
+
+    def _update_and_solve(self, wanted: set[int], snapshot: dict[int, dict],
+                          versions: dict[int, int], check) -> dict[int, TrackResult]:
+        """Chains to the keyframes, Eq. 1 and the ambiguity selection of the groups of
+        ``wanted``, and the visibility check: the re-solved tracks."""
         for pid in sorted(snapshot):
             self._update_keyframes(pid, snapshot[pid], check)
         self._reference = self._chain_motion(list(snapshot))
@@ -304,15 +328,6 @@ class TrackerSession:
             results.update(self._solve_group(group, snapshot, versions))
         if self.params.verify_visibility and results:
             results = self._verify(results, snapshot, check)
-        with self._lock:
-            for pid, res in results.items():
-                pt = self._points.get(pid)
-                if pt is None or pid in self._removed:
-                    continue
-                self._published[pid] = res
-                if pt.version == versions.get(pid):
-                    self._dirty.discard(pid)
-        report(total, total)
         return results
 
     def _chain_motion(self, pids: list[int]) -> np.ndarray:
@@ -341,20 +356,11 @@ class TrackerSession:
         starts, steps, wheres = [], [], []
         for pid in pids:
             for chain in self._points[pid].chains.values():
-                direction, kf, xy = chain.key[:3]
-                frames = np.concatenate([[kf], chain.frames])
-                pos = np.concatenate([np.asarray(xy, dtype=np.float64)[None], chain.pos])
-                desc = np.concatenate([self._points[pid].kf_desc[kf][None], chain.desc])
-                step = np.diff(pos, axis=0)
-                # A step whose patch changes a lot (the point covered, the flow jumping to
-                # an occluder's edge) says nothing about the object's motion.
-                steady = np.sum((desc[1:] - desc[:-1]) ** 2, axis=1) <= p.steady_update
-                first, where = frames[:-1], pos[:-1]
-                if direction == "b":  # frames descend: the step t+1 -> t, reversed
-                    first, step, where = frames[1:], -step, pos[1:]
-                starts.append(first[steady])
-                steps.append(step[steady])
-                wheres.append(where[steady])
+                if chain.motion is None:
+                    chain.motion = self._steady_steps(chain, self._points[pid].kf_desc)
+                starts.append(chain.motion[0])
+                steps.append(chain.motion[1])
+                wheres.append(chain.motion[2])
         if not starts:
             return ref
         first = np.concatenate(starts)
@@ -380,6 +386,22 @@ class TrackerSession:
         med[~((hi - lo).max(axis=1) >= 0.5 * p.lk_window)] = 0.0
         ref[1:] = np.cumsum(med, axis=0)
         return ref
+
+    def _steady_steps(self, chain: _Chain, kf_desc: dict[int, np.ndarray]) -> tuple:
+        """A chain's steps whose patch stays steady: first frames (S,), steps (S, 2) from
+        frame t to t + 1, positions on frame t (S, 2)."""
+        direction, kf, xy = chain.key[:3]
+        frames = np.concatenate([[kf], chain.frames])
+        pos = np.concatenate([np.asarray(xy, dtype=np.float64)[None], chain.pos])
+        desc = np.concatenate([kf_desc[kf][None], chain.desc])
+        step = np.diff(pos, axis=0)
+        # A step whose patch changes a lot (the point covered, the flow jumping to an
+        # occluder's edge) says nothing about the object's motion.
+        steady = np.sum((desc[1:] - desc[:-1]) ** 2, axis=1) <= self.params.steady_update
+        first, where = frames[:-1], pos[:-1]
+        if direction == "b":  # frames descend: the step t+1 -> t, reversed
+            first, step, where = frames[1:], -step, pos[1:]
+        return first[steady], step[steady], where[steady]
 
     def _groups(self, snapshot: dict[int, dict]) -> list[list[int]]:
         pids = sorted(snapshot)
