@@ -371,9 +371,7 @@ class TrackerSession:
         bounds = np.searchsorted(first, np.arange(n))
         bounds = np.append(bounds, len(first))
         tolerance = p.flow_tolerance * self.motion_scale
-        med = np.zeros((n - 1, 2))
-        for t in np.flatnonzero(bounds[1:n] > bounds[:n - 1]):
-            med[t] = np.median(step[bounds[t]:bounds[t + 1]], axis=0)
+        med = _step_medians(first, step, bounds, n)
         # A common motion is one that two places share: chains within half a Lucas-Kanade
         # window of each other follow one patch (two look-alikes' chains once one has
         # jumped onto the other), which is no more than a chain of its own; and the
@@ -1031,6 +1029,30 @@ class TrackerSession:
         node_w[frames] = squared_distances(desc[frames], q).min(axis=1)
         return path_energy(track.positions, track.visible, desc, node_w,
                            **self._dp_args())
+
+
+def _step_medians(first: np.ndarray, step: np.ndarray, bounds: np.ndarray,
+                  n: int) -> np.ndarray:
+    """Per frame step t -> t + 1, the median over the chain steps starting on frame t,
+    (n - 1, 2), 0 where there are none: ``np.median(step[bounds[t]:bounds[t + 1]],
+    axis=0)`` for every t at once (the middle value or half the sum of the two middle
+    ones, the same figures). ``first`` (S,) is sorted and ``bounds`` (n + 1,) holds where
+    each frame's steps begin in it. A median call per frame took 2-3 ms per re-solve."""
+    med = np.zeros((n - 1, 2))
+    start = bounds[:n - 1]
+    count = bounds[1:n] - start
+    have = count > 0
+    if not np.isfinite(step).all():
+        for t in np.flatnonzero(have):  # NaN propagates as np.median has it
+            med[t] = np.median(step[bounds[t]:bounds[t + 1]], axis=0)
+        return med
+    lo = (start + (count - 1) // 2)[have]
+    hi = (start + count // 2)[have]
+    for c in range(2):
+        # Sorted by frame, then by value: each frame's steps keep their place in order.
+        ordered = step[np.lexsort((step[:, c], first)), c]
+        med[have, c] = 0.5 * (ordered[lo] + ordered[hi])
+    return med
 
 
 def _xy_key(xy) -> tuple:
