@@ -19,10 +19,11 @@ import os
 import threading
 from collections.abc import Iterator
 
-_lock = threading.Lock()
-_depth = 0
-_saved = 1
+from livesketch.tracking.one_thread import OneThread
+
 _functions: tuple | None = None
+_switch: OneThread | None = None
+_switch_lock = threading.Lock()
 _looked = False
 
 
@@ -68,21 +69,14 @@ def _find() -> tuple | None:
 @contextlib.contextmanager
 def single_blas_thread() -> Iterator[None]:
     """Run the body with OpenBLAS on one thread (nesting and threads are counted)."""
-    global _depth, _saved
+    global _switch
     functions = _find()
     if functions is None:
         yield
         return
-    setter, getter = functions
-    with _lock:
-        if _depth == 0:
-            _saved = int(getter())
-            setter(1)
-        _depth += 1
-    try:
+    with _switch_lock:  # one switch, however many threads solve at once
+        if _switch is None:
+            setter, getter = functions
+            _switch = OneThread(getter, setter)
+    with _switch():
         yield
-    finally:
-        with _lock:
-            _depth -= 1
-            if _depth == 0:
-                setter(_saved)

@@ -18,30 +18,10 @@ is: other OpenCV work during the body also runs on one thread.
 
 from __future__ import annotations
 
-import contextlib
-import threading
-from collections.abc import Iterator
-
 import cv2
 
-_lock = threading.Lock()
-_depth = 0
-_saved = 1
+from livesketch.tracking.one_thread import OneThread
 
-
-@contextlib.contextmanager
-def single_cv_thread() -> Iterator[None]:
-    """Run the body with OpenCV on one thread (nesting and threads are counted)."""
-    global _depth, _saved
-    with _lock:
-        if _depth == 0:
-            _saved = int(cv2.getNumThreads())
-            cv2.setNumThreads(1)
-        _depth += 1
-    try:
-        yield
-    finally:
-        with _lock:
-            _depth -= 1
-            if _depth == 0:
-                cv2.setNumThreads(_saved)
+#: ``with single_cv_thread():`` runs the body with OpenCV on one thread (nesting and
+#: threads are counted).
+single_cv_thread = OneThread(cv2.getNumThreads, cv2.setNumThreads)
