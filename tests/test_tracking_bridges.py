@@ -16,6 +16,32 @@ def _gray(frames):
     return [f.mean(axis=2).astype(np.uint8) for f in frames]
 
 
+def _record_checks(monkeypatch, record):
+    """Call ``record(index, positions, visible)`` on every neighbour test of the session."""
+    real_check = session_module.neighbour_check
+
+    def check(index, positions, visible, radius, **kwargs):
+        record(index, positions, visible)
+        return real_check(index, positions, visible, radius, **kwargs)
+
+    monkeypatch.setattr(session_module, "neighbour_check", check)
+
+
+def _jump(monkeypatch, jumps):
+    """Shift each point of ``jumps`` (id -> frames) 6 px right on those frames of the
+    path, before the visibility check sees it (the flow test then fails there)."""
+    real_solve = session_module.TrackerSession._solve_group
+
+    def jumping(self, group, snapshot, versions):
+        out = real_solve(self, group, snapshot, versions)
+        for pid, frames in jumps.items():
+            if pid in out:
+                out[pid].positions[frames] += [6.0, 0.0]
+        return out
+
+    monkeypatch.setattr(session_module.TrackerSession, "_solve_group", jumping)
+
+
 def test_a_skip_in_plain_view_is_crossed_on_the_true_positions():
     frames, shift = translation_clip(n_frames=12, velocity=(1.5, 0.75))
     gray = _gray(frames)
@@ -103,23 +129,9 @@ def test_only_flow_runs_vote_in_the_neighbour_tests(monkeypatch):
     moves with its neighbours). As a voter for point 1, point 0 counts only where its
     run of flow steps from the keyframe verified it."""
     voters = {}
-    real_check = session_module.neighbour_check
-
-    def check(index, positions, visible, radius, **kwargs):
-        voters[index] = visible.copy()
-        return real_check(index, positions, visible, radius, **kwargs)
-
-    monkeypatch.setattr(session_module, "neighbour_check", check)
-    real_solve = session_module.TrackerSession._solve_group
-
-    def jumping(self, group, snapshot, versions):
-        out = real_solve(self, group, snapshot, versions)
-        for pid, frames in ((0, slice(4, 6)), (1, slice(8, 10))):
-            if pid in out:
-                out[pid].positions[frames] += [6.0, 0.0]
-        return out
-
-    monkeypatch.setattr(session_module.TrackerSession, "_solve_group", jumping)
+    _record_checks(monkeypatch, lambda index, positions, visible: voters.__setitem__(
+        index, visible.copy()))
+    _jump(monkeypatch, {0: slice(4, 6), 1: slice(8, 10)})
     frames, _ = translation_clip(n_frames=12, velocity=(1.0, 0.5))
     starts = np.vstack([STARTS, [[70.0, 90.0]]])
     for flow_voters in (True, False):
@@ -144,23 +156,9 @@ def test_a_re_solve_counts_the_other_points_on_their_flow_runs_only(monkeypatch)
     """After an edit of point 2, point 0 (not re-solved, re-acquired after a jump on
     frames 4..5) votes for point 2 only on its flow run, as in the first solve."""
     calls = []
-    real_check = session_module.neighbour_check
-
-    def check(index, positions, visible, radius, **kwargs):
-        calls.append((positions.copy(), visible.copy()))
-        return real_check(index, positions, visible, radius, **kwargs)
-
-    monkeypatch.setattr(session_module, "neighbour_check", check)
-    real_solve = session_module.TrackerSession._solve_group
-
-    def jumping(self, group, snapshot, versions):
-        out = real_solve(self, group, snapshot, versions)
-        for pid, frames in ((0, slice(4, 6)), (2, slice(8, 10))):
-            if pid in out:
-                out[pid].positions[frames] += [6.0, 0.0]
-        return out
-
-    monkeypatch.setattr(session_module.TrackerSession, "_solve_group", jumping)
+    _record_checks(monkeypatch, lambda index, positions, visible: calls.append(
+        (positions.copy(), visible.copy())))
+    _jump(monkeypatch, {0: slice(4, 6), 2: slice(8, 10)})
     frames, shift = translation_clip(n_frames=12, velocity=(1.0, 0.5))
     starts = np.vstack([STARTS, [[70.0, 90.0]]])
     s = TrackerSession(ArrayVideo(frames))
