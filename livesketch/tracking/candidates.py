@@ -282,16 +282,15 @@ def lk_flow(prev_gray: np.ndarray, next_gray: np.ndarray, points: np.ndarray, wi
     if len(points) == 0:
         return np.zeros((0, 2)), np.zeros(0), np.zeros(0, bool)
     pts = np.ascontiguousarray(points, dtype=np.float32).reshape(-1, 1, 2)
-    crit = _LK_CRITERIA
     moved, status, _ = cv2.calcOpticalFlowPyrLK(
         prev_gray, next_gray, pts, None, winSize=(window, window), maxLevel=levels,
-        criteria=crit)
+        criteria=_LK_CRITERIA)
     ok = status.ravel() == 1
     fb = np.zeros(len(pts))
     if backward:
         back, status_b, _ = cv2.calcOpticalFlowPyrLK(
             next_gray, prev_gray, moved, None, winSize=(window, window), maxLevel=levels,
-            criteria=crit)
+            criteria=_LK_CRITERIA)
         fb = np.linalg.norm((back - pts).reshape(-1, 2), axis=1).astype(np.float64)
         ok &= status_b.ravel() == 1
     moved = moved.reshape(-1, 2).astype(np.float64)
@@ -314,18 +313,30 @@ def lk_step_local(prev: FrameFeatures, nxt: FrameFeatures, point: np.ndarray, wi
 
     Returns ``moved`` (2,) and ``ok``.
     """
-    height, width = nxt.shape
-    x0 = int(max(0, point[0] - reach))
-    y0 = int(max(0, point[1] - reach))
-    x1 = int(min(width, point[0] + reach + 1))
-    y1 = int(min(height, point[1] + reach + 1))
-    mx, my, fb, ok = lk_flow_one(prev.gray[y0:y1, x0:x1], nxt.gray[y0:y1, x0:x1],
-                                 float(point[0]) - x0, float(point[1]) - y0, window, levels,
-                                 backward=fb_threshold is not None)
+    mx, my, fb, ok = lk_flow_crop(prev.gray, nxt.gray, float(point[0]), float(point[1]),
+                                  reach, window, levels, backward=fb_threshold is not None)
     if fb_threshold is not None:
         ok = ok and fb <= fb_threshold
-    # A step leaving the crop counts as failed: no trustworthy step moves that far.
-    return np.array([mx + x0, my + y0]), ok
+    return np.array([mx, my]), ok
+
+
+def lk_flow_crop(prev_gray: np.ndarray, next_gray: np.ndarray, x: float, y: float,
+                 reach: int, window: int, levels: int,
+                 backward: bool = True) -> tuple[float, float, float, bool]:
+    """:func:`lk_flow_one` of ``(x, y)`` on crops of the frames, up to ``reach`` px on
+    each side of the point: ``(moved_x, moved_y, fb, ok)`` in frame coordinates.
+
+    A step leaving the crop counts as failed (``ok`` False): no trustworthy step moves
+    that far.
+    """
+    height, width = next_gray.shape
+    x0 = int(max(0, x - reach))
+    y0 = int(max(0, y - reach))
+    x1 = int(min(width, x + reach + 1))
+    y1 = int(min(height, y + reach + 1))
+    mx, my, fb, ok = lk_flow_one(prev_gray[y0:y1, x0:x1], next_gray[y0:y1, x0:x1],
+                                 x - x0, y - y0, window, levels, backward=backward)
+    return mx + x0, my + y0, fb, ok
 
 
 def lk_flow_one(prev_gray: np.ndarray, next_gray: np.ndarray, x: float, y: float,

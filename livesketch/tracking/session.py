@@ -803,7 +803,6 @@ class TrackerSession:
         by frame and done in one pass over the frames, for all points at once.
         """
         p = self.params
-        key = _xy_key
         if p.bridge_skips:
             results = self._bridge(results, check)
         need_desc: dict[int, list] = {}
@@ -812,7 +811,7 @@ class TrackerSession:
         for pid, res in results.items():
             pt = self._points[pid]
             vis = res.visible
-            keys = [key(xy) for xy in res.positions]
+            keys = [_xy_key(xy) for xy in res.positions]
             desc_keys = [(t, keys[t]) for t in np.flatnonzero(vis)]
             both = np.flatnonzero(vis[1:] & vis[:-1]) + 1
             step_keys = [(t, keys[t - 1], keys[t]) for t in both]
@@ -902,14 +901,12 @@ class TrackerSession:
         order = list(results) + list(rest)
         positions = np.stack([results[q].positions if q in results else rest[q].positions
                               for q in order])
-        visible = np.stack([first[q] if q in results else self._voter_frames(q, rest[q])
+        # The neighbours as verified without the tests; the points not re-solved by their
+        # voter frames there, and as published for the fill.
+        checked = np.stack([first[q] if q in results else self._voter_frames(q, rest[q])
                             for q in order])
+        visible = np.stack([first[q] if q in results else rest[q].visible for q in order])
         radius = (p.coherence_radius or 1.0) * self.motion_scale
-        checked = visible.copy()  # the neighbours as verified without the tests
-        # The points not re-solved count as published for the fill (their voter frames
-        # stand for them in the neighbour tests only).
-        for row, q in enumerate(order[len(results):], start=len(results)):
-            visible[row] = rest[q].visible
         if asked:
             for row, pid in enumerate(results):
                 if pid in asked:
@@ -933,9 +930,7 @@ class TrackerSession:
         of its first verification pass (see ``_verify``), or its published visible frames
         where it has none (visibility checked with other switches)."""
         frames = self._points[pid].voter_frames
-        if frames is None or len(frames) != self.n_frames:
-            return published.visible
-        return frames
+        return published.visible if frames is None else frames
 
     def _bridge(self, results: dict[int, TrackResult], check) -> dict[int, TrackResult]:
         """The tracks with the skip edges that the flow crosses made visible, on the

@@ -76,7 +76,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from livesketch.tracking.candidates import lk_flow, lk_flow_one
+from livesketch.tracking.candidates import lk_flow, lk_flow_crop
 
 #: Below this many steps on one frame pair, Lucas-Kanade runs on crops around each point
 #: (building pyramids of two whole frames costs more than a few crops).
@@ -115,15 +115,10 @@ def flow_steps(prev_gray: np.ndarray, next_gray: np.ndarray, starts: np.ndarray,
     moved = np.zeros_like(starts)
     fb = np.zeros(len(starts))
     ok = np.zeros(len(starts), bool)
-    height, width = next_gray.shape
     for n, (x, y) in enumerate(starts):
         reach = CROP_MARGIN + int(np.ceil(np.linalg.norm(ends[n] - starts[n])))
-        x0, y0 = int(max(0, x - reach)), int(max(0, y - reach))
-        x1 = int(min(width, x + reach + 1))
-        y1 = int(min(height, y + reach + 1))
-        mx, my, fb[n], ok[n] = lk_flow_one(prev_gray[y0:y1, x0:x1], next_gray[y0:y1, x0:x1],
-                                           x - x0, y - y0, window, levels)
-        moved[n] = mx + x0, my + y0
+        moved[n, 0], moved[n, 1], fb[n], ok[n] = lk_flow_crop(prev_gray, next_gray, float(x),
+                                                              float(y), reach, window, levels)
     return moved, fb, ok
 
 
@@ -210,7 +205,7 @@ def bridge_skips(gray: Callable[[int], np.ndarray], spans: list[tuple[int, int, 
                                    levels=levels)
         ok &= fb <= tolerance
         for j, n in enumerate(active):
-            a, b, _, xb = spans[n]
+            b, xb = spans[n][1], spans[n][3]
             if not ok[j] or (t == b and np.linalg.norm(moved[j] - xb) > tolerance):
                 alive[n] = False
                 continue
