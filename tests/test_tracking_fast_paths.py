@@ -20,11 +20,16 @@ def _gray_pair():
 
 def test_one_point_flow_equals_lk_flow_on_views_and_copies():
     prev, nxt, points = _gray_pair()
+    # Views whose rows are wider than the frame (row stride 112, not 96) read as the
+    # contiguous frames do.
+    wide_prev, wide_next = np.zeros((2, 80, 112), np.uint8)
+    wide_prev[:, :96], wide_next[:, :96] = prev, nxt
+    view_prev, view_next = wide_prev[:, :96], wide_next[:, :96]
+    assert not view_prev.flags.c_contiguous
     for x, y in [*points, (0.0, 0.0), (95.0, 79.0)]:
         for backward in (True, False):
             moved, fb, ok = lk_flow(prev, nxt, np.array([[x, y]]), 9, 2, backward=backward)
-            # A view of the frame (row stride) reads as the contiguous frame does.
-            view = lk_flow_one(prev[:, :], nxt[:, :], float(x), float(y), 9, 2,
+            view = lk_flow_one(view_prev, view_next, float(x), float(y), 9, 2,
                                backward=backward)
             assert view == (moved[0, 0], moved[0, 1], fb[0], bool(ok[0]))
     crop = (slice(10, 70), slice(20, 90))
@@ -79,9 +84,13 @@ def test_forward_tables_match_the_sum_over_xy():
 
 def test_single_cv_thread_sets_and_restores():
     before = cv2.getNumThreads()
-    with cv_threads.single_cv_thread():
-        assert cv2.getNumThreads() == 1
+    cv2.setNumThreads(3)  # not 1, so the restore is seen
+    try:
         with cv_threads.single_cv_thread():
             assert cv2.getNumThreads() == 1
-        assert cv2.getNumThreads() == 1  # the outer context still holds it
-    assert cv2.getNumThreads() == before
+            with cv_threads.single_cv_thread():
+                assert cv2.getNumThreads() == 1
+            assert cv2.getNumThreads() == 1  # the outer context still holds it
+        assert cv2.getNumThreads() == 3
+    finally:
+        cv2.setNumThreads(before)
