@@ -9,11 +9,15 @@ def test_single_blas_thread_sets_and_restores():
     functions = blas_threads._find()
     if functions is None:
         pytest.skip("numpy is not linked to an OpenBLAS this helper can reach")
-    _, getter = functions
+    setter, getter = functions
     before = getter()
-    with blas_threads.single_blas_thread():
-        assert getter() == 1
+    setter(3)  # not 1, so the restore is seen
+    try:
         with blas_threads.single_blas_thread():
             assert getter() == 1
-        assert getter() == 1  # the outer context still holds it
-    assert getter() == before
+            with blas_threads.single_blas_thread():
+                assert getter() == 1
+            assert getter() == 1  # the outer context still holds it
+        assert getter() == 3
+    finally:
+        setter(before)
