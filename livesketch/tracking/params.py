@@ -93,8 +93,8 @@ class TrackerParams:
         has no "not found": a point lost for longer than a skip is given a position on
         every frame, usually a steady background texture; with this on, such frames are
         reported occluded. DAVIS, 20 points on each of five clips: visible positions
-        inside the object mask 0.814 -> 0.997, at the price of fewer positions shown
-        (0.762 -> 0.540 of all; goat 0.754; see ``bridge_skips`` and ``flow_voters``).
+        inside the object mask 0.813 -> 0.997, at the price of fewer positions shown
+        (0.763 -> 0.538 of all; goat 0.754; see ``bridge_skips`` and ``flow_voters``).
         With a fixed 2 px flow tolerance, no re-lock and an empty neighbour vote taken
         as agreement: 0.966, 0.522, goat 0.644.
     flow_tolerance : float
@@ -143,7 +143,7 @@ class TrackerParams:
         Eq. 1 skips m frames whenever their appearance deviations cost more than a
         skip, which on a deforming object is often (DAVIS goat: 0.170 of the positions
         skipped, 0.063 with this). DAVIS five clips, with ``flow_voters``: positions
-        reported visible 0.515 -> 0.540 (goat 0.675 -> 0.754), visible inside the mask
+        reported visible 0.514 -> 0.538 (goat 0.675 -> 0.754), visible inside the mask
         0.997 both; synthetic delta_avg and occlusion accuracy unchanged (0.912, 0.970).
     fill_hidden : bool
         Positions of the frames not verified follow the verified motion of the point's
