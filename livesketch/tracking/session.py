@@ -89,6 +89,10 @@ class _Chain:
     # Its steady steps for the common motion, (first frames, steps, positions), computed
     # once (see TrackerSession._chain_motion): a chain is replaced, never changed.
     motion: tuple | None = None
+    # The longer chain this one was cut from when a keyframe came in its way: when that
+    # keyframe goes again, the chain grows back from it instead of being run again
+    # (a run on crops differs from the first pass's on whole frames by a few 0.01 px).
+    longer: _Chain | None = None
 
 
 @dataclass
@@ -99,6 +103,12 @@ class _Point:
     kf_desc: dict[int, np.ndarray] = field(default_factory=dict)
     kf_xy: dict[int, tuple] = field(default_factory=dict)
     searched: set = field(default_factory=set)  # (frame, xy) templates already searched
+    # (frame, xy) of a keyframe added after the candidates were generated -> (stamp, lo,
+    # hi, app_pos[lo:hi], app_desc[lo:hi]) as they were before its search merged new
+    # candidates in; ``refreshes`` counts the searches. Removing (or moving) the newest
+    # searched keyframe puts its rows back, so undoing an edit gives the track before it.
+    before_refresh: dict = field(default_factory=dict)
+    refreshes: int = 0
     app_pos: np.ndarray | None = None  # (T, Ka, 2), NaN where empty
     app_desc: np.ndarray | None = None  # (T, Ka, D)
     chains: dict[tuple, _Chain] = field(default_factory=dict)
@@ -449,17 +459,39 @@ class TrackerSession:
         q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
         lo, hi = max(0, frame - p.refresh_window), min(self.n_frames, frame + p.refresh_window + 1)
         todo = [t for t in range(lo, hi) if t not in keyframes]
-        for frames in self._frame_batches(todo):
-            batch = []  # (t, proposals, features)
-            for t in frames:
-                check()
-                feat = self.cache.get(t)
-                # Look around where the track is now (the edit moves it near there).
-                center = pt.best.positions[t] if pt.best is not None else None
-                found = cand.propose(feat, tmpl, max(2, n_app // 2), center,
-                                     p.refresh_radius if center is not None else None)
-                batch.append((t, found, feat))
-            self._merge_refined(pt, batch, q, n_app)
+        saved = (pt.refreshes, lo, hi, pt.app_pos[lo:hi].copy(), pt.app_desc[lo:hi].copy())
+        try:
+            for frames in self._frame_batches(todo):
+                batch = []  # (t, proposals, features)
+                for t in frames:
+                    check()
+                    feat = self.cache.get(t)
+                    # Look around where the track is now (the edit moves it near there).
+                    center = pt.best.positions[t] if pt.best is not None else None
+                    found = cand.propose(feat, tmpl, max(2, n_app // 2), center,
+                                         p.refresh_radius if center is not None else None)
+                    batch.append((t, found, feat))
+                self._merge_refined(pt, batch, q, n_app)
+        except BaseException:
+            # Cancelled or failed part-way: no half-merged rows are left behind.
+            pt.app_pos[lo:hi], pt.app_desc[lo:hi] = saved[3], saved[4]
+            raise
+        pt.before_refresh[(frame, keyframes[frame])] = saved
+        pt.refreshes += 1
+
+    @staticmethod
+    def _undo_refreshes(pt: _Point, keyframes: dict[int, tuple]) -> None:
+        """Put back the candidate rows of searched keyframes that are gone (removed, or
+        moved elsewhere on their frame), newest first, as long as each is the newest
+        search; an older one's rows were merged into since, so it only stops being
+        remembered (and the point keeps its candidates, as before the undo existed)."""
+        gone = [key for key in pt.before_refresh if keyframes.get(key[0]) != key[1]]
+        for key in sorted(gone, key=lambda k: pt.before_refresh[k][0], reverse=True):
+            stamp, lo, hi, app_pos, app_desc = pt.before_refresh.pop(key)
+            pt.searched.discard(key)
+            if stamp == pt.refreshes - 1:
+                pt.app_pos[lo:hi], pt.app_desc[lo:hi] = app_pos, app_desc
+                pt.refreshes -= 1
 
     def _frame_batches(self, frames: list[int]) -> list[list[int]]:
         """``frames`` in consecutive runs whose blurred frames take at most
@@ -626,6 +658,7 @@ class TrackerSession:
                 del pt.kf_desc[f]
                 pt.kf_xy.pop(f, None)
         if pt.app_pos is not None:
+            self._undo_refreshes(pt, keyframes)
             for f in changed:
                 if (f, keyframes[f]) not in pt.searched:
                     self._refresh_appearance(pid, f, keyframes, check)
@@ -642,11 +675,13 @@ class TrackerSession:
                 wanted[("b", f, xy)] = prv + 1
         new_chains = {}
         for key, chain in pt.chains.items():
-            base, old_end = key[:3], key[3]
+            base = key[:3]
             if base not in wanted:
                 continue
             end = wanted[base]
             forward = base[0] == "f"
+            chain = chain.longer or chain  # the longest run from this keyframe
+            old_end = chain.key[3]
             last = int(chain.frames[-1])
             stopped_early = last < old_end if forward else last > old_end
             if (end <= old_end) if forward else (end >= old_end):
@@ -655,9 +690,12 @@ class TrackerSession:
                 sel = np.ones(len(chain.frames), bool)  # the flow failed: more will not help
             else:
                 continue
-            if sel.any():
+            if sel.all() and end == old_end:
+                new_chains[chain.key] = chain
+            elif sel.any():
                 new_chains[(*base, end)] = _Chain((*base, end), chain.frames[sel],
-                                                  chain.pos[sel], chain.desc[sel])
+                                                  chain.pos[sel], chain.desc[sel],
+                                                  longer=chain)
         have = {key[:3] for key in new_chains}
         pt.dead_chains &= set(wanted)
         for base, end in wanted.items():
