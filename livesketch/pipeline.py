@@ -433,11 +433,15 @@ def run_pipeline(
         return report
 
     # A drawing that cannot take the points is refused before the long tracking stage;
-    # the outlines are kept for the transfer. Points all placed by hand need none.
+    # the outlines are kept for the transfer (traced once). An open drawing whose points
+    # are all placed by hand needs none: the transfer gives it its hull.
     drawing_outlines = {}
     for motion in project.motions:
-        if not all(placed_by_hand(project, motion.id, [p.id for p in motion.points])):
+        try:
             drawing_outlines[motion.id] = drawing_outline(project, motion.id)
+        except OpenDrawingError:
+            if not all(placed_by_hand(project, motion.id, [p.id for p in motion.points])):
+                raise
 
     t0 = time.perf_counter()
     n = len(project.motions)
@@ -463,8 +467,11 @@ def run_pipeline(
                 f"motion {motion.id}: control point(s) {labels} landed off the drawing and "
                 "were moved onto its nearest part; check them"
             )
-        # With every point placed by hand (no outline needed) the match is not used.
-        if motion.id in drawing_outlines and mt.mapping.correspondence.agreement < 0.5:
+        # With every point placed by hand and their own similarity (3 or more points,
+        # motion_targets) the outline match is not used: nothing to warn about.
+        by_hand = placed_by_hand(project, motion.id, mt.point_ids)
+        match_unused = all(by_hand) and len(by_hand) >= 3
+        if not match_unused and mt.mapping.correspondence.agreement < 0.5:
             result_notes.append(
                 f"motion {motion.id}: the video object's outline and the drawing's outline "
                 f"differ a lot (only {100 * mt.mapping.correspondence.agreement:.0f}% of the "
