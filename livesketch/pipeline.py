@@ -107,8 +107,15 @@ def needs_tracking(motion: Motion) -> list[int]:
             if p.track is None or (n and len(p.track.positions) != n)]
 
 
-def track_motion(motion: Motion, progress: Progress = None, cancel: Cancel = None) -> None:
+def track_motion(motion: Motion, progress: Progress = None,
+                 cancel: Cancel = None) -> str | None:
     """Track the motion's untracked points through its video; tracks go into the model.
+
+    Returns
+    -------
+    note : str or None
+        A warning naming the tracked points clicked on smooth patches of the video
+        (:mod:`livesketch.tracking.trackability`), where their tracks are likely to drift.
 
     Raises
     ------
@@ -117,12 +124,14 @@ def track_motion(motion: Motion, progress: Progress = None, cancel: Cancel = Non
     """
     from livesketch.io.video import open_video
     from livesketch.tracking import TrackerSession
+    from livesketch.tracking.frame_cache import to_gray
+    from livesketch.tracking.trackability import smooth_hint, smooth_keyframes
 
     todo = needs_tracking(motion)
     if not todo:
         if progress is not None:
             progress(1.0, 1.0)
-        return
+        return None
     with open_video(motion.video.path) as video:
         session = TrackerSession(video)
         for p in motion.points:
@@ -134,10 +143,18 @@ def track_motion(motion: Motion, progress: Progress = None, cancel: Cancel = Non
                               name=p.name)
         session.solve(todo, progress=progress, cancel=cancel)
         tracks = session.tracks()
+        smooth = smooth_keyframes(lambda k: to_gray(video.frame(k)),
+                                  {pid: session.keyframes(pid) for pid in todo},
+                                  session.params.lk_window)
     for p in motion.points:
         if p.id in todo:
             r = tracks[p.id]
             p.track = Track(r.positions, r.visible, float(r.cost))
+    if not smooth:
+        return None
+    labels = [motion.point(pid).label for pid in smooth]
+    hint = smooth_hint(labels)
+    return f"motion {motion.id}: control {hint[0].lower()}{hint[1:].rstrip('.')}"
 
 
 def motion_tracks(motion: Motion) -> np.ndarray:
@@ -446,7 +463,9 @@ def run_pipeline(
     t0 = time.perf_counter()
     n = len(project.motions)
     for k, motion in enumerate(project.motions):
-        track_motion(motion, progress=stage("tracking", k, n), cancel=cancel)
+        smooth = track_motion(motion, progress=stage("tracking", k, n), cancel=cancel)
+        if smooth:
+            result_notes.append(smooth)
     seconds["tracking"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()

@@ -52,8 +52,11 @@ def run(args: argparse.Namespace) -> int:
     from livesketch.io.motion_file import MotionFile, MotionTrack, write_motion
     from livesketch.io.points_file import check_fits_video, read_points
     from livesketch.io.video import open_video
+    from livesketch.pipeline import print_notes
+    from livesketch.tracking.frame_cache import to_gray
     from livesketch.tracking.params import TrackerParams
     from livesketch.tracking.session import TrackerSession
+    from livesketch.tracking.trackability import smooth_hint, smooth_keyframes
 
     try:
         params = TrackerParams(max_candidates=args.max_candidates, skip=args.skip,
@@ -71,10 +74,17 @@ def run(args: argparse.Namespace) -> int:
         for spec in points:
             session.add_point(spec.id, spec.keyframes, spec.name)
         results = session.solve(progress=ProgressBar("tracking"))
+        smooth = smooth_keyframes(lambda k: to_gray(video.frame(k)),
+                                  {spec.id: spec.keyframes for spec in points},
+                                  params.lk_window)
         tracks = [MotionTrack(spec.id, results[spec.id].positions, results[spec.id].visible,
                               results[spec.id].cost, spec.keyframes, spec.name)
                   for spec in points]
         info = {"path": str(args.video), "fps": video.fps, "width": video.width,
                 "height": video.height, "frames": len(video)}
     write_motion(out, MotionFile(video=info, points=tracks))
+    if smooth:
+        # Points named by their ids in POINTS.json, as the user wrote them.
+        hint = smooth_hint([f"id {pid}" for pid in smooth]).rstrip(".")
+        print_notes([f"{args.points}: {hint}"])
     return 0

@@ -8,6 +8,7 @@ come back (only when the point's keyframes still match the ones tracked).
 
 from __future__ import annotations
 
+import numpy as np
 from PySide6.QtCore import QObject, QPointF, Signal
 from PySide6.QtWidgets import QMenu
 
@@ -20,7 +21,11 @@ from livesketch.core.commands import (
     SetKeyframe,
     SetTrack,
 )
+from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Motion
+from livesketch.tracking.frame_cache import to_gray
+from livesketch.tracking.params import TrackerParams
+from livesketch.tracking.trackability import smooth_hint, smooth_points
 from livesketch.ui.tracking_jobs import Keyframes
 from livesketch.ui.tracking_runner import PREVIEW, RESOLVE, TRACK, TrackingRunner
 
@@ -88,8 +93,22 @@ class PointWorkflow(QObject):
         command = AddPoint(frame, x, y, motion_id=motion.id)
         if self.push(command):
             self.pane.select(command.point_id)
-            self.window.status(f"Added point {command.point_id + 1} on frame {frame + 1}. "
-                               "Add more, then Track.")
+            label = motion.point(command.point_id).label
+            hint = self._smooth_hint(label, frame, x, y)
+            self.window.status(f"Added point {label} on frame {frame + 1}. "
+                               + (hint or "Add more, then Track."), 12000 if hint else 8000)
+
+    def _smooth_hint(self, label: str, frame: int, x: float, y: float) -> str:
+        """The warning for a click on a smooth patch of the frame ("" elsewhere)."""
+        video = self.pane.video
+        if video is None:
+            return ""
+        try:
+            gray = to_gray(video.frame(frame))
+        except LiveSketchError:
+            return ""  # the pane says the frame cannot be read
+        smooth = smooth_points(gray, np.array([[x, y]]), TrackerParams().lk_window)
+        return smooth_hint([label]) if smooth[0] else ""
 
     def move_point(self, point_id: int, frame: int, x: float, y: float) -> None:
         motion = self.motion()
