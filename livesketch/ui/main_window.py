@@ -315,7 +315,7 @@ class MainWindow(WindowActions, QMainWindow):
     def _tracking_finished(self, message: str) -> None:
         self.progress.hide()
         self.cancel_button.hide()
-        self.status(message)
+        self.status(message, 15000)  # it may name frames to correct: time to read it
         self._update_actions()
 
     def open_export_dialog(self):

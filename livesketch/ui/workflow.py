@@ -23,9 +23,11 @@ from livesketch.core.commands import (
 )
 from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Motion
+from livesketch.pipeline import motion_tracks, needs_tracking
 from livesketch.tracking.frame_cache import to_gray
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
+from livesketch.transfer.folds import fold_report
 from livesketch.ui.tracking_jobs import Keyframes
 from livesketch.ui.tracking_runner import PREVIEW, RESOLVE, TRACK, TrackingRunner
 
@@ -97,6 +99,23 @@ class PointWorkflow(QObject):
             hint = self._smooth_hint(label, frame, x, y)
             self.window.status(f"Added point {label} on frame {frame + 1}. "
                                + (hint or "Add more, then Track."), 12000 if hint else 8000)
+
+    def _crossing_note(self) -> str:
+        """Where the tracks cross over each other ("" when they do not, or when a point is
+        untracked): the frames where the drawing would fold, so the user knows where to
+        drag a point back (paper: correcting the tracks is the user's part)."""
+        motion = self.motion()
+        if motion is None or len(motion.points) < 3 or needs_tracking(motion):
+            return ""
+        report = fold_report(motion_tracks(motion),
+                             ref_frame=self.document.project.reference_frame)
+        if report.n_folded == 0:
+            return ""
+        labels = ", ".join(motion.points[i].label for i in report.points_involved())
+        first = int(np.argmax(report.folded)) + 1
+        return (f"Points {labels} cross over each other on {report.n_folded} of "
+                f"{len(report.folded)} frames, from frame {first}: the drawing would fold "
+                "there. Go to that frame and drag the points back where they drifted.")
 
     def _smooth_hint(self, label: str, frame: int, x: float, y: float) -> str:
         """The warning for a click on a smooth patch of the frame ("" elsewhere)."""
@@ -274,7 +293,8 @@ class PointWorkflow(QObject):
                 text = self.track_text if status == "done" else f"{self.track_text} ({n} done)"
                 self.window.undo.push_applied(applied, text)
             if status == "done":
-                note = "Tracking finished. Scrub the timeline; drag a point that drifts."
+                note = "Tracking finished. " + (
+                    self._crossing_note() or "Scrub the timeline; drag a point that drifts.")
             elif status == "cancelled":
                 note = f"Tracking cancelled; {len(applied)} finished tracks kept."
             else:
