@@ -22,7 +22,10 @@ Rows:
   drawing has to fold too) and the ratio over the frames away from them; and the same
   ratio for the rest strokes carried by each frame's least-squares affine fit of the
   targets (no deformation at all): a drawing spread wider than its handles exceeds 1.0
-  there under any rotation or scaling, so this is the part the geometry alone gives.
+  there under any rotation or scaling, so this is the part the geometry alone gives;
+  and the ratio of a pure rotation of the drawing about its handles' centre (the same
+  for every sequence of angles), which a pipeline that gives back rigid motions exactly
+  cannot go below on a rotating object.
 
 Run: ``python benchmarks/bench_transfer.py`` (``--quick`` for two clips only).
 """
@@ -265,6 +268,13 @@ def _second_difference(x: np.ndarray, where: np.ndarray | None = None) -> float:
     return float((d if where is None else d[where]).mean())
 
 
+def rest_handles(geo) -> np.ndarray:
+    """Where the handles rest, (H, 2): their targets on the reference frame, frame 0 here
+    (no displacement yet, no adjustment). ``geo.handle_vertices`` name the mesh vertex
+    nearest each handle only (a handle sits inside a triangle, up to 0.8 px off one)."""
+    return geo.handle_targets[0]
+
+
 def affine_carried(geo) -> np.ndarray:
     """The rest strokes carried by the least-squares affine map of the handles' rest
     positions onto each frame's targets (T, N, 2): no mesh, no deformation.
@@ -273,13 +283,28 @@ def affine_carried(geo) -> np.ndarray:
     handles under any rotation or scaling, so the smoothness ratio of this motion is
     the part of the pipeline's ratio that the geometry alone gives.
     """
-    rest = geo.mesh_vertices[geo.handle_vertices]
+    rest = rest_handles(geo)
     ones = np.ones((len(rest), 1))
     # One least-squares solve for every frame: [rest 1] @ A_t = targets_t, A_t (3, 2).
     rhs = np.concatenate(list(geo.handle_targets), axis=1)  # (H, 2T)
     maps = np.linalg.lstsq(np.hstack([rest, ones]), rhs, rcond=None)[0]
     carried = np.hstack([geo.rest_points, np.ones((len(geo.rest_points), 1))]) @ maps
     return carried.reshape(len(geo.rest_points), -1, 2).transpose(1, 0, 2)
+
+
+def rotation_ratio(geo) -> float:
+    """The smoothness ratio of a rigid rotation of the whole drawing about the handles'
+    centroid, by any sequence of angles: the floor the bar meets on this drawing.
+
+    Every point's second difference is ``(R_{t+1} - 2 R_t + R_{t-1}) (x - c)``, and a sum
+    of rotations is a rotation times a scale, so it is ``s_t |x - c|``: the ratio is
+    the strokes' mean distance from ``c`` over the handles'. A pipeline that gives back
+    rigid motions exactly (the deformation's tests ask it to) has this ratio on them.
+    """
+    rest = rest_handles(geo)
+    c = rest.mean(axis=0)
+    return float(np.linalg.norm(geo.rest_points - c, axis=1).mean()
+                 / np.linalg.norm(rest - c, axis=1).mean())
 
 
 def contact_sheet(gif: Path, video: Path, out: Path) -> None:
@@ -355,6 +380,9 @@ def pipeline_rows(out_dir: Path) -> list[tuple]:
         rows.append((f"  {name}: same ratio, strokes carried by the targets' affine fit",
                      f"{carried_sd / _second_difference(geo.handle_targets):.3f}", "", "",
                      f"deformed / carried {_second_difference(geo.frames) / carried_sd:.3f}"))
+        rows.append((f"  {name}: same ratio for any rotation about the handles' centre",
+                     f"{rotation_ratio(geo):.3f}", "", "",
+                     "what an exact pipeline gives (rigid motions reproduced)"))
         rows.append((f"  {name}: frames whose targets fold over", f"{int(folds.sum())}",
                      "", "", f"of {geo.n_frames}; ratio on the {int(calm.sum())} "
                      f"second differences away from folds {calm_ratio:.3f}"))
