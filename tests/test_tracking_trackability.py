@@ -118,6 +118,6 @@ def test_track_command_writes_the_tracks_and_names_the_smooth_point(clip, tmp_pa
     out = tmp_path / "motion.json"
     assert main(["track", str(clip), "--points", str(pts), "--out", str(out)]) == 0
     err = capsys.readouterr().err
-    assert f"note: {pts}: Point id 7 sits on a smooth, even patch" in err
+    assert f"note: {pts}: Point 8 (id 7) sits on a smooth, even patch" in err
     assert "id 4" not in err
     assert [p["id"] for p in json.loads(out.read_text())["points"]] == [4, 7]

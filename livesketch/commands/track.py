@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
                 "height": video.height, "frames": len(video)}
     write_motion(out, MotionFile(video=info, points=tracks))
     if smooth:
-        # Points named by their ids in POINTS.json, as the user wrote them.
-        hint = smooth_hint([f"id {pid}" for pid in smooth]).rstrip(".")
+        # Numbered from 1 as the app and `animate` number them, with the id the user wrote.
+        hint = smooth_hint([f"{pid + 1} (id {pid})" for pid in smooth]).rstrip(".")
         print_notes([f"{args.points}: {hint}"])
     return 0

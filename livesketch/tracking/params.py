@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, fields
+
+#: Most appearance candidates per frame and point: the shortest-path search grows with the
+#: square of it (1000 ran for more than 5 minutes on a 132-frame clip).
+MAX_CANDIDATES = 64
 
 
 @dataclass(frozen=True)
@@ -194,13 +199,24 @@ class TrackerParams:
     cache_bytes: int = 512 * 1024 * 1024
 
     def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            # A NaN weight or radius passes every comparison below and fills the tracks
+            # with NaN; an infinite one makes the path's energy NaN.
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ValueError(f"{f.name} must be a finite number, got {value}")
         if self.skip < 1:
             raise ValueError("skip (m) must be at least 1")
-        if self.max_candidates < 1:
-            raise ValueError("max_candidates must be at least 1")
+        if not 1 <= self.max_candidates <= MAX_CANDIDATES:
+            raise ValueError(f"max_candidates must be between 1 and {MAX_CANDIDATES} "
+                             f"(the search grows with its square), got {self.max_candidates}")
         for name in ("lambda_d", "lambda_u", "lambda_o", "beta"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must not be negative")
+        for name in ("search_radius", "motion_scale"):
+            value = getattr(self, name)
+            if value is not None and value <= 0:
+                raise ValueError(f"{name} must be positive (or left out), got {value}")
 
     def scale_for(self, width: int, height: int) -> float:
         """The motion scale in px for a frame of ``width`` x ``height``."""

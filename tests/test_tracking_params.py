@@ -1,0 +1,46 @@
+"""Tracker settings: nonsense is refused in plain words before any work."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from test_tracking_trackability import TEXTURED, clip  # noqa: F401 (fixture)
+
+from livesketch.cli import main
+from livesketch.tracking.params import MAX_CANDIDATES, TrackerParams
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"lambda_u": float("nan")}, "lambda_u must be a finite number, got nan"),
+    ({"lambda_o": float("inf")}, "lambda_o must be a finite number, got inf"),
+    ({"flow_tolerance": float("nan")}, "flow_tolerance must be a finite number"),
+    ({"search_radius": -5.0}, "search_radius must be positive"),
+    ({"search_radius": 0.0}, "search_radius must be positive"),
+    ({"motion_scale": 0.0}, "motion_scale must be positive"),
+    ({"max_candidates": MAX_CANDIDATES + 1}, f"between 1 and {MAX_CANDIDATES}"),
+    ({"max_candidates": 0}, f"between 1 and {MAX_CANDIDATES}"),
+    ({"lambda_d": -1.0}, "lambda_d must not be negative"),
+])
+def test_bad_settings_are_refused(kwargs, words):
+    with pytest.raises(ValueError, match=words):
+        TrackerParams(**kwargs)
+
+
+def test_limits_themselves_are_accepted():
+    TrackerParams(max_candidates=MAX_CANDIDATES, search_radius=0.5, lambda_o=0.0)
+
+
+@pytest.mark.parametrize("flag, value", [("--lambda-u", "nan"), ("--lambda-o", "inf"),
+                                         ("--search-radius", "-5"),
+                                         ("--max-candidates", "1000")])
+def test_track_command_refuses_them_and_writes_nothing(clip, tmp_path, capsys,  # noqa: F811
+                                                       flag, value):
+    pts = tmp_path / "points.json"
+    pts.write_text(json.dumps({"points": [{"id": 0, "frame": 0, "x": TEXTURED[0],
+                                           "y": TEXTURED[1]}]}))
+    out = tmp_path / "motion.json"
+    assert main(["track", str(clip), "--points", str(pts), "--out", str(out), flag,
+                 value]) == 2
+    assert "livesketch: error:" in capsys.readouterr().err
+    assert not out.exists()
