@@ -70,3 +70,53 @@ def test_finished_tracking_names_the_points_that_cross_and_the_first_frame(qtbot
     paths[2] = np.column_stack([np.full(n, 60.0), 80.0 - 4.0 * np.arange(n)])  # stays below
     message = finish(paths)
     assert message == "Tracking finished. Scrub the timeline; drag a point that drifts."
+
+
+def _clip_folder(tmp_path, n=3):
+    folder = tmp_path / "clip"
+    folder.mkdir()
+    for t in range(n):
+        cv2.imwrite(str(folder / f"frame{t:03d}.png"), frame(t)[..., ::-1])
+    return folder
+
+
+def test_new_project_says_a_bad_video_before_asking_for_the_sketch(qtbot, tmp_path):
+    from test_ui_support import wait_idle
+
+    bad = tmp_path / "broken.mp4"
+    bad.write_bytes(b"not a video at all")
+    window, dialogs = make_window(qtbot, tmp_path)
+    dialogs.answer(file=bad)
+    window.projects.new_project()
+    wait_idle(qtbot, window)
+    kinds = [s.kind for s in dialogs.shown]
+    assert kinds == ["open_file", "error"]  # no sketch chooser after a failed video
+    assert window.video is None
+
+
+def test_new_project_asks_for_the_sketch_after_the_video_and_keeps_a_bad_one_out(
+        qtbot, tmp_path):
+    from test_ui_support import wait_idle
+
+    folder = _clip_folder(tmp_path)
+    not_svg = tmp_path / "drawing.svg"
+    not_svg.write_text("this is not an SVG")
+    window, dialogs = make_window(qtbot, tmp_path)
+    dialogs.answer(file=folder).answer(file=not_svg)
+    window.projects.new_project()
+    wait_idle(qtbot, window)
+    assert [s.kind for s in dialogs.shown] == ["open_file", "open_file", "error"]
+    assert "Import Sketch" in dialogs.errors()[0].message
+    assert window.video is not None  # the project was made with the video ...
+    assert window.document.project.sketch.strokes == []  # ... and no drawing
+
+
+def test_deleting_a_point_says_so_in_the_status_bar(qtbot, tmp_path):
+    folder = _clip_folder(tmp_path)
+    window, _ = make_window(qtbot, tmp_path)
+    new_project(qtbot, window, folder)
+    click(window.video_pane, *TEXTURED)
+    assert window.statusBar().currentMessage().startswith("Added point 1")
+    window.workflow.delete_point()  # the selected point: the one just added
+    assert window.document.project.motions[0].points == []
+    assert window.statusBar().currentMessage() == "Deleted point 1. Undo brings it back."

@@ -95,13 +95,13 @@ class ProjectActions:
         w = self.window
         if not self.maybe_save_changes():
             return
+        # The sketch is asked for only once the video has opened: a video that cannot be
+        # read is said at once, not after a second file dialog.
+        ask_sketch = video_path is None and sketch_path is None and not keep_sketch
         if video_path is None:
             video_path = self.dialogs.open_file(w, "New project: choose a video", VIDEO_FILTER)
             if not video_path:
                 return
-            if sketch_path is None and not keep_sketch:
-                sketch_path = self.dialogs.open_file(
-                    w, "Choose a sketch (optional: Cancel to add one later)", SKETCH_FILTER)
         sketch = copy.deepcopy(w.document.project.sketch) if keep_sketch else Sketch()
         if sketch_path:
             try:
@@ -112,10 +112,23 @@ class ProjectActions:
         path = Path(video_path).resolve()
 
         def opened(video) -> None:
-            project = Project(motions=[Motion(0, video_ref(path, video))], sketch=sketch)
+            drawing, problem = sketch, None
+            if ask_sketch:
+                chosen = self.dialogs.open_file(
+                    w, "Choose a sketch (optional: Cancel to add one later)", SKETCH_FILTER)
+                if chosen:
+                    try:
+                        drawing = load_sketch_file(chosen)
+                    except SketchError as exc:
+                        problem = str(exc)
+            project = Project(motions=[Motion(0, video_ref(path, video))], sketch=drawing)
             w.install(Document(project), video, modified=True)
             w.status(f"New project with {path.name}. Click on the moving object to add "
                      "control points.")
+            if problem is not None:
+                w.error("Could not read the sketch",
+                        f"{problem}\n\nThe project was made without a drawing: use Import "
+                        "Sketch to add one.")
 
         self._open_video_then(path, opened, "Could not open the video")
 

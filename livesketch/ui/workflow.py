@@ -177,8 +177,10 @@ class PointWorkflow(QObject):
         point_id = self.pane.selected if point_id is None else point_id
         if motion is None or point_id is None or self.editing_locked():
             return
-        self.push(DeletePoint(point_id, motion_id=motion.id),
-                  text=f"Delete point {point_id + 1}")
+        if self.push(DeletePoint(point_id, motion_id=motion.id),
+                     text=f"Delete point {point_id + 1}"):
+            # The status bar may still be saying "Added point N": say what happened now.
+            self.window.status(f"Deleted point {point_id + 1}. Undo brings it back.")
 
     def remove_keyframe_here(self, point_id: int) -> None:
         motion = self.motion()
