@@ -8,12 +8,13 @@ from pathlib import Path
 from livesketch.core.errors import LiveSketchError
 
 NAME = "info"
-HELP = "summarise a video, sketch, project, points or motion file"
+HELP = "summarise a video, sketch, project, points, motion, targets or geometry file"
 DESCRIPTION = (
     "Print a short summary of PATH: for a video its frames (counted by decoding), fps and "
     "size; for a sketch (.svg, .ndjson) its size, strokes and points; for a project "
     "(.livesketch) its video, sketch, control points and tracks; for points.json / "
-    "motion.json the points they hold."
+    "motion.json / targets.json the points they hold; for an animation's geometry (.npz) "
+    "its frames, drawing and strokes."
 )
 ORDER = 10
 
@@ -86,12 +87,42 @@ def describe_json(path: Path) -> list[str]:
         raise LiveSketchError(f"{path} holds no 'points' list: not a points or motion file")
     entries = data["points"]
     ids = sorted({e.get("id") for e in entries if isinstance(e, dict)}, key=str)
-    kind = "motion" if data.get("format") == "livesketch.motion" else "points"
+    if data.get("format") == "livesketch.motion":
+        kind = "motion"
+    elif entries and all(isinstance(e, dict) and "rest" in e and "track" in e
+                         for e in entries):
+        kind = "targets"  # the input of `livesketch deform`: rest position + track each
+    else:
+        kind = "points"
     lines = [f"{kind} file: {path}", f"  control points: {len(ids)}  entries: {len(entries)}"]
     if kind == "motion" and isinstance(data.get("video"), dict):
         v = data["video"]
         lines.append(f"  video: {v.get('path')}  frames: {v.get('frames')}  fps: {v.get('fps')}")
+    if kind == "targets":
+        lengths = {len(e["track"]) for e in entries if isinstance(e["track"], list)}
+        frames = ", ".join(str(n) for n in sorted(lengths)) or "?"
+        lines.append(f"  frames: {frames}  fps: {data.get('fps')}")
     return lines
+
+
+def describe_geometry(path: Path) -> list[str]:
+    import numpy as np
+
+    from livesketch.io.geometry_npz import load_npz
+
+    geo = load_npz(path)
+    seconds = geo.n_frames / geo.fps if geo.fps else 0.0
+    # The file holds no canvas size (docs/formats.md): say the drawing's own extent.
+    pts = geo.rest_points
+    lo, hi = (pts.min(axis=0), pts.max(axis=0)) if len(pts) else (np.zeros(2), np.zeros(2))
+    return [
+        f"animation geometry: {path}",
+        f"  frames: {geo.n_frames}  fps: {geo.fps:g}  duration: {seconds:.2f} s",
+        f"  drawing at rest: {hi[0] - lo[0]:.4g} x {hi[1] - lo[1]:.4g}, from "
+        f"({lo[0]:.4g}, {lo[1]:.4g})",
+        f"  strokes: {geo.n_strokes}  points: {len(geo.rest_points)}  "
+        f"mesh vertices: {len(geo.mesh_vertices)}  control points: {len(geo.handle_vertices)}",
+    ]
 
 
 def describe(path: str | Path) -> list[str]:
@@ -106,6 +137,8 @@ def describe(path: str | Path) -> list[str]:
         return describe_sketch(path)
     if ending == ".json":
         return describe_json(path)
+    if ending == ".npz":
+        return describe_geometry(path)
     return describe_video(path)
 
 
