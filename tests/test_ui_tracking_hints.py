@@ -120,3 +120,15 @@ def test_deleting_a_point_says_so_in_the_status_bar(qtbot, tmp_path):
     window.workflow.delete_point()  # the selected point: the one just added
     assert window.document.project.motions[0].points == []
     assert window.statusBar().currentMessage() == "Deleted point 1. Undo brings it back."
+
+
+def test_point_digits_take_the_colour_that_contrasts_more():
+    from livesketch.ui.point_display import label_color
+
+    assert label_color("#bfef45") == "#000000"  # point 8's light lime: white was unreadable
+    assert label_color("#ffffff") == "#000000"
+    assert label_color("#000075") == "#ffffff"
+    assert label_color("#000000") == "#ffffff"
+    # Either side of the crossing luminance 0.179 (grey 118 has 0.181, grey 117 0.178).
+    assert label_color("#767676") == "#000000"
+    assert label_color("#757575") == "#ffffff"

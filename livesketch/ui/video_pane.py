@@ -23,6 +23,7 @@ from livesketch.ui.point_display import (
     OCCLUDED,
     UNTRACKED,
     ShownPoint,
+    label_color,
     shown_position,
 )
 from livesketch.ui.point_tool import ControlPointTool, PointEditor
@@ -286,8 +287,7 @@ class VideoPane(Canvas):
                                  at + QPointF(0, r + 2), at + QPointF(-r - 2, 0)])
         else:
             painter.drawEllipse(at, r, r)
-        # Dark digits on light colours (pink, lavender, mint), white on dark ones.
-        text = QColor("#000000") if color.lightnessF() > 0.62 else QColor("#ffffff")
+        text = QColor(label_color(color.name()))
         painter.setPen(text if state != UNTRACKED else color)
         painter.drawText(QRectF(at.x() - r, at.y() - r, 2 * r, 2 * r),
                          Qt.AlignmentFlag.AlignCenter, point.label)
