@@ -132,3 +132,35 @@ def test_point_digits_take_the_colour_that_contrasts_more():
     # Either side of the crossing luminance 0.179 (grey 118 has 0.181, grey 117 0.178).
     assert label_color("#767676") == "#000000"
     assert label_color("#757575") == "#ffffff"
+
+
+def test_a_project_opened_without_its_video_draws_no_trails(qtbot, tmp_path):
+    import shutil
+
+    import numpy as np
+    from test_ui_support import wait_idle
+
+    from livesketch.core.commands import SetTrack
+    from livesketch.core.model import Track
+
+    folder = _clip_folder(tmp_path, n=4)
+    window, dialogs = make_window(qtbot, tmp_path)
+    new_project(qtbot, window, folder)
+    click(window.video_pane, *TEXTURED)
+    motion = window.document.project.motions[0]
+    line = np.column_stack([np.linspace(20, 140, 4), np.full(4, 20.0)])
+    window.undo.push(SetTrack(0, Track(line, np.ones(4, bool)), motion_id=motion.id))
+    path = tmp_path / "work.livesketch"
+    dialogs.answer(file=path)
+    window.save_action.trigger()
+    wait_idle(qtbot, window)
+    shutil.move(str(folder), tmp_path / "gone")
+    dialogs.answer(choice="Open without the video")
+    window.projects.open_project(path, ask_to_save=False)
+    wait_idle(qtbot, window)
+    assert window.video is None and window.document.project.motions[0].points[0].track
+    shot = window.video_pane.grab().toImage()
+    shot.save(str(tmp_path / "pane.png"))
+    hsv = cv2.cvtColor(cv2.imread(str(tmp_path / "pane.png")), cv2.COLOR_BGR2HSV)
+    colourful = (hsv[..., 1] > 80) & (hsv[..., 2] > 60)  # the pane is grey, its text too
+    assert colourful.sum() == 0  # neither a trail nor a point, only the "no video" text

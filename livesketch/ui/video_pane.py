@@ -207,6 +207,8 @@ class VideoPane(Canvas):
         if image is not None:
             painter.setRenderHint(QPainter.RenderHint.SmoothPixmapTransform, self.zoom < 2)
             painter.drawImage(self.scene_rect(), image)
+        if self.video is None:
+            return  # no frame to lay the trails on (a project opened without its video)
         frame = self.cursor.frame
         for p in self._points():
             track = self.preview_tracks.get(p.id, p.track)
