@@ -148,7 +148,7 @@ def test_an_interrupted_animate_writes_neither_file(inputs, tmp_path, monkeypatc
             raise KeyboardInterrupt
 
         monkeypatch.setattr(writers, "write_animation", write_then_interrupt)
-    assert animate(inputs, out, "--project", str(project)) == 130
+    assert animate(inputs, out, "--project", str(project), "--overwrite") == 130
     assert "interrupted; nothing was written" in capsys.readouterr().err
     if old_files:
         assert out.read_bytes() == b"an older animation"

@@ -7,6 +7,7 @@ import contextlib
 import json
 import os
 import signal
+import sys
 import tempfile
 import threading
 from collections.abc import Iterator
@@ -14,7 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
-from livesketch.commands.export_options import add_export_arguments, options_from_args
+from livesketch.commands.export_options import (
+    add_export_arguments,
+    check_export_options,
+    options_from_args,
+)
+from livesketch.commands.overwrite import add_overwrite_argument, check_outputs
 from livesketch.core.errors import ExportError, PointsError, TransferError
 
 NAME = "animate"
@@ -30,7 +36,8 @@ a pattern such as frame_%04d.png gets PNG frames, and .npz the raw geometry. --p
 also saves the project it built, which the app opens (tracks and point placements
 included). The animation and the project are written together: an error or Ctrl-C
 before both are complete leaves both as they were; if one of them then cannot be put
-in place, the error says which one was written.
+in place, the error says which one was written. An existing OUT or project is replaced
+only with --overwrite or when you answer yes (on a terminal); an input never is.
 
 --outline OUTLINE.json replaces the automatic object outline: {"outline": [[x, y], ...]}
 in video pixels on the first frame (or a bare list of [x, y]).
@@ -51,15 +58,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--project", metavar="OUT.livesketch",
                         help="also save the project it built")
     add_export_arguments(parser)
+    add_overwrite_argument(parser, "replace OUT and the project if they exist (an input "
+                                   "is never replaced)")
 
 
-def _check_out(out: str) -> None:
-    folder = Path(out).parent
+def _check_out(out: str, options) -> None:
+    folder = Path(out).parent  # for OUT/ its parent: the PNG writer makes OUT/ itself
     if str(folder) and not folder.is_dir():
         raise ExportError(f"cannot write {out}: the folder {folder} does not exist")
-    from livesketch.io.writers import writer_for
-
-    writer_for(out)  # an unknown ending is refused before any work
+    check_export_options(out, options)  # an unknown ending or a bad option: before any work
 
 
 def read_outline(path: str) -> np.ndarray:
@@ -112,8 +119,68 @@ def apply_motion_file(project, motion_path: str) -> None:
             raise TransferError(
                 f"control point {p.id} of the points file has no track in {motion_path}"
             )
+    extra = sorted(set(by_id) - {p.id for p in motion.points})
+    if extra:
+        raise TransferError(
+            f"the motion file {motion_path} tracks point{'s' if len(extra) > 1 else ''} "
+            f"{', '.join(map(str, extra))}, which the points file does not have: it belongs "
+            f"to other clicks"
+        )
+    for p in motion.points:
+        _check_keyframes(p, by_id[p.id], motion_path)
+    for p in motion.points:
         t = by_id[p.id]
         p.track = Track(t.positions, t.visible, t.cost)
+    recorded = Path(str(v.get("path", "")).replace("\\", "/")).name
+    if recorded and recorded != Path(ref.path).name:
+        print(f"note: the motion file {motion_path} was tracked on {recorded}, not on "
+              f"{Path(ref.path).name}; the videos have the same size and length, so its "
+              f"tracks are used", file=sys.stderr)
+
+
+#: How far (video pixels) a keyframe may differ between the points and the motion file:
+#: the motion file rounds positions to 1e-4, a re-click lands pixels away.
+KEYFRAME_TOLERANCE_PX = 0.5
+
+
+def _check_keyframes(point, track, motion_path: str) -> None:
+    """Refuse a track made from other clicks: same keyframe frames, within 0.5 px.
+
+    A motion file without recorded keyframes is checked on its track instead, which
+    passes through every keyframe (they are hard constraints).
+    """
+    mine = {int(f): (float(k.x), float(k.y)) for f, k in point.keyframes.items()}
+    theirs = {int(f): (float(x), float(y)) for f, (x, y) in track.keyframes.items()}
+    if not theirs:
+        n = len(track.positions)
+        theirs = {f: tuple(track.positions[f]) for f in mine if 0 <= f < n}
+    if set(mine) != set(theirs):
+        raise TransferError(
+            f"control point {point.id} has keyframes on frames {sorted(mine)} in the points "
+            f"file but on {sorted(theirs)} in the motion file {motion_path}: the tracks "
+            f"were made from other clicks; track these points again"
+        )
+    for f in sorted(mine):
+        gap = float(np.hypot(mine[f][0] - theirs[f][0], mine[f][1] - theirs[f][1]))
+        if gap > KEYFRAME_TOLERANCE_PX:
+            raise TransferError(
+                f"control point {point.id} is at ({mine[f][0]:g}, {mine[f][1]:g}) on frame "
+                f"{f} in the points file but at ({theirs[f][0]:g}, {theirs[f][1]:g}) in the "
+                f"motion file {motion_path} ({gap:.1f} px apart): the tracks were made from "
+                f"other clicks; track these points again"
+            )
+
+
+def export_settings(args: argparse.Namespace):
+    """The project's :class:`~livesketch.core.model.ExportSettings` for this run's options,
+    so a later ``export`` of the project or the app's Export dialog uses them too."""
+    from livesketch.core.model import ExportSettings
+
+    return ExportSettings(
+        path=str(args.out), scale=float(args.scale) if args.scale else 1.0,
+        width=int(args.width or 0), fps=float(args.fps or 0.0), background=args.background,
+        loop_count=int(args.loop), svg_precision=float(args.precision),
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -122,15 +189,22 @@ def run(args: argparse.Namespace) -> int:
     from livesketch.pipeline import print_notes, run_pipeline
     from livesketch.project_builder import project_from_files
 
-    _check_out(args.out)
+    options = options_from_args(args)
+    _check_out(args.out, options)
     if args.project:
         if not args.project.endswith(".livesketch"):
             raise ExportError(f"the project file {args.project} must end in .livesketch")
         folder = Path(args.project).parent
         if str(folder) and not folder.is_dir():
             raise ExportError(f"cannot write {args.project}: the folder {folder} does not exist")
+    check_outputs([args.out, args.project],
+                  [args.video, args.sketch, args.points, args.motion, args.outline],
+                  overwrite=args.overwrite)
     outline = read_outline(args.outline) if args.outline else None
     project = project_from_files(args.video, args.sketch, args.points)
+    # the animation has one frame per video frame: a frame range is checked before tracking
+    check_export_options(args.out, options, n_frames=project.motions[0].video.frames or None)
+    project.export = export_settings(args)
     if outline is not None:
         project.motions[0].outline = outline  # kept in the project it writes
     if args.motion:
@@ -143,8 +217,8 @@ def run(args: argparse.Namespace) -> int:
     result = run_pipeline(project, stage_progress=stage_bar)
     print_notes(result.notes)
     written = write_outputs(
-        lambda path: write_animation(result.geometry, path, options=options_from_args(args),
-                                     progress=ProgressBar("writing")),
+        lambda path: write_animation(result.geometry, path, options=options,
+                                     progress=ProgressBar("writing"), replace_frames=True),
         args.out, project, args.project,
     )
     if args.project:

@@ -32,6 +32,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", default=None,
                         help="where the headless render goes (default: livesketch-example.gif "
                              "in the current folder, or PROJECT beside the project)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the headless render's file if it exists (the example's "
+                             "default livesketch-example.gif is always replaced)")
 
 
 def has_display() -> bool:
@@ -65,12 +68,19 @@ def export_options(settings):
 
 def run_headless(args) -> int:
     """Render the example (or the project) to a file and print its path."""
+    from livesketch.commands.export import project_inputs
+    from livesketch.commands.overwrite import check_outputs
     from livesketch.commands.progress import ProgressBar
     from livesketch.io.writers import write_animation
     from livesketch.pipeline import animation_from_project
     from livesketch.project_builder import example_project
 
     out = _default_out(args)
+    # The example's default file is the program's own: replaced each run, so the README's
+    # first command can be run again. A file the user named follows the usual rule.
+    own_file = not args.out and not args.project
+    inputs = [args.project, *project_inputs(args.project)] if args.project else []
+    check_outputs([out], inputs, overwrite=args.overwrite or own_file)
     if args.project:
         from livesketch.core.project_file import load_project
 
@@ -81,7 +91,7 @@ def run_headless(args) -> int:
         print("Rendering the bundled example (a swimming fish) ...", file=sys.stderr)
     geometry = animation_from_project(project, progress=ProgressBar("animating"))
     written = write_animation(geometry, out, options=export_options(project.export),
-                              progress=ProgressBar("writing"))
+                              progress=ProgressBar("writing"), replace_frames=True)
     print(Path(written if written is not None else out).resolve())
     return 0
 

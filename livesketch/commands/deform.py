@@ -9,7 +9,12 @@ from pathlib import Path
 
 import numpy as np
 
-from livesketch.commands.export_options import add_export_arguments, options_from_args
+from livesketch.commands.export_options import (
+    add_export_arguments,
+    check_export_options,
+    options_from_args,
+)
+from livesketch.commands.overwrite import add_overwrite_argument, check_outputs
 from livesketch.core.errors import ExportError, PointsError, SketchError
 
 NAME = "deform"
@@ -34,7 +39,9 @@ stroke roles by stroke index (0-based, in the SVG's drawing order), plus pins an
 integer layer id (one mesh per layer; higher ids are drawn later). "joints" is "auto"
 (one at the centre of each overlap of two layers, the default), "none", or a list of
 [x, y]. OUT ending in .npz gets the raw geometry arrays; other endings (.svg, .gif,
-.mp4, .json Lottie, PNG frames) go to the export writers.
+.mp4, .json Lottie, PNG frames) go to the export writers, on a canvas enlarged to hold
+the drawing wherever it moves. An existing OUT is replaced only with --overwrite or when
+you answer yes (on a terminal); an input never is.
 """
 
 
@@ -50,6 +57,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plain", action="store_true",
                         help="plain ARAP on the mesh, without stroke preservation")
     add_export_arguments(parser)
+    add_overwrite_argument(parser)
 
 
 def _read_json(path: str, what: str) -> object:
@@ -163,24 +171,27 @@ def load_roles(path: str | None, n_strokes: int) -> dict:
     return out
 
 
-def _check_output(out: str) -> None:
-    """Refuse an unknown ending or a missing folder before any work is done."""
+def _check_output(out: str, options) -> None:
+    """Refuse an unknown ending, a bad option or a missing folder before any work is done."""
     folder = Path(out).parent
     if str(folder) and not folder.is_dir():
         raise ExportError(f"cannot write {out}: the folder {folder} does not exist")
     if out.lower().endswith(".npz"):
         return
-    from livesketch.io.writers import writer_for
-
-    writer_for(out)
+    check_export_options(out, options)
 
 
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.progress import ProgressBar
     from livesketch.deform.animate import deform_animation
 
-    _check_output(args.out)
+    options = options_from_args(args)
+    _check_output(args.out, options)
+    check_outputs([args.out], [args.sketch, args.targets, args.roles],
+                  overwrite=args.overwrite)
     fps, ids, rest, tracks = load_targets(args.targets)
+    if not args.out.lower().endswith(".npz"):
+        check_export_options(args.out, options, n_frames=len(tracks))
     from livesketch.io.svg_import import load_svg
 
     sketch = load_svg(args.sketch)
@@ -212,8 +223,15 @@ def run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise ExportError(f"cannot write {args.out}: {exc.strerror or exc}") from None
     else:
+        from livesketch.core.animation import fit_canvas
         from livesketch.io.writers import write_animation
+        from livesketch.pipeline import print_notes
 
-        write_animation(geometry, args.out, options=options_from_args(args),
-                        progress=ProgressBar("writing"))
+        # As 'animate' does: a drawing that moves off its canvas is not cut off.
+        geometry, offset = fit_canvas(geometry)
+        if np.any(offset != 0):
+            print_notes([f"the drawing moves beyond its canvas; the canvas was enlarged to "
+                         f"{geometry.width:.0f} x {geometry.height:.0f} to keep it in view"])
+        write_animation(geometry, args.out, options=options, progress=ProgressBar("writing"),
+                        replace_frames=True)
     return 0

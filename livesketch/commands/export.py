@@ -6,8 +6,13 @@ import argparse
 import os
 from pathlib import Path
 
-from livesketch.commands.export_options import add_export_arguments, options_from_args
-from livesketch.core.errors import ExportError
+from livesketch.commands.export_options import (
+    add_export_arguments,
+    check_export_options,
+    options_from_args,
+)
+from livesketch.commands.overwrite import add_overwrite_argument, check_outputs
+from livesketch.core.errors import ExportError, LiveSketchError
 
 NAME = "export"
 HELP = "write an animation to .svg, .json (Lottie), .gif, .mp4, .npz or PNG frames"
@@ -17,7 +22,8 @@ DESCRIPTION = (
     ".json (Lottie), .gif, .mp4 (H.264), .npz (geometry), or PNG frames: OUT ending in '/' "
     "or an existing folder (frame_0000.png, ...), a pattern such as 'walk_%04d.png', or a "
     "single 'still.png' when one frame is exported. Nothing is left behind on error or "
-    "Ctrl-C."
+    "Ctrl-C. An existing OUT is replaced only with --overwrite or when you answer yes "
+    "(on a terminal); INPUT and the project's video are never replaced."
 )
 ORDER = 50
 
@@ -26,7 +32,42 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("input", metavar="INPUT", help="geometry (.npz) or project (.livesketch)")
     parser.add_argument("output", metavar="OUT", help="output file; its ending picks the format")
     add_export_arguments(parser)
+    add_overwrite_argument(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def project_inputs(path: str | os.PathLike[str]) -> list[str]:
+    """The videos a ``.livesketch`` project reads (absolute paths); [] for other inputs.
+
+    A project that cannot be read gives []: its own error comes when it is loaded.
+    """
+    if Path(path).suffix.lower() != ".livesketch" or not Path(path).is_file():
+        return []
+    from livesketch.core.project_file import load_project
+
+    try:
+        project = load_project(path)
+    except LiveSketchError:
+        return []
+    return [m.video.path for m in project.motions if m.video is not None and m.video.path]
+
+
+def written_summary(geometry, out: str, options) -> str:
+    """``(K frames, D s at F fps)`` as written: a GIF above 50 fps drops frames."""
+    from livesketch.io.writers import plan_frames
+
+    plan = plan_frames(geometry, options)
+    n, fps = len(plan.indices), plan.playback_fps
+    note = ""
+    if out.lower().endswith(".gif"):
+        from livesketch.io.writers.gif import MAX_FPS, gif_schedule
+
+        shown = len(gif_schedule(n, fps)[0])
+        if shown < n:
+            note = (f"; {n - shown} of {n} frames dropped: a GIF plays at most "
+                    f"{MAX_FPS:g} fps")
+            n, fps = shown, round(shown / plan.duration, 2)
+    return f"{n} frames, {plan.duration:.2f} s at {fps:g} fps{note}"
 
 
 def load_animation_input(path: str | os.PathLike[str]):
@@ -67,15 +108,17 @@ def load_animation_input(path: str | os.PathLike[str]):
 
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.progress import ProgressBar
-    from livesketch.io.writers import plan_frames, write_animation
+    from livesketch.io.writers import write_animation
 
     options = options_from_args(args)
+    check_export_options(args.output, options)
+    if not Path(args.input).exists():
+        raise ExportError(f"cannot export {args.input}: the file does not exist")
+    check_outputs([args.output], [args.input, *project_inputs(args.input)],
+                  overwrite=args.overwrite)
     geometry = load_animation_input(args.input)
     progress = None if args.quiet else ProgressBar("exporting")
-    written = write_animation(geometry, args.output, options=options, progress=progress)
-    plan = plan_frames(geometry, options)
-    print(
-        f"wrote {written} ({len(plan.indices)} frames, {plan.duration:.2f} s at "
-        f"{plan.playback_fps:g} fps)"
-    )
+    written = write_animation(geometry, args.output, options=options, progress=progress,
+                              replace_frames=True)
+    print(f"wrote {written} ({written_summary(geometry, args.output, options)})")
     return 0

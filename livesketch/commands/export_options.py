@@ -49,3 +49,36 @@ def options_from_args(args: argparse.Namespace):
         speed=args.speed, background=args.background, loop=args.loop,
         precision=args.precision,
     )
+
+
+def check_export_options(out: str, options, n_frames: int | None = None) -> None:
+    """Refuse, before any work, export options the writer for ``out`` would refuse.
+
+    Parameters
+    ----------
+    out : str
+        The output; its ending picks the writer (an unknown ending is refused).
+    options : ExportOptions
+    n_frames : int, optional
+        Frames the animation will have (a video's frame count), to check ``--frames``.
+
+    Raises
+    ------
+    ExportError
+        The first option that does not fit, in the writer's own words.
+    """
+    from livesketch.core.errors import ExportError
+    from livesketch.io.writers import writer_for
+    from livesketch.io.writers.options import check_format_options, validate_options
+
+    writer_for(out)
+    validate_options(options)
+    check_format_options(out, options)
+    if n_frames is not None:
+        start = 0 if options.start is None else int(options.start)
+        stop = n_frames if options.stop is None else int(options.stop)
+        if not (0 <= start < stop <= n_frames):
+            raise ExportError(
+                f"the frame range {start}:{stop} is not inside the animation's frames "
+                f"0:{n_frames}"
+            )

@@ -19,6 +19,10 @@ from livesketch.render.qt_app import ensure_gui_app
 
 Background = str | tuple[int, int, int, int] | None
 
+#: Largest image side: a bigger QImage silently comes out null (Qt caps it by memory),
+#: and one frame would take gigabytes. The export options refuse the same limit.
+MAX_SIDE_PX = 16384
+
 
 def render_size(
     geometry: AnimationGeometry, *, scale: float | None = None, width: int | None = None
@@ -46,7 +50,16 @@ def render_size(
         raise ValueError(f"the output scale must be a positive number, not {scale}")
     w = max(1, int(round(float(geometry.width) * scale)))
     h = max(1, int(round(float(geometry.height) * scale)))
+    _check_side(w, h)
     return w, h, scale
+
+
+def _check_side(w: int, h: int) -> None:
+    if max(w, h) > MAX_SIDE_PX:
+        raise ValueError(
+            f"the output would be {w} x {h} pixels, too large: at most {MAX_SIDE_PX} "
+            f"pixels a side (choose a smaller width or scale)"
+        )
 
 
 def _polygons(points: np.ndarray, offsets: np.ndarray) -> list[QPolygonF]:
@@ -192,6 +205,7 @@ def render_frame(
         w, h = int(size[0]), int(size[1])
         if w <= 0 or h <= 0:
             raise ValueError(f"the image size must be positive, not {size}")
+        _check_side(w, h)
         if scale is None:
             scale = min(w / float(geometry.width), h / float(geometry.height))
 

@@ -36,8 +36,8 @@ from livesketch.io.writers.common import (
     output_errors,
     report,
 )
+from livesketch.io.writers.frame_names import is_frames_target
 from livesketch.io.writers.options import ExportOptions, FramePlan, plan_frames, validate_options
-from livesketch.io.writers.png_frames import is_frames_target
 
 SUPPORTED_ENDINGS: dict[str, str] = {
     ".svg": "animated SVG",
@@ -129,6 +129,7 @@ def write_animation(
     options: ExportOptions | None = None,
     progress: Progress = None,
     cancel: Cancel = None,
+    replace_frames: bool = False,
 ) -> Path:
     """Write ``geometry`` to ``path`` in the format its ending names.
 
@@ -145,6 +146,10 @@ def write_animation(
     cancel : callable returning bool, or threading.Event, optional
         Checked before each frame; when set, :class:`~livesketch.core.errors.Cancelled`
         is raised and nothing is written.
+    replace_frames : bool
+        PNG frames only: delete the frames of the same name pattern this export does not
+        write (left from a longer export), once the new ones are in place. Pass it only
+        when the user agreed to replace that folder's frames.
 
     Returns
     -------
@@ -163,4 +168,7 @@ def write_animation(
     writer = writer_for(path)
     validate_options(options)
     check_geometry(geometry)
+    if replace_frames and is_frames_target(path):
+        return writer(geometry, path, options, progress=progress, cancel=cancel,
+                      remove_stale=True)
     return writer(geometry, path, options, progress=progress, cancel=cancel)

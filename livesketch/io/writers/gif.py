@@ -23,11 +23,53 @@ TRANSPARENT_INDEX = 255
 _PALETTE_SAMPLES = 12  # frames the palette is fitted to: enough to see every stroke colour
 
 
-def gif_durations_ms(n_frames: int, fps: float) -> list[int]:
-    """Per-frame durations in ms, multiples of 10 (GIF counts centiseconds).
+MIN_DELAY_CS = 2  # browsers play GIF delays under 2 cs (20 ms) as 10 cs (100 ms)
+MAX_FPS = 100.0 / MIN_DELAY_CS
 
-    Rounding the running total rather than each frame keeps the whole loop exact:
-    24 fps becomes 40, 40, 50, 40, 40, 50 ... ms instead of a uniform 40 ms (4% fast).
+
+def gif_schedule(n_frames: int, fps: float) -> tuple[np.ndarray, list[int]]:
+    """Which of the frames a GIF shows and each one's delay in ms (multiples of 10).
+
+    GIF counts delays in centiseconds, and a delay under 2 cs is played as 10 cs, so
+    above 50 fps a GIF cannot show every frame at its time: frames are then dropped
+    evenly, the shown ones lasting 2 cs or more, and the whole loop keeps the intended
+    duration (to the nearest 10 ms). Raising every delay to 20 ms instead would make
+    a 60 fps export play 20% slow and a 1000 fps one 20 times too slow.
+
+    Rounding the running total rather than each frame keeps the loop exact at any rate:
+    24 fps becomes 40, 40, 40, 50, 40, 40 ... ms instead of a uniform 40 ms (4% fast).
+
+    Parameters
+    ----------
+    n_frames : int
+        Frames planned, ``n_frames >= 1``.
+    fps : float
+        Playback frames per second (speed included).
+
+    Returns
+    -------
+    shown : ndarray of int, shape (M,)
+        Indices of the planned frames the GIF holds, increasing; all of them (M = n)
+        up to 50 fps.
+    delays_ms : list of int, length M
+        Each shown frame's delay; their sum is the duration rounded to 10 ms (at least
+        20 ms).
+    """
+    ends = np.rint(np.arange(1, n_frames + 1) * (100.0 / fps)).astype(np.int64)
+    cs = np.diff(np.concatenate([[0], ends]))
+    if cs.min() >= MIN_DELAY_CS:
+        return np.arange(n_frames), (cs * 10).tolist()
+    total = max(int(ends[-1]), MIN_DELAY_CS)
+    m = max(1, min(n_frames, total // MIN_DELAY_CS))
+    # Output frame j starts at j/m of the loop and shows the frame planned for that time.
+    shown = (np.arange(m) * n_frames) // m
+    out_ends = np.rint(np.arange(1, m + 1) * (total / m)).astype(np.int64)
+    delays = np.diff(np.concatenate([[0], out_ends]))
+    return shown, (delays * 10).tolist()
+
+
+def gif_durations_ms(n_frames: int, fps: float) -> list[int]:
+    """Per-frame delays in ms of the frames a GIF shows (see :func:`gif_schedule`).
 
     Parameters
     ----------
@@ -37,12 +79,10 @@ def gif_durations_ms(n_frames: int, fps: float) -> list[int]:
 
     Returns
     -------
-    list of int, length n_frames
+    list of int
+        Length ``n_frames`` up to 50 fps; fewer above, as frames are dropped.
     """
-    ends = np.rint(np.arange(1, n_frames + 1) * (100.0 / fps)).astype(np.int64)
-    cs = np.diff(np.concatenate([[0], ends]))
-    # Browsers play delays under 2 cs as 10 cs; clamp so a fast export stays fast.
-    return (np.maximum(cs, 2) * 10).tolist()
+    return gif_schedule(n_frames, fps)[1]
 
 
 def _key_colors(geometry: AnimationGeometry, options: ExportOptions) -> list[tuple[int, ...]]:
@@ -145,6 +185,9 @@ def write_gif(
     Path
     """
     plan = plan_frames(geometry, options)
+    shown, delays = gif_schedule(len(plan.indices), plan.playback_fps)
+    # Frames a GIF cannot show in time (above 50 fps) are left out, not slowed down.
+    plan = FramePlan(indices=plan.indices[shown], playback_fps=len(shown) / plan.duration)
     n_out = len(plan.indices)
     total = n_out + 1
     transparent = options.transparent
@@ -171,7 +214,7 @@ def write_gif(
 
     save_args: dict = {
         "format": "GIF", "save_all": True, "append_images": images[1:],
-        "duration": gif_durations_ms(n_out, plan.playback_fps), "optimize": False,
+        "duration": delays, "optimize": False,
     }
     # GIF loop extension: absent = play once, 0 = forever, n = n extra plays.
     if options.loop == 0:

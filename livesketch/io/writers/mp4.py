@@ -6,10 +6,9 @@ from pathlib import Path
 
 from livesketch.core.animation import AnimationGeometry
 from livesketch.core.atomic import atomic_path
-from livesketch.core.errors import ExportError
 from livesketch.io.writers import common
 from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
-from livesketch.io.writers.options import ExportOptions, plan_frames
+from livesketch.io.writers.options import ExportOptions, check_format_options, plan_frames
 from livesketch.io.writers.raster import iter_rgba_frames, raster_size
 
 CRF = 18  # visually lossless for line art; x264's default (23) smears thin strokes
@@ -41,11 +40,7 @@ def write_mp4(
     """
     import imageio_ffmpeg
 
-    if options.transparent:
-        raise ExportError(
-            "an MP4 video cannot be transparent: choose a background colour, or export "
-            ".gif, .svg, .json or PNG frames for transparency"
-        )
+    check_format_options(str(path), options)
     plan = plan_frames(geometry, options)
     repeats = max(1, int(options.loop))
     total = len(plan.indices) * repeats + 1

@@ -10,6 +10,9 @@ import numpy as np
 from livesketch.core.animation import AnimationGeometry
 from livesketch.core.errors import ExportError
 
+#: Largest output side in pixels: beyond it a frame takes gigabytes, and Qt images,
+#: video encoders and browsers refuse or fail on it anyway.
+MAX_OUTPUT_PX = 16384
 
 @dataclass
 class ExportOptions:
@@ -88,6 +91,11 @@ def validate_options(options: ExportOptions) -> None:
         raise ExportError(
             f"the output width must be a whole number of pixels >= 1, not {options.width!r}"
         )
+    if options.width is not None and options.width > MAX_OUTPUT_PX:
+        raise ExportError(
+            f"the output width {int(options.width)} px is too large: at most "
+            f"{MAX_OUTPUT_PX} px"
+        )
     if options.fps is not None:
         _positive(options.fps, "the frame rate (fps)")
     _positive(options.speed, "the speed")
@@ -102,6 +110,15 @@ def validate_options(options: ExportOptions) -> None:
         parse_color(options.background)
     except ValueError as exc:
         raise ExportError(f"background: {exc}") from None
+
+
+def check_format_options(path: str, options: ExportOptions) -> None:
+    """Raise :class:`ExportError` for an option the format ``path`` ends in cannot hold."""
+    if options.transparent and str(path).lower().endswith(".mp4"):
+        raise ExportError(
+            "an MP4 video cannot be transparent: choose a background colour, or export "
+            ".gif, .svg, .json or PNG frames for transparency"
+        )
 
 
 def output_scale(geometry: AnimationGeometry, options: ExportOptions) -> float:

@@ -23,46 +23,20 @@ from pathlib import Path
 from PIL import Image
 
 from livesketch.core.animation import AnimationGeometry
-from livesketch.core.errors import ExportError
 from livesketch.io.writers import common
 from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
+from livesketch.io.writers.frame_names import (
+    DEFAULT_PATTERN,
+    existing_frames,
+    frame_targets,
+    is_folder_target,
+    is_frames_target,
+)
 from livesketch.io.writers.options import ExportOptions, plan_frames
 from livesketch.io.writers.raster import iter_rgba_frames
 
-DEFAULT_PATTERN = "frame_%04d.png"
-
-
-def is_frames_target(path: str | os.PathLike[str]) -> bool:
-    """Whether ``path`` asks for PNG frames (a folder, a ``%d`` pattern or a ``.png``)."""
-    text = os.fspath(path)
-    return (
-        text.endswith(("/", os.sep))
-        or Path(text).is_dir()
-        or text.lower().endswith(".png")
-    )
-
-
-def _targets(path: str, n_frames: int) -> list[Path]:
-    if path.endswith(("/", os.sep)) or Path(path).is_dir():
-        folder = Path(path)
-        return [folder / (DEFAULT_PATTERN % k) for k in range(n_frames)]
-    if "%" in Path(path).name:
-        try:
-            names = [Path(path).name % k for k in range(n_frames)]
-        except (TypeError, ValueError):
-            raise ExportError(
-                f"{path}: the frame name pattern must hold one number field such as %04d"
-            ) from None
-        if len(set(names)) != n_frames:
-            raise ExportError(f"{path}: the pattern gives the same name to several frames")
-        return [Path(path).parent / n for n in names]
-    if n_frames == 1:
-        return [Path(path)]
-    raise ExportError(
-        f"{path} names one picture but the export has {n_frames} frames: write a folder "
-        f"(OUT/), a pattern (frame_%04d.png), or pick one frame with a frame range"
-    )
-
+# the names were defined here first; callers still import them from this module
+__all__ = ["DEFAULT_PATTERN", "is_frames_target", "write_png_frames"]
 
 def write_png_frames(
     geometry: AnimationGeometry,
@@ -70,6 +44,8 @@ def write_png_frames(
     options: ExportOptions,
     progress: Progress = None,
     cancel: Cancel = None,
+    *,
+    remove_stale: bool = False,
 ) -> Path:
     """Write the planned frames as RGBA PNGs (transparent when the background is).
 
@@ -80,18 +56,25 @@ def write_png_frames(
         Folder (trailing ``/`` or existing), ``%d`` pattern, or a single ``.png``.
     options : ExportOptions
     progress, cancel : optional
+    remove_stale : bool
+        Once the new frames are in place, delete the files of the same name pattern
+        that the export did not write (frames left from a longer export); other files
+        in the folder are never touched. Only when the user agreed to replace them.
 
     Returns
     -------
     Path
-        The folder the frames are in (or the single file).
+        The folder the frames are in (a trailing ``/`` or existing folder), the name
+        pattern (``walk_%04d.png``), or the single file.
     """
     text = os.fspath(path)
     plan = plan_frames(geometry, options)
-    targets = _targets(text, len(plan.indices))
+    targets = frame_targets(text, len(plan.indices))
     folder = targets[0].parent
     make_folder = not folder.exists()
-    if make_folder and folder.parent.is_dir():
+    # Only a folder asked for by name (OUT/) is made, as a pattern's or a file's folder is
+    # not: a mistyped folder in a pattern is refused like every other output's.
+    if make_folder and is_folder_target(text) and folder.parent.is_dir():
         with common.output_errors(folder / "x"):
             folder.mkdir()
     total = len(plan.indices) + 1
@@ -115,5 +98,12 @@ def write_png_frames(
                     folder.rmdir()  # only when still empty: nothing of the user's is lost
             raise
         shutil.rmtree(staging, ignore_errors=True)
+        if remove_stale:
+            written = set(targets)
+            for old in existing_frames(text):
+                if old not in written:
+                    old.unlink()
     report(progress, total, total)
-    return folder if len(targets) > 1 else targets[0]
+    if is_folder_target(text):
+        return folder
+    return Path(text) if len(targets) > 1 else targets[0]
