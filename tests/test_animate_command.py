@@ -190,3 +190,127 @@ def test_the_headless_example_reports_the_pipelines_notes(inputs, tmp_path, monk
     assert captured.out.splitlines() == [str(out.resolve())]
     assert "note: motion 0: GrabCut found no object around the control points" in captured.err
     assert (gif_frames(out)[0] < 128).sum() > 100
+
+
+# -- --motion must belong to these clicks and this video --------------------------------
+
+def _with_motion(tmp_path, points_doc, motion_edit=None):
+    from test_transfer_pipeline import write_motion, write_sketch
+
+    motion = write_motion(tmp_path / "m.json")
+    if motion_edit is not None:
+        doc = json.loads(motion.read_text())
+        motion_edit(doc)
+        motion.write_text(json.dumps(doc))
+    (tmp_path / "p.json").write_text(json.dumps({"points": points_doc}))
+    return ["--sketch", str(write_sketch(tmp_path / "s.svg")), "--points",
+            str(tmp_path / "p.json"), "--motion", str(motion)]
+
+
+def _motion_points(moved=None, extra=None):
+    from test_transfer_pipeline import POINTS
+
+    doc = [{"id": i, "frame": 0, "x": x, "y": y} for i, (x, y) in enumerate(POINTS)]
+    if moved is not None:
+        doc[moved[0]]["x"] += moved[1]
+    if extra is not None:
+        doc.append(extra)
+    return doc
+
+
+@pytest.mark.parametrize("points, message", [
+    (_motion_points(moved=(2, 30.0)), r"control point 2 is at \(110, 70\) on frame 0 in the "
+                                      r"points file but at \(80, 70\) in the motion file"),
+    (_motion_points(extra={"id": 1, "frame": 5, "x": 55.0, "y": 50.0}),
+     r"control point 1 has keyframes on frames \[0, 5\] in the points file but on \[0\]"),
+])
+def test_a_motion_file_of_other_clicks_is_refused(tmp_path, capsys, points, message):
+    import re
+
+    clip_dir = tmp_path / "clip"
+    _write_disc_clip(clip_dir)
+    out = tmp_path / "o.npz"
+    code = main(["animate", "--video", str(clip_dir), *_with_motion(tmp_path, points),
+                 "--out", str(out), "--project", str(tmp_path / "o.livesketch")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert re.search(message, err), err
+    assert "other clicks" in err
+    assert not out.exists() and not (tmp_path / "o.livesketch").exists()
+
+
+def test_keyframes_within_half_a_pixel_are_the_same_clicks(tmp_path):
+    clip_dir = tmp_path / "clip"
+    _write_disc_clip(clip_dir)
+    out = tmp_path / "o.npz"
+    args = _with_motion(tmp_path, _motion_points(moved=(2, 0.4)))
+    assert main(["animate", "--video", str(clip_dir), *args, "--out", str(out)]) == 0
+
+
+def test_a_motion_file_with_a_point_the_clicks_lack_is_refused(tmp_path, capsys):
+    clip_dir = tmp_path / "clip"
+    _write_disc_clip(clip_dir)
+    points = _motion_points()[:3]  # the motion file tracks 4 points
+    code = main(["animate", "--video", str(clip_dir), *_with_motion(tmp_path, points),
+                 "--out", str(tmp_path / "o.npz")])
+    assert code == 2
+    assert "tracks point 3, which the points file does not have" in capsys.readouterr().err
+
+
+def test_a_motion_file_of_another_video_name_goes_on_with_a_note(tmp_path, capsys):
+    clip_dir = tmp_path / "clip"
+    _write_disc_clip(clip_dir)
+
+    def other_video(doc):
+        doc["video"]["path"] = "videos/other-take.mp4"
+
+    out = tmp_path / "o.npz"
+    args = _with_motion(tmp_path, _motion_points(), other_video)
+    assert main(["animate", "--video", str(clip_dir), *args, "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert (f"note: the motion file {tmp_path / 'm.json'} was tracked on other-take.mp4, not "
+            f"on clip") in err
+    assert out.exists()
+
+
+def _write_disc_clip(folder: Path) -> None:
+    from test_transfer_pipeline import T, disc_frame
+
+    folder.mkdir()
+    for t in range(T):
+        cv2.imwrite(str(folder / f"{t:03d}.png"), disc_frame(t)[..., ::-1])
+
+
+# -- options are checked before the pipeline; the project keeps them --------------------
+
+@pytest.mark.parametrize("out, extra, message", [
+    ("o.mp4", ["--background", "transparent"], "an MP4 video cannot be transparent"),
+    ("o.gif", ["--frames", "0:999"],
+     f"the frame range 0:999 is not inside the animation's frames 0:{N_FRAMES}"),
+    ("o.gif", ["--width", "100000"], "the output width 100000 px is too large"),
+])
+def test_export_options_are_refused_before_tracking(inputs, tmp_path, monkeypatch, capsys,
+                                                    out, extra, message):
+    import livesketch.pipeline as pipeline
+
+    monkeypatch.setattr(pipeline, "run_pipeline",
+                        lambda *a, **k: pytest.fail("the pipeline ran before the check"))
+    assert animate(inputs, tmp_path / out, *extra) == 2
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_project_keeps_the_export_settings_used(inputs, tmp_path):
+    from livesketch.commands.app import export_options
+    from livesketch.core.project_file import load_project
+
+    out, project = tmp_path / "o.gif", tmp_path / "o.livesketch"
+    assert animate(inputs, out, "--project", str(project), "--width", "400", "--fps", "6",
+                   "--background", "#102030", "--loop", "2", "--precision", "0.5") == 0
+    settings = load_project(project).export
+    assert (settings.width, settings.fps, settings.background, settings.loop_count,
+            settings.svg_precision) == (400, 6.0, "#102030", 2, 0.5)
+    options = export_options(settings)  # what 'export PROJECT' and the app use
+    assert (options.width, options.fps, options.background) == (400, 6.0, "#102030")
+    with Image.open(out) as gif:
+        assert gif.size[0] == 400

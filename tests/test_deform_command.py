@@ -128,3 +128,36 @@ def test_export_options_reach_the_writer(files):
         assert gif.size == (200, 120) and gif.n_frames == 3
         # 12 fps played at speed 2; GIF stores delays in 10 ms steps
         assert gif.info["duration"] == pytest.approx(1000 / 24, abs=10)
+
+
+def test_a_drawing_moving_off_its_canvas_gets_a_larger_canvas_with_a_note(tmp_path, capsys):
+    import re
+
+    svg = write(tmp_path / "s.svg", SVG)  # 100 x 60
+    rest = [[5.0, 30.0], [95.0, 30.0]]
+    moving = {"fps": 12, "points": [
+        {"id": k, "rest": r, "track": [[r[0] + 30 * t, r[1]] for t in range(4)]}
+        for k, r in enumerate(rest)]}  # slides 90 units right, past the right edge
+    out = tmp_path / "a.svg"
+    assert main(["deform", svg, "--targets", write(tmp_path / "t.json", moving),
+                 "--out", str(out)]) == 0
+    width = float(re.search(r'<svg[^>]* width="([\d.]+)"', out.read_text()).group(1))
+    assert width > 95 + 90  # the whole last frame is on the canvas (it was cut at 100)
+    assert (f"note: the drawing moves beyond its canvas; the canvas was enlarged to "
+            f"{width:.0f} x 60 to keep it in view") in capsys.readouterr().err
+
+
+def test_deform_refuses_a_bad_export_option_before_deforming(files, capsys, monkeypatch):
+    import livesketch.deform.animate as deform_module
+
+    tmp, svg, tgt = files
+    monkeypatch.setattr(deform_module, "deform_animation",
+                        lambda *a, **k: pytest.fail("deformed before checking the options"))
+    assert main(["deform", svg, "--targets", tgt, "--out", str(tmp / "a.mp4"),
+                 "--background", "transparent"]) == 2
+    assert "an MP4 video cannot be transparent" in capsys.readouterr().err
+    assert main(["deform", svg, "--targets", tgt, "--out", str(tmp / "a.gif"),
+                 "--frames", "0:999"]) == 2
+    assert "the frame range 0:999 is not inside the animation's frames 0:4" in \
+        capsys.readouterr().err
+    assert not (tmp / "a.mp4").exists() and not (tmp / "a.gif").exists()

@@ -82,3 +82,98 @@ def test_other_inputs_are_refused(tmp_path):
     odd.write_text("<svg/>")
     with pytest.raises(ExportError, match=r"geometry file \(.npz\) or a project"):
         load_animation_input(odd)
+
+
+def test_a_fast_gif_reports_the_frames_and_rate_it_holds(tmp_path, geometry_file, capsys):
+    out = tmp_path / "fast.gif"  # 8 frames at 4 fps: 2 s, asked at 60 fps = 120 frames
+    assert main(["export", str(geometry_file), str(out), "--fps", "60", "--quiet"]) == 0
+    assert capsys.readouterr().out.strip() == (
+        f"wrote {out} (100 frames, 2.00 s at 50 fps; 20 of 120 frames dropped: a GIF plays "
+        f"at most 50 fps)")
+    with Image.open(out) as im:
+        total = 0
+        for k in range(im.n_frames):
+            im.seek(k)
+            total += im.info["duration"]
+    assert total == 2000
+
+
+def test_fewer_png_frames_into_a_folder_of_frames_ask_then_leave_no_stale_frames(
+        tmp_path, geometry_file, capsys):
+    folder = tmp_path / "frames"
+    assert main(["export", str(geometry_file), f"{folder}/", "--quiet"]) == 0
+    (folder / "notes.txt").write_text("mine")
+    (folder / "frame_7.png").write_bytes(b"not of the pattern")
+    eight = {p.name: p.read_bytes() for p in folder.iterdir()}
+    assert main(["export", str(geometry_file), f"{folder}/", "--frames", "0:3",
+                 "--quiet"]) == 2
+    assert "holds 8 frame files (frame_0000.png, ...): add --overwrite" in \
+        capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == eight
+    assert main(["export", str(geometry_file), f"{folder}/", "--frames", "0:3", "--quiet",
+                 "--overwrite"]) == 0
+    assert sorted(p.name for p in folder.iterdir()) == [
+        "frame_0000.png", "frame_0001.png", "frame_0002.png", "frame_7.png", "notes.txt"]
+    assert (folder / "notes.txt").read_text() == "mine"
+
+
+def test_fewer_png_frames_after_a_pattern_remove_only_that_patterns_frames(tmp_path,
+                                                                          geometry_file):
+    pattern = tmp_path / "walk_%03d.png"
+    assert main(["export", str(geometry_file), str(pattern), "--quiet"]) == 0
+    assert main(["export", str(geometry_file), str(tmp_path / "run_%03d.png"), "--quiet"]) == 0
+    assert main(["export", str(geometry_file), str(pattern), "--frames", "2:4", "--quiet",
+                 "--overwrite"]) == 0
+    names = sorted(p.name for p in tmp_path.iterdir() if p.suffix == ".png")
+    assert names == [f"run_{k:03d}.png" for k in range(8)] + ["walk_000.png", "walk_001.png"]
+
+
+def test_a_frame_pattern_in_a_missing_folder_is_refused(tmp_path, geometry_file, capsys):
+    missing = tmp_path / "nodir"
+    assert main(["export", str(geometry_file), str(missing / "f_%03d.png"), "--quiet"]) == 2
+    assert f"the folder {missing} does not exist" in capsys.readouterr().err
+    assert not missing.exists()
+    assert main(["export", str(geometry_file), str(missing / "frames") + "/", "--quiet"]) == 2
+    assert f"the folder {missing / 'frames'} does not exist" in capsys.readouterr().err
+
+
+def test_the_message_names_the_frame_pattern(tmp_path, geometry_file, capsys):
+    pattern = tmp_path / "f_%03d.png"
+    assert main(["export", str(geometry_file), str(pattern), "--quiet"]) == 0
+    assert capsys.readouterr().out.startswith(f"wrote {pattern} (8 frames")
+
+
+@pytest.mark.parametrize("option, message", [
+    (["--width", "100000"], "the output width 100000 px is too large: at most 16384 px"),
+    (["--scale", "1000"], "pixels, too large: at most 16384 pixels a side"),
+])
+def test_a_huge_output_size_is_refused_in_words(tmp_path, geometry_file, capsys, option,
+                                                message):
+    out = tmp_path / "big.gif"
+    assert main(["export", str(geometry_file), str(out), "--quiet", *option]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_a_project_exports_with_its_saved_settings_unless_told_otherwise(tmp_path,
+                                                                         monkeypatch):
+    from livesketch.core.model import ExportSettings, Project
+    from livesketch.core.project_file import save_project
+
+    project = tmp_path / "p.livesketch"
+    save_project(Project(export=ExportSettings(width=400, fps=2.0, background="#102030")),
+                 project)
+    monkeypatch.setattr("livesketch.pipeline.animation_from_project",
+                        lambda path: two_strokes(n_frames=8, fps=4.0))  # 240 x 180
+    out = tmp_path / "saved.gif"
+    assert main(["export", str(project), str(out), "--quiet"]) == 0
+    with Image.open(out) as im:
+        assert im.size == (400, 300) and im.n_frames == 4  # 2 s at the saved 2 fps
+        assert im.convert("RGB").getpixel((1, 1)) == (0x10, 0x20, 0x30)
+    out2 = tmp_path / "told.gif"
+    assert main(["export", str(project), str(out2), "--quiet", "--scale", "0.5",
+                 "--background", "white"]) == 0
+    with Image.open(out2) as im:
+        assert im.size == (120, 90)
+        assert im.convert("RGB").getpixel((1, 1)) == (255, 255, 255)

@@ -12,7 +12,7 @@ from browser.synthetic import two_strokes
 from PIL import Image
 
 from livesketch.io.writers import ExportOptions, plan_frames, write_animation
-from livesketch.io.writers.gif import gif_durations_ms
+from livesketch.io.writers.gif import gif_durations_ms, gif_schedule
 from livesketch.render import render_frame_array
 
 
@@ -170,6 +170,36 @@ def test_gif_durations_keep_the_loop_exact():
     assert gif_durations_ms(6, 24.0) == [40, 40, 40, 50, 40, 40]
     assert sum(gif_durations_ms(24, 24.0)) == 1000
     assert gif_durations_ms(3, 10.0) == [100, 100, 100]
+
+
+@pytest.mark.parametrize("fps, speed", [(60.0, 1.0), (100.0, 1.0), (1000.0, 1.0),
+                                        (None, 100.0)])
+def test_a_gif_above_50_fps_keeps_its_duration_by_dropping_frames(tmp_path, fps, speed):
+    g = two_strokes(n_frames=10, fps=24.0)  # 0.417 s
+    options = ExportOptions(scale=0.25, fps=fps, speed=speed)
+    plan = plan_frames(g, options)
+    out = write_animation(g, tmp_path / "fast.gif", options=options)
+    with Image.open(out) as im:
+        delays = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            delays.append(im.info["duration"])
+    # Browsers play delays under 20 ms as 100 ms: none may be that short.
+    assert min(delays) >= 20
+    assert abs(sum(delays) - 1000 * plan.duration) <= max(delays)
+
+
+def test_gif_schedule_drops_frames_evenly():
+    shown, delays = gif_schedule(125, 60.0)  # 2.083 s at 60 fps
+    assert sum(delays) == 2080 and set(delays) == {20}
+    assert len(shown) == 104 and shown[0] == 0 and np.all(np.diff(shown) >= 1)
+    assert set(np.diff(shown).tolist()) == {1, 2}  # one in six dropped, spread out
+    shown, delays = gif_schedule(2084, 1000.0)
+    assert sum(delays) == 2080 and len(shown) == 104 and set(np.diff(shown).tolist()) == {20, 21}
+    shown, delays = gif_schedule(48, 2400.0)  # 20 ms: one frame is all a GIF can show
+    assert shown.tolist() == [0] and delays == [20]
+    shown, delays = gif_schedule(6, 24.0)  # 50 fps and below: every frame
+    assert shown.tolist() == list(range(6)) and delays == gif_durations_ms(6, 24.0)
 
 
 def test_gif_frames_durations_size_and_loop(tmp_path):

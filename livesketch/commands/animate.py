@@ -171,15 +171,17 @@ def _check_keyframes(point, track, motion_path: str) -> None:
             )
 
 
-def export_settings(args: argparse.Namespace):
+def export_settings(out: str, options):
     """The project's :class:`~livesketch.core.model.ExportSettings` for this run's options,
-    so a later ``export`` of the project or the app's Export dialog uses them too."""
+    so a later ``export`` of the project, the headless render and the app's Export dialog
+    use them too (0 means "as drawn" / "the video's")."""
     from livesketch.core.model import ExportSettings
 
     return ExportSettings(
-        path=str(args.out), scale=float(args.scale) if args.scale else 1.0,
-        width=int(args.width or 0), fps=float(args.fps or 0.0), background=args.background,
-        loop_count=int(args.loop), svg_precision=float(args.precision),
+        path=str(out), scale=float(options.scale) if options.scale else 1.0,
+        width=int(options.width or 0), fps=float(options.fps or 0.0),
+        background=options.background, loop_count=int(options.loop),
+        svg_precision=float(options.precision),
     )
 
 
@@ -204,7 +206,7 @@ def run(args: argparse.Namespace) -> int:
     project = project_from_files(args.video, args.sketch, args.points)
     # the animation has one frame per video frame: a frame range is checked before tracking
     check_export_options(args.out, options, n_frames=project.motions[0].video.frames or None)
-    project.export = export_settings(args)
+    project.export = export_settings(args.out, options)
     if outline is not None:
         project.motions[0].outline = outline  # kept in the project it writes
     if args.motion:

@@ -228,8 +228,9 @@ def run(args: argparse.Namespace) -> int:
         from livesketch.pipeline import print_notes
 
         # As 'animate' does: a drawing that moves off its canvas is not cut off.
-        geometry, offset = fit_canvas(geometry)
-        if np.any(offset != 0):
+        drawn = geometry
+        geometry, _offset = fit_canvas(drawn)
+        if geometry is not drawn:  # grown on any side (the offset is zero for right/bottom)
             print_notes([f"the drawing moves beyond its canvas; the canvas was enlarged to "
                          f"{geometry.width:.0f} x {geometry.height:.0f} to keep it in view"])
         write_animation(geometry, args.out, options=options, progress=ProgressBar("writing"),

@@ -36,20 +36,35 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def project_inputs(path: str | os.PathLike[str]) -> list[str]:
-    """The videos a ``.livesketch`` project reads (absolute paths); [] for other inputs.
-
-    A project that cannot be read gives []: its own error comes when it is loaded.
-    """
+def _read_project(path: str | os.PathLike[str]):
+    """The project at ``path``, or None for another input or one that cannot be read
+    (its own error comes when it is loaded for the export)."""
     if Path(path).suffix.lower() != ".livesketch" or not Path(path).is_file():
-        return []
+        return None
     from livesketch.core.project_file import load_project
 
     try:
-        project = load_project(path)
+        return load_project(path)
     except LiveSketchError:
+        return None
+
+
+def project_inputs(path: str | os.PathLike[str]) -> list[str]:
+    """The videos a ``.livesketch`` project reads (absolute paths); [] for other inputs."""
+    project = _read_project(path)
+    if project is None:
         return []
     return [m.video.path for m in project.motions if m.video is not None and m.video.path]
+
+
+def saved_options(path: str | os.PathLike[str]):
+    """The ExportOptions a project was saved with (None for a geometry file)."""
+    project = _read_project(path)
+    if project is None:
+        return None
+    from livesketch.commands.app import export_options
+
+    return export_options(project.export)
 
 
 def written_summary(geometry, out: str, options) -> str:
@@ -110,7 +125,8 @@ def run(args: argparse.Namespace) -> int:
     from livesketch.commands.progress import ProgressBar
     from livesketch.io.writers import write_animation
 
-    options = options_from_args(args)
+    # a project's saved choices (size, fps, background ...) unless given here
+    options = options_from_args(args, saved=saved_options(args.input))
     check_export_options(args.output, options)
     if not Path(args.input).exists():
         raise ExportError(f"cannot export {args.input}: the file does not exist")

@@ -30,24 +30,39 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
                        help="export only frames START..STOP-1 (0-based)")
     group.add_argument("--speed", type=float, default=1.0,
                        help="playback speed factor (2 = twice as fast; default 1)")
-    group.add_argument("--background", default="#ffffff",
+    # None = not given: a project's saved choices, else the defaults named in the help
+    group.add_argument("--background", default=None,
                        help="'#rrggbb', '#rrggbbaa', a colour name, or 'transparent' "
                             "(default white)")
-    group.add_argument("--loop", type=int, default=0,
+    group.add_argument("--loop", type=int, default=None,
                        help="times the animation plays; 0 = forever (default)")
-    group.add_argument("--precision", type=float, default=0.1,
+    group.add_argument("--precision", type=float, default=None,
                        help="SVG / Lottie coordinate rounding in sketch units (default 0.1)")
 
 
-def options_from_args(args: argparse.Namespace):
-    """The :class:`~livesketch.io.writers.ExportOptions` the parsed arguments ask for."""
+def options_from_args(args: argparse.Namespace, saved=None):
+    """The :class:`~livesketch.io.writers.ExportOptions` the parsed arguments ask for.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        From a parser given :func:`add_export_arguments`.
+    saved : ExportOptions, optional
+        The choices a project was saved with: they fill in what the command line leaves
+        out (a size given either way replaces both scale and width).
+    """
     from livesketch.io.writers import ExportOptions
 
+    base = ExportOptions() if saved is None else saved
     start, stop = args.frames if args.frames else (None, None)
+    sized = args.scale is not None or args.width is not None
     return ExportOptions(
-        scale=args.scale, width=args.width, fps=args.fps, start=start, stop=stop,
-        speed=args.speed, background=args.background, loop=args.loop,
-        precision=args.precision,
+        scale=args.scale if sized else base.scale, width=args.width if sized else base.width,
+        fps=args.fps if args.fps is not None else base.fps, start=start, stop=stop,
+        speed=args.speed,
+        background=args.background if args.background is not None else base.background,
+        loop=args.loop if args.loop is not None else base.loop,
+        precision=args.precision if args.precision is not None else base.precision,
     )
 
 
