@@ -42,7 +42,8 @@ def test_ctrl_c_while_tracking_writes_nothing_and_keeps_the_old_file(tmp_path, m
     points.write_text(json.dumps({"points": [{"id": 0, "frame": 0, "x": 50, "y": 40}]}))
     out = tmp_path / "motion.json"
     out.write_text("the user's earlier motion")
-    assert main(["track", str(folder), "--points", str(points), "--out", str(out)]) == 130
+    assert main(["track", str(folder), "--points", str(points), "--out", str(out),
+                 "--overwrite"]) == 130
     assert "nothing was written" in capsys.readouterr().err
     assert out.read_text() == "the user's earlier motion"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["frames", "motion.json", "points.json"]

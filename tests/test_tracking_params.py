@@ -44,3 +44,32 @@ def test_track_command_refuses_them_and_writes_nothing(clip, tmp_path, capsys,  
                  value]) == 2
     assert "livesketch: error:" in capsys.readouterr().err
     assert not out.exists()
+
+
+def _points(tmp_path):
+    pts = tmp_path / "points.json"
+    pts.write_text(json.dumps({"points": [{"id": 0, "frame": 0, "x": TEXTURED[0],
+                                           "y": TEXTURED[1]}]}))
+    return pts
+
+
+def test_track_never_writes_onto_its_clicks(clip, tmp_path, capsys):  # noqa: F811
+    pts = _points(tmp_path)
+    before = pts.read_bytes()
+    for extra in ([], ["--overwrite"]):
+        assert main(["track", str(clip), "--points", str(pts), "--out", str(pts),
+                     *extra]) == 2
+        assert "livesketch: error:" in capsys.readouterr().err
+        assert pts.read_bytes() == before
+
+
+def test_track_replaces_a_motion_file_only_when_told(clip, tmp_path, capsys):  # noqa: F811
+    pts = _points(tmp_path)
+    out = tmp_path / "motion.json"
+    out.write_text("the user's earlier motion")
+    assert main(["track", str(clip), "--points", str(pts), "--out", str(out)]) == 2
+    assert "--overwrite" in capsys.readouterr().err
+    assert out.read_text() == "the user's earlier motion"
+    assert main(["track", str(clip), "--points", str(pts), "--out", str(out),
+                 "--overwrite"]) == 0
+    assert json.loads(out.read_text())["format"] == "livesketch.motion"

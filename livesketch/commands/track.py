@@ -18,11 +18,13 @@ keyframes (hard constraints), on any frames:
 
 MOTION.json has one [x, y] per frame for each point, "visible" false where the point
 is occluded (positions there are interpolated) and the track's energy as "cost".
-Nothing is written if tracking fails or is interrupted.
+Nothing is written if tracking fails or is interrupted, and an existing MOTION.json is
+replaced only with --overwrite (or when you say yes at the terminal).
 """
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from livesketch.commands.overwrite import add_overwrite_argument
     from livesketch.tracking.params import TrackerParams
 
     d = TrackerParams()
@@ -41,12 +43,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"weight of the appearance-change term (default {d.lambda_u})")
     parser.add_argument("--lambda-o", type=float, default=d.lambda_o, metavar="W",
                         help=f"cost of one occlusion skip (default {d.lambda_o})")
+    add_overwrite_argument(parser)
     parser.add_argument("--search-radius", type=float, default=None, metavar="PX",
                         help="search for a point only this far from where it is predicted "
                              "(default: the whole frame)")
 
 
 def run(args: argparse.Namespace) -> int:
+    from livesketch.commands.overwrite import check_outputs
     from livesketch.commands.progress import ProgressBar
     from livesketch.core.errors import PointsError, TrackingError
     from livesketch.io.motion_file import MotionFile, MotionTrack, write_motion
@@ -67,6 +71,9 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if not out.parent.is_dir():
         raise PointsError(f"cannot write {out}: the folder {out.parent} does not exist")
+    # Before the tracking, which can take minutes: never onto the clicks or the video,
+    # and an existing motion file only with consent.
+    check_outputs([out], [args.video, args.points], overwrite=args.overwrite)
     points = read_points(args.points)
     with open_video(args.video) as video:
         check_fits_video(points, len(video), video.width, video.height)
