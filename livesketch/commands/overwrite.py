@@ -56,11 +56,9 @@ def output_files(out: str | os.PathLike[str]) -> list[Path]:
     For PNG frames (``OUT/``, ``name_%04d.png``) these are the frames of the same name
     pattern, whatever their number; for any other output, ``out`` itself if it exists.
     """
-    from livesketch.io.writers.frame_names import existing_frames, is_frames_target
+    from livesketch.io.writers.frame_names import existing_outputs
 
-    if is_frames_target(out):
-        return existing_frames(out)
-    return [Path(out)] if Path(out).exists() else []
+    return existing_outputs(out)
 
 
 def refuse_inputs(outputs: Iterable[str | os.PathLike[str]],

@@ -5,6 +5,12 @@ same mapped points the live preview uses) and written in a worker thread with
 :func:`~livesketch.io.writers.write_animation`, so the window never stalls; Cancel
 stops the writer and leaves no file behind (the writers write through a temporary
 name). At the end "Open Folder" shows the file where it was written.
+
+Nothing is replaced without asking: a file that exists is asked about through the
+window's dialogs unless the save dialog (Browse…) just confirmed that very path, PNG
+frames already in the folder are always asked about (and the ones the new export does
+not write are removed once the user agreed), and the project's own video is never
+written over.
 """
 
 from __future__ import annotations
@@ -83,6 +89,7 @@ class ExportDialog(QDialog):
         self._relay.progress.connect(self._progress)
         self.task = None
         self.export_task = None
+        self.confirmed_path = ""  # what the save dialog last returned (it asked already)
         settings: ExportSettings = window.document.project.export
         self.background = settings.background or "#ffffff"
 
@@ -274,6 +281,7 @@ class ExportDialog(QDialog):
                                                self.path_edit.text())
         if chosen:
             self.path_edit.setText(chosen)
+            self.confirmed_path = chosen
 
     def pick_background(self) -> None:
         color = QColorDialog.getColor(QColor(self.background), self, "Background colour")
@@ -311,6 +319,9 @@ class ExportDialog(QDialog):
                 and Path(text).suffix.lower() != ".png":
             text += "/"  # PNG frames go into a folder (or a name pattern ending in .png)
         path = text
+        replace_frames = self._may_replace(path)
+        if replace_frames is None:
+            return
         folder = Path(text.rstrip("/")).parent
         try:
             folder.mkdir(parents=True, exist_ok=True)  # a folder typed in is made for the user
@@ -333,9 +344,46 @@ class ExportDialog(QDialog):
 
         def work():
             return write_animation(geometry, path, options=options, cancel=cancel,
-                                   progress=lambda d, t: relay.progress.emit(int(d), int(t)))
+                                   progress=lambda d, t: relay.progress.emit(int(d), int(t)),
+                                   replace_frames=replace_frames)
 
         self.export_task = run_in_background(work, self._written, self._failed, "The export")
+
+    def _may_replace(self, path: str) -> bool | None:
+        """Whether the export may go on over what is at ``path``; None stops it.
+
+        Returns True when PNG frames already there may be replaced (the stale ones then
+        removed), False when nothing is there or the save dialog confirmed the file.
+        """
+        from livesketch.commands.overwrite import same_file
+        from livesketch.io.writers.frame_names import existing_outputs, is_frames_target
+
+        project = self.window.document.project
+        videos = [m.video.path for m in project.motions if m.video is not None and m.video.path]
+        existing = existing_outputs(path)
+        for video in videos:
+            if any(same_file(f, video) for f in [Path(path), *existing]):
+                self.message.setText(f"Not exported: {path} is the project's video, which "
+                                     f"would be replaced. Choose another file.")
+                return None
+        frames = is_frames_target(path)
+        confirmed = bool(self.confirmed_path) and same_file(path, self.confirmed_path)
+        if not existing or (not frames and confirmed):
+            return False
+        if frames:
+            many = len(existing) > 1
+            question = (f"{path} holds {len(existing)} frame file{'s' if many else ''} "
+                        f"({existing[0].name}{', …' if many else ''}). Replace "
+                        f"{'them' if many else 'it'}? Frames of the same name the new "
+                        f"export does not write are removed.")
+        else:
+            question = f"{path} exists. Replace it?"
+        choice = self.window.dialogs.choose(self, "Replace?", question, ["Replace", "Cancel"],
+                                            default=1)
+        if choice != 0:
+            self.message.setText(f"Not exported: {path} was kept.")
+            return None
+        return frames
 
     def task_running(self) -> bool:
         """True while a file is being written."""

@@ -100,3 +100,15 @@ def existing_frames(path: str | os.PathLike[str]) -> list[Path]:
             if m and pattern.name % int(m.group(1)) == entry.name and entry.is_file():
                 found.append(folder / entry.name)
     return sorted(found)
+
+
+def existing_outputs(path: str | os.PathLike[str]) -> list[Path]:
+    """The files already there that an export to ``path`` would replace.
+
+    For PNG frames (``OUT/``, ``name_%04d.png``) these are the frames of the same name
+    pattern, whatever their number (:func:`existing_frames`); for any other output,
+    ``path`` itself when it exists.
+    """
+    if is_frames_target(path):
+        return existing_frames(path)
+    return [Path(path)] if Path(path).exists() else []
