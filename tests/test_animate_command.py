@@ -288,6 +288,7 @@ def _write_disc_clip(folder: Path) -> None:
     ("o.gif", ["--frames", "0:999"],
      f"the frame range 0:999 is not inside the animation's frames 0:{N_FRAMES}"),
     ("o.gif", ["--width", "100000"], "the output width 100000 px is too large"),
+    ("o.gif", ["--scale", "500"], "the output would be at least 50000 x 30000 pixels"),
 ])
 def test_export_options_are_refused_before_tracking(inputs, tmp_path, monkeypatch, capsys,
                                                     out, extra, message):

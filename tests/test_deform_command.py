@@ -160,4 +160,8 @@ def test_deform_refuses_a_bad_export_option_before_deforming(files, capsys, monk
                  "--frames", "0:999"]) == 2
     assert "the frame range 0:999 is not inside the animation's frames 0:4" in \
         capsys.readouterr().err
+    assert main(["deform", svg, "--targets", tgt, "--out", str(tmp / "a.gif"),
+                 "--scale", "500"]) == 2
+    assert "the output would be at least 50000 x 30000 pixels, too large" in \
+        capsys.readouterr().err
     assert not (tmp / "a.mp4").exists() and not (tmp / "a.gif").exists()

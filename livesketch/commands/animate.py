@@ -205,7 +205,8 @@ def run(args: argparse.Namespace) -> int:
     outline = read_outline(args.outline) if args.outline else None
     project = project_from_files(args.video, args.sketch, args.points)
     # the animation has one frame per video frame: a frame range is checked before tracking
-    check_export_options(args.out, options, n_frames=project.motions[0].video.frames or None)
+    check_export_options(args.out, options, n_frames=project.motions[0].video.frames or None,
+                         canvas=(project.sketch.width, project.sketch.height))
     project.export = export_settings(args.out, options)
     if outline is not None:
         project.motions[0].outline = outline  # kept in the project it writes

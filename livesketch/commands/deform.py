@@ -190,11 +190,13 @@ def run(args: argparse.Namespace) -> int:
     check_outputs([args.out], [args.sketch, args.targets, args.roles],
                   overwrite=args.overwrite)
     fps, ids, rest, tracks = load_targets(args.targets)
-    if not args.out.lower().endswith(".npz"):
-        check_export_options(args.out, options, n_frames=len(tracks))
     from livesketch.io.svg_import import load_svg
 
     sketch = load_svg(args.sketch)
+    if not args.out.lower().endswith(".npz"):
+        check_export_options(args.out, options, n_frames=len(tracks),
+                             canvas=(getattr(sketch, "width", 0) or 0,
+                                     getattr(sketch, "height", 0) or 0))
     strokes = list(sketch.strokes)
     if not strokes:
         raise SketchError(f"{args.sketch}: the drawing has no strokes")

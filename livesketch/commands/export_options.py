@@ -66,7 +66,8 @@ def options_from_args(args: argparse.Namespace, saved=None):
     )
 
 
-def check_export_options(out: str, options, n_frames: int | None = None) -> None:
+def check_export_options(out: str, options, n_frames: int | None = None,
+                         canvas: tuple[float, float] | None = None) -> None:
     """Refuse, before any work, export options the writer for ``out`` would refuse.
 
     Parameters
@@ -76,6 +77,10 @@ def check_export_options(out: str, options, n_frames: int | None = None) -> None
     options : ExportOptions
     n_frames : int, optional
         Frames the animation will have (a video's frame count), to check ``--frames``.
+    canvas : (width, height), optional
+        The drawing's canvas in sketch units. The export's canvas is at least this big
+        (it only grows to hold the motion), so a scale or width that makes it larger
+        than :data:`~livesketch.io.writers.options.MAX_OUTPUT_PX` is refused now.
 
     Raises
     ------
@@ -89,6 +94,17 @@ def check_export_options(out: str, options, n_frames: int | None = None) -> None
     writer_for(out)
     validate_options(options)
     check_format_options(out, options)
+    if canvas is not None and canvas[0] > 0 and canvas[1] > 0:
+        from livesketch.io.writers.options import MAX_OUTPUT_PX
+
+        w, h = float(canvas[0]), float(canvas[1])
+        scale = options.width / w if options.width is not None else (options.scale or 1.0)
+        if max(w, h) * scale > MAX_OUTPUT_PX:
+            raise ExportError(
+                f"the output would be at least {w * scale:.0f} x {h * scale:.0f} pixels, too "
+                f"large: at most {MAX_OUTPUT_PX} pixels a side (choose a smaller width or "
+                f"scale)"
+            )
     if n_frames is not None:
         start = 0 if options.start is None else int(options.start)
         stop = n_frames if options.stop is None else int(options.stop)
