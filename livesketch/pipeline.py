@@ -25,11 +25,12 @@ loops).
 
 from __future__ import annotations
 
+import copy
 import os
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -200,6 +201,31 @@ def driven_strokes(project: Project, motion_id: int) -> list:
             if s.role != ROLE_DECORATION and s.layer_id in layers]
 
 
+def reference_frames(video, ref: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """The reference frame and the one next to it, as the transfer's GrabCut seeding uses.
+
+    Parameters
+    ----------
+    video : opened video
+        Anything with ``frame(i)`` (an RGB array) and ``len()``: the command line's reader
+        or the app's.
+    ref : int
+        The reference frame.
+
+    Returns
+    -------
+    (frame, neighbour) : ndarray of uint8 (H, W, 3), and one of the same shape or None
+        The neighbour is the next frame (the previous one at the end): the object moves
+        against its surroundings between them (:mod:`livesketch.transfer.motion_seeds`).
+        None for a one-frame video.
+    """
+    frame = np.asarray(video.frame(ref))
+    n = len(video)
+    if n <= 1:
+        return frame, None
+    return frame, np.asarray(video.frame(ref + 1 if ref + 1 < n else ref - 1))
+
+
 def transfer_motion(
     project: Project,
     motion: Motion,
@@ -207,6 +233,7 @@ def transfer_motion(
     video_outline: np.ndarray | None = None,
     sketch_outline: np.ndarray | None = None,
     open_drawing: bool = False,
+    neighbour_rgb: np.ndarray | None = None,
 ) -> MotionTransfer:
     """Place one motion's control points on the drawing and update the bindings.
 
@@ -216,7 +243,8 @@ def transfer_motion(
     motion : Motion
         Tracked (see :func:`track_motion`).
     frame_rgb : ndarray of uint8, shape (H, W, 3), optional
-        The reference frame; read from the video when not given.
+        The reference frame; read from the video, with its neighbour, when not given
+        (:func:`reference_frames`; pass both from an opened video to get the same outline).
     video_outline : ndarray, shape (n, 2), optional
         An outline the user drew on the reference frame, used instead of GrabCut.
     sketch_outline : ndarray, shape (m, 2), optional
@@ -226,6 +254,10 @@ def transfer_motion(
         its convex hull (:func:`ink_hull`; ``MotionTransfer.sketch_note`` says so) instead
         of refusing: for the app, where the user then drags them where they belong. A
         drawing whose points are all placed by the user never needs an outline.
+    neighbour_rgb : ndarray of uint8, shape (H, W, 3), optional
+        The frame next to ``frame_rgb`` (:func:`reference_frames`): GrabCut's seeds from
+        the object's motion. Without it the outline is found from colour alone, which
+        fails where the object and its surroundings share colours.
 
     Returns
     -------
@@ -245,16 +277,12 @@ def transfer_motion(
         )
     pts = tracks[ref]
     width, height = motion.video.width, motion.video.height
-    neighbour = None
+    neighbour = neighbour_rgb
     if frame_rgb is None and video_outline is None:
         from livesketch.io.video import open_video
 
         with open_video(motion.video.path) as video:
-            frame_rgb = np.asarray(video.frame(ref))
-            width, height = int(video.width), int(video.height)
-            # The next frame (the previous one at the end) lets GrabCut use motion.
-            if len(video) > 1:
-                neighbour = np.asarray(video.frame(ref + 1 if ref + 1 < len(video) else ref - 1))
+            frame_rgb, neighbour = reference_frames(video, ref)
     if frame_rgb is not None:
         height, width = frame_rgb.shape[:2]
     check_points_in_frame(pts, width, height)
@@ -295,6 +323,92 @@ def transfer_motion(
                           np.asarray(sketch_outline, dtype=np.float64), mapping, placed,
                           [p.id for p, m in zip(motion.points, moved, strict=True) if m],
                           sketch_note)
+
+
+def transfer_notes(project: Project, motion: Motion, transfer: MotionTransfer) -> list[str]:
+    """What the user should check after one motion's transfer, in plain words.
+
+    Each note starts with ``motion <id>:``: GrabCut fell back to the points' hull, the
+    tracks cross over each other (:func:`fold_note`), points landed off the drawing and
+    were moved onto it, the two outlines differ a lot (unless the outline match goes
+    unused). The command line prints them; the app shows them after Map Points.
+
+    Parameters
+    ----------
+    project : Project
+        With the bindings the transfer gave (``user_set`` says which the user placed).
+    motion : Motion
+        Tracked.
+    transfer : MotionTransfer
+        :func:`transfer_motion`'s result for ``motion``.
+    """
+    notes = []
+    if transfer.video_outline.fallback:
+        notes.append(f"motion {motion.id}: {transfer.video_outline.message}")
+    folded = fold_note(motion, project.reference_frame)
+    if folded:
+        notes.append(folded)
+    if transfer.moved_onto_drawing:
+        labels = ", ".join(str(pid + 1) for pid in transfer.moved_onto_drawing)
+        notes.append(
+            f"motion {motion.id}: control point(s) {labels} landed off the drawing and "
+            "were moved onto its nearest part; check them"
+        )
+    # With every point placed by hand and their own similarity (3 or more points,
+    # motion_targets) the outline match is not used: nothing to warn about.
+    by_hand = placed_by_hand(project, motion.id, transfer.point_ids)
+    match_unused = all(by_hand) and len(by_hand) >= 3
+    agreement = transfer.mapping.correspondence.agreement
+    if not match_unused and agreement < 0.5:
+        notes.append(
+            f"motion {motion.id}: the video object's outline and the drawing's outline "
+            f"differ a lot (only {100 * agreement:.0f}% of the "
+            "outline matches unambiguously); check where the points landed on the drawing"
+        )
+    return notes
+
+
+def stored_transfer(project: Project, motion: Motion, frame_rgb: np.ndarray | None = None,
+                    neighbour_rgb: np.ndarray | None = None,
+                    open_drawing: bool = True) -> MotionTransfer:
+    """The transfer of a motion whose points are all placed, keeping the stored places.
+
+    A saved project holds the placements (bindings) but not the outline match whose
+    similarity turns video displacements into the drawing's (:func:`motion_targets`).
+    The match is found again as :func:`transfer_motion` finds it (the same frames, the
+    user's drawn outline if any), on a copy: the project and its bindings are left
+    exactly as stored, and the result's ``sketch_points`` are those bindings.
+
+    Parameters
+    ----------
+    project : Project
+        Not modified.
+    motion : Motion
+        Tracked, every point bound.
+    frame_rgb, neighbour_rgb : ndarray of uint8, shape (H, W, 3), optional
+        As for :func:`transfer_motion` (read from the video when not given).
+    open_drawing : bool
+        As for :func:`transfer_motion`.
+
+    Raises
+    ------
+    TransferError
+        A point without a placement, and whatever :func:`transfer_motion` raises.
+    """
+    bindings = [project.binding(motion.id, p.id) for p in motion.points]
+    missing = [p.label for p, b in zip(motion.points, bindings, strict=True) if b is None]
+    if missing:
+        raise TransferError(
+            f"control point(s) {', '.join(missing)} of motion {motion.id} are not placed on "
+            "the drawing yet; press Map Points"
+        )
+    work = copy.deepcopy(project)
+    mt = transfer_motion(work, work.motion(motion.id), frame_rgb=frame_rgb,
+                         video_outline=motion.outline, open_drawing=open_drawing,
+                         neighbour_rgb=neighbour_rgb)
+    placed = np.array([[b.x, b.y] for b in bindings], dtype=np.float64).reshape(-1, 2)
+    # The stored places are used as they are: nothing was moved or placed roughly now.
+    return replace(mt, sketch_points=placed, moved_onto_drawing=[], sketch_note="")
 
 
 def placed_by_hand(project: Project, motion_id: int, point_ids: list[int]) -> list[bool]:
@@ -475,27 +589,7 @@ def run_pipeline(
         outline = (video_outlines or {}).get(motion.id, motion.outline)
         mt = transfer_motion(project, motion, video_outline=outline,
                              sketch_outline=drawing_outlines.get(motion.id))
-        if mt.video_outline.fallback:
-            result_notes.append(f"motion {motion.id}: {mt.video_outline.message}")
-        folded = fold_note(motion, project.reference_frame)
-        if folded:
-            result_notes.append(folded)
-        if mt.moved_onto_drawing:
-            labels = ", ".join(str(pid + 1) for pid in mt.moved_onto_drawing)
-            result_notes.append(
-                f"motion {motion.id}: control point(s) {labels} landed off the drawing and "
-                "were moved onto its nearest part; check them"
-            )
-        # With every point placed by hand and their own similarity (3 or more points,
-        # motion_targets) the outline match is not used: nothing to warn about.
-        by_hand = placed_by_hand(project, motion.id, mt.point_ids)
-        match_unused = all(by_hand) and len(by_hand) >= 3
-        if not match_unused and mt.mapping.correspondence.agreement < 0.5:
-            result_notes.append(
-                f"motion {motion.id}: the video object's outline and the drawing's outline "
-                f"differ a lot (only {100 * mt.mapping.correspondence.agreement:.0f}% of the "
-                "outline matches unambiguously); check where the points landed on the drawing"
-            )
+        result_notes.extend(transfer_notes(project, motion, mt))
         transfers.append(mt)
         report(k + 1, n)
     seconds["transfer"] = time.perf_counter() - t0

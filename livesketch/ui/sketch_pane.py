@@ -188,8 +188,15 @@ class SketchPane(Canvas):
         return bool(sketch.strokes) or self.tools.tool == DRAW
 
     # -------------------------------------------------------------- hit tests
+    def points_placed(self) -> bool:
+        """Whether the bindings are the drawing's placements now (see
+        :meth:`SketchWorkflow.placed`): not after a new drawing was imported."""
+        return self.flow is None or self.flow.placed()
+
     def binding_at(self, pos: QPointF, radius: float):
         best, best_d = None, radius + POINT_RADIUS
+        if not self.points_placed():
+            return None  # not on this drawing: nothing to drag until Map Points
         for b in self.document.project.bindings:
             at = self.to_widget(b.x, b.y)
             d = float(np.hypot(at.x() - pos.x(), at.y() - pos.y()))
@@ -398,6 +405,8 @@ class SketchPane(Canvas):
 
     def _paint_points(self, painter: QPainter) -> None:
         project = self.document.project
+        if not self.points_placed():
+            return  # placed on a drawing no longer shown: Map Points places them anew
         colors = {(m.id, p.id): (p.color, p.label) for m in project.motions for p in m.points}
         drag = self.tools.drag
         targets = None
@@ -430,11 +439,14 @@ class SketchPane(Canvas):
             if self.flow is not None and not self.flow.engine.ready:
                 return self.flow.engine.message
             return "Preview: press Play (or drag the timeline). Switch Preview off to edit."
-        if project.sketch.strokes and not project.bindings:
+        if project.sketch.strokes and (not project.bindings or not self.points_placed()):
             blocked = self.flow.can_map() if self.flow is not None else ""
             if blocked:
                 return blocked
             return "Press Map Points to place the video's points on the drawing."
+        if self.tools.tool == POINTS and self.flow is not None and self.flow.notes:
+            # What the mapping's check found, until the drawing or the mapping changes.
+            return " ".join(self.flow.notes)
         return HINTS.get(self.tools.tool, "")
 
     def _draw_hint(self, painter: QPainter) -> None:

@@ -113,6 +113,7 @@ class SketchArea(QWidget):
         self._unsubscribe = None
         sketch_flow.mapping_started.connect(lambda: self.map_button.setEnabled(False))
         sketch_flow.mapping_done.connect(self._mapping_done)
+        sketch_flow.transfers_changed.connect(self._show_video_outline)
 
     # -------------------------------------------------------------- building
     def _tool_column(self) -> QVBoxLayout:
@@ -276,12 +277,17 @@ class SketchArea(QWidget):
     def _mapping_done(self, _message: str) -> None:
         self.map_button.setEnabled(True)
         self.set_outline_pen(False)
+        transfers = self._show_video_outline()
+        if transfers and self.pane.tools.tool == DRAW:
+            self.set_tool(POINTS)  # show the matched outlines and the draggable points
+
+    def _show_video_outline(self) -> list:
+        """The first motion's matched outline on the video (none without a mapping)."""
         transfers = list(self.flow.engine.transfers.values())
         self.window.video_pane.video_outline = (transfers[0].video_outline.contour
                                                 if transfers else None)
         self.window.video_pane.update()
-        if transfers and self.pane.tools.tool == DRAW:
-            self.set_tool(POINTS)  # show the matched outlines and the draggable points
+        return transfers
 
     # -------------------------------------------------------------- document
     def set_document(self, document) -> None:

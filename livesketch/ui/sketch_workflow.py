@@ -18,29 +18,85 @@ import numpy as np
 from PySide6.QtCore import QObject, QTimer, Signal
 
 from livesketch.core.commands import Command, SetBindings
+from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Project
-from livesketch.pipeline import needs_tracking, transfer_motion
+from livesketch.pipeline import (
+    MotionTransfer,
+    needs_tracking,
+    reference_frames,
+    stored_transfer,
+    transfer_motion,
+    transfer_notes,
+)
 from livesketch.ui.preview_engine import PreviewEngine, preview_frame_index
 from livesketch.ui.tasks import run_in_background
 
+Frames = tuple[np.ndarray, np.ndarray | None] | None
 
-def map_points(project: Project, reference_rgb: np.ndarray | None):
+
+def _frames_of(frames: Frames, k: int) -> tuple[np.ndarray | None, np.ndarray | None]:
+    # The window's video is the first motion's; the others are read from their files.
+    return frames if k == 0 and frames is not None else (None, None)
+
+
+def map_points(project: Project, frames: Frames = None):
     """Run the transfer of every motion on a copy of ``project`` (worker thread).
+
+    Parameters
+    ----------
+    project : Project
+    frames : (reference frame, neighbour) of the first motion, optional
+        From the window's video by :func:`~livesketch.pipeline.reference_frames`, so
+        GrabCut gets the same motion seeds as on the command line; read from the video
+        file when None.
 
     Returns
     -------
-    (transfers, bindings) : (list of MotionTransfer, list of Binding)
-        The mapping and the bindings it gives (the user's own placements kept).
+    (transfers, bindings, notes) : (list of MotionTransfer, list of Binding, list of str)
+        The mapping, the bindings it gives (the user's own placements kept) and the
+        pipeline's notes on it (:func:`~livesketch.pipeline.transfer_notes`).
     """
     work = copy.deepcopy(project)
-    transfers = []
+    transfers, notes = [], []
     for k, motion in enumerate(work.motions):
-        frame = reference_rgb if k == 0 else None
+        frame, neighbour = _frames_of(frames, k)
         # A stick figure encloses nothing: the app places the points roughly inside it
         # and says so, since the user can drag them (the command line refuses instead).
-        transfers.append(transfer_motion(work, motion, frame_rgb=frame,
-                                         video_outline=motion.outline, open_drawing=True))
-    return transfers, work.bindings
+        mt = transfer_motion(work, motion, frame_rgb=frame, neighbour_rgb=neighbour,
+                             video_outline=motion.outline, open_drawing=True)
+        transfers.append(mt)
+        notes.extend(transfer_notes(work, motion, mt))
+    return transfers, work.bindings, notes
+
+
+def restored_transfers(project: Project, frames: Frames = None) -> list[MotionTransfer]:
+    """The transfers of an opened project whose points are all placed (worker thread).
+
+    The outline match is found again, the placements are the stored ones, unchanged
+    (:func:`~livesketch.pipeline.stored_transfer`); ``project`` is not modified.
+    """
+    return [stored_transfer(project, motion, *_frames_of(frames, k))
+            for k, motion in enumerate(project.motions)]
+
+
+def all_placed(project: Project) -> bool:
+    """Whether every motion is tracked and each of its points is placed on the drawing."""
+    if not project.sketch.strokes or not project.motions:
+        return False
+    return all(m.points and not needs_tracking(m)
+               and all(project.binding(m.id, p.id) is not None for p in m.points)
+               for m in project.motions)
+
+
+def readable_notes(notes: list[str], n_motions: int) -> list[str]:
+    """The pipeline's notes as sentences for the app (no "motion 0:" with one video)."""
+    out = []
+    for note in notes:
+        if n_motions == 1 and note.startswith("motion ") and ": " in note:
+            note = note.split(": ", 1)[1]
+        note = note[:1].upper() + note[1:]
+        out.append(note if note.endswith(".") else note + ".")
+    return out
 
 
 class SketchWorkflow(QObject):
@@ -52,11 +108,15 @@ class SketchWorkflow(QObject):
         The preview's geometry or a solved frame changed: repaint.
     mapping_done(message)
         Map Points ended (the message is for the status bar).
+    transfers_changed()
+        The outline matches in use changed (Map Points, an opened project's placements
+        prepared, a new drawing imported, its undo).
     """
 
     preview_changed = Signal()
     mapping_started = Signal()
     mapping_done = Signal(str)
+    transfers_changed = Signal()
 
     def __init__(self, window) -> None:
         super().__init__()
@@ -70,6 +130,12 @@ class SketchWorkflow(QObject):
         self._pending_adjust: dict = {}
         self._generation = 0  # bumped by every rebuild started; stale results are dropped
         self._building: int | None = None  # generation of the background rebuild, if any
+        # The transfers belong to the drawing they were made for (an imported drawing
+        # replaces the Sketch object; its undo brings the same object back).
+        self._mapped: tuple | None = None  # (Sketch, {motion id: MotionTransfer})
+        self._restore_wanted = False  # an opened project's placements await their transfers
+        self._restore_token: object | None = None  # the background restore running, if any
+        self.notes: list[str] = []  # the last Map Points' notes, as sentences
         self._timer = QTimer(self)
         self._timer.setSingleShot(True)
         self._timer.setInterval(0)
@@ -85,6 +151,11 @@ class SketchWorkflow(QObject):
         self._generation += 1  # a rebuild of the last document must not land here
         self._building = None
         self.engine = PreviewEngine(self.engine.vertex_budget)
+        self._mapped, self._restore_token, self.notes = None, None, []
+        # A saved project (or an autosave) holds placements but not the outline match
+        # the preview needs: it is found again, the placements kept as stored.
+        self._restore_wanted = True
+        self.transfers_changed.emit()
         self._unsubscribe = document.events.subscribe(
             self._model_changed, ("project", "strokes", "layers", "bindings", "pins", "joints",
                                   "adjust", "points", "tracks", "motions"))
@@ -95,6 +166,7 @@ class SketchWorkflow(QObject):
 
     # -------------------------------------------------------------- staleness
     def _model_changed(self, event) -> None:
+        self._sync_transfers()
         if event.kind == "adjust":
             self._pending_adjust = {}
             self._mark("targets")
@@ -118,6 +190,85 @@ class SketchWorkflow(QObject):
             e.finish_rigidity()
         self.preview_changed.emit()
 
+    def _sync_transfers(self) -> None:
+        """Give the engine the transfers made for the drawing shown, or none.
+
+        After a new drawing is imported the old placements do not describe it: the
+        preview asks for Map Points and the pane shows the points as not placed.
+        """
+        sketch = self.document.project.sketch
+        wanted = self._mapped[1] if self._mapped and self._mapped[0] is sketch else {}
+        have = self.engine.transfers
+        if have.keys() != wanted.keys() or any(have[k] is not t for k, t in wanted.items()):
+            self.engine.transfers = dict(wanted)
+            self.notes = self.notes if wanted else []
+            self.transfers_changed.emit()
+
+    def placed(self) -> bool:
+        """Whether the points' places on the drawing are in effect (mapped for this
+        drawing, or an opened project's stored places being prepared)."""
+        return bool(self.engine.transfers) or self._restoring()
+
+    def _restoring(self) -> bool:
+        return self._restore_token is not None or (
+            self._restore_wanted and self._mapped is None
+            and all_placed(self.document.project))
+
+    # -------------------------------------------------------------- opened projects
+    def _frames(self, project: Project) -> Frames:
+        video = self.window.video
+        if video is None or not project.motions:
+            return None
+        return reference_frames(video, int(project.reference_frame))
+
+    def _start_restore(self) -> None:
+        """Find the outline match of an opened project's placements in a worker thread."""
+        self._restore_wanted = False
+        project = self.document.project
+        snapshot, sketch = copy.deepcopy(project), project.sketch
+        frames = self._frames(project)
+        token = self._restore_token = object()
+        self.engine.clear("Preparing the preview of the saved placements…")
+        self.preview_changed.emit()
+
+        def done(transfers) -> None:
+            if token is self._restore_token:
+                self._restore_token = None
+                self._restored(sketch, transfers)
+
+        def failed(message: str) -> None:
+            if token is self._restore_token:
+                self._restore_token = None
+                self._restore_failed(message)
+
+        self._restore_task = run_in_background(
+            lambda: restored_transfers(snapshot, frames), done, failed,
+            "Preparing the preview")
+
+    def _restore_now(self) -> None:
+        """The same on this thread (refresh: the export dialog must not wait for it)."""
+        self._restore_wanted, self._restore_token = False, None
+        project = self.document.project
+        try:
+            transfers = restored_transfers(project, self._frames(project))
+        except LiveSketchError as exc:
+            self._restore_failed(str(exc))
+            return
+        self._restored(project.sketch, transfers)
+        self._timer.stop()
+
+    def _restored(self, sketch, transfers: list[MotionTransfer]) -> None:
+        if self._mapped is not None:
+            return  # Map Points ran meanwhile: its result stands
+        self._mapped = (sketch, {t.motion_id: t for t in transfers})
+        self._sync_transfers()
+        self._mark("rig")
+
+    def _restore_failed(self, message: str) -> None:
+        self.engine.clear(f"The saved placements cannot be previewed: {message} Press Map "
+                          "Points to place the points again.")
+        self.preview_changed.emit()
+
     def _mark(self, what: str) -> None:
         if self._building is not None:
             what = "rig"  # the rebuild running started from the model before this change
@@ -128,8 +279,13 @@ class SketchWorkflow(QObject):
     def _update_soon(self) -> None:
         """The coalescing timer: a new rig is built in a worker thread (the old preview
         stays on screen and the window stays responsive meanwhile); targets at once."""
-        if self._building is not None:
-            return  # _built starts the next one
+        if self._building is not None or self._restore_token is not None:
+            return  # _built (or the restore) starts the next one
+        if self._restore_wanted:
+            if self._mapped is None and all_placed(self.document.project):
+                self._start_restore()
+                return
+            self._restore_wanted = False
         if self._stale == "rig":
             # A dropped point, pin or joint that stays inside its mesh moves on the rig
             # we have (a few ms, exact); only a real change of the mesh waits for a worker.
@@ -167,6 +323,7 @@ class SketchWorkflow(QObject):
             self.engine.clear(f"The preview could not be updated: {message}")
         else:
             self.engine = engine
+            self._sync_transfers()  # the drawing may have been replaced meanwhile
         self.rebuilds += 1
         self.preview_changed.emit()
         if self._stale:
@@ -175,6 +332,8 @@ class SketchWorkflow(QObject):
     def refresh(self) -> None:
         """Bring the preview up to date now, on this thread (tests, the export dialog)."""
         self._timer.stop()
+        if self._restoring():
+            self._restore_now()
         stale, self._stale = self._stale, ""
         if self._building is not None:
             self._building = None  # its result is dropped: rebuild from the model as it is
@@ -243,31 +402,32 @@ class SketchWorkflow(QObject):
         if self.mapping:
             return
         project = copy.deepcopy(self.document.project)
-        video = self.window.video
-        ref = None
-        if video is not None:
-            ref = np.asarray(video.frame(int(project.reference_frame)))
+        frames = self._frames(project)
         self.mapping = True
         self.mapping_started.emit()
         self.window.begin_busy("Mapping points…")
         self._map_task = run_in_background(
-            lambda: map_points(project, ref), self._mapped, self._map_failed, "Mapping points")
+            lambda: map_points(project, frames), self._map_done, self._map_failed, "Mapping points")
 
-    def _mapped(self, result) -> None:
-        transfers, bindings = result
+    def _map_done(self, result) -> None:
+        transfers, bindings, notes = result
         self.mapping = False
         self.window.end_busy()
-        self.engine.set_transfers(transfers)
+        self._restore_wanted, self._restore_token = False, None
+        self._mapped = (self.document.project.sketch, {t.motion_id: t for t in transfers})
+        self._sync_transfers()
         self.push(SetBindings(bindings), text="Map points")
         self._mark("rig")
         self.refresh()
-        notes = [t.video_outline.message for t in transfers if t.video_outline.fallback]
+        # What the command line notes about the same mapping (folds, points moved onto
+        # the drawing, outlines that differ, GrabCut's fallback), then the open drawing.
+        self.notes = readable_notes(notes, len(self.document.project.motions))
+        self.notes += list(dict.fromkeys(t.sketch_note for t in transfers if t.sketch_note))
         message = ("Points mapped onto the drawing. Drag any that landed badly; press Play "
                    "to see it move.")
-        if notes:
-            message += " " + " ".join(notes) + " You can draw the outline on the video."
-        message += "".join(f" {note}" for note in dict.fromkeys(
-            t.sketch_note for t in transfers if t.sketch_note))
+        if any(t.video_outline.fallback for t in transfers):
+            self.notes.append("You can draw the outline on the video.")
+        message += "".join(f" {note}" for note in self.notes)
         self.window.status(message, 15000)
         self.mapping_done.emit(message)
 
