@@ -59,7 +59,10 @@ class PreviewEngine:
     ----------
     transfers : dict of int -> MotionTransfer
         "Map points" results by motion id (the preview needs them: they hold the outline
-        similarity that turns video displacements into sketch displacements).
+        similarity that turns video displacements into sketch displacements). For an
+        opened project the workflow rebuilds them from the stored placements
+        (:func:`~livesketch.pipeline.stored_transfer`); the bindings always win over
+        their ``sketch_points`` (:func:`with_current_bindings`).
     geometry : AnimationGeometry or None
         The animation; only frames in ``solved`` hold deformed points.
     message : str
