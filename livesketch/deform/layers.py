@@ -84,7 +84,9 @@ class LayerMesh:
     closed : list of bool
     contact : float
         Samples of different strokes closer than this are tied by contact triangles
-        (:func:`~livesketch.deform.strokes.contact_triangles`); 0 ties none.
+        (:func:`~livesketch.deform.strokes.contact_triangles`); 0 ties none. Also how
+        far outside the mesh a control point may lie and still drive its nearest point
+        (build_rig sets it to the dilation radius the mesh was built with).
     """
 
     V: np.ndarray
@@ -172,6 +174,7 @@ class LayeredRig:
         self._handle_layers = None if handle_layers is None else np.asarray(handle_layers)
         self.anchors = [self._anchor_handle(h, self.handles[h], self._handle_layers)
                         for h in range(H)]
+        self._snap_offsets()
         self.joints = [self._anchor_joint(j, a, b, p) for j, (a, b, p) in enumerate(joints)]
         self.joint_points = [np.asarray(p, dtype=np.float64) for _, _, p in joints]
         self._schedule()
@@ -257,10 +260,30 @@ class LayeredRig:
                 "among its fill points (build_mesh(..., fill_points=...)) so the area is "
                 "filled"
             )
+        # Just outside: a layer's mesh is its own strokes dilated, so a point inside the
+        # drawing can fall between two layers (a body layer whose outline the tail layer
+        # closes leaves the body's inside to neither). Within one dilation radius of a
+        # mesh (``contact``, the radius build_rig dilates by) it drives that mesh's
+        # nearest point, as a stroke sample just outside does.
+        best = None
+        for layer in order:
+            L = self.layers[layer]
+            t, b, d = nearest_in_mesh(L.V, L.F, p)
+            if d[0] <= L.contact and (best is None or d[0] < best[0]):
+                best = (d[0], layer, L.F[t[0]], b[0])
+        if best is not None:
+            return _Anchor(best[1], best[2], best[3])
         raise DeformError(
             f"control point {self.names[h]} at ({x:.1f}, {y:.1f}) lies outside {where}; "
             "move it onto the drawing"
         )
+
+    def _snap_offsets(self) -> None:
+        """Where each handle's anchor rests relative to the handle itself, (H, 2): zero
+        inside a mesh, the snap for one just outside. A target is moved by it, so a
+        translation of every handle is still given back exactly."""
+        self._offsets = np.array([a.position(self.layers[a.layer].V) - self.handles[h]
+                                  for h, a in enumerate(self.anchors)]).reshape(-1, 2)
 
     def _anchor_joint(self, j, a, b, p):
         p = np.asarray(p, dtype=np.float64).reshape(1, 2)
@@ -385,6 +408,7 @@ class LayeredRig:
         self.handles = self.handles.copy()
         self.handles[h] = p
         old.verts, old.bary = new.verts, new.bary  # in place: tiers hold this anchor
+        self._snap_offsets()
 
     def move_joint(self, index: int, new_xy) -> None:
         """Move joint ``index`` to a new point of the same two layers, without a rebuild.
@@ -481,6 +505,7 @@ class LayeredRig:
                 "targets are not finite numbers for control points "
                 + ", ".join(self.names[i] for i in bad)
             )
+        T = T + self._offsets  # where each anchor goes (a snapped one keeps its offset)
         out: list[np.ndarray | None] = [None] * len(self.layers)
         for tier in self.tiers:
             if tier.system is None:
