@@ -118,7 +118,7 @@ def confirm_replace(out: str | os.PathLike[str], existing: list[Path], *, overwr
     what = (f"{out} holds {len(existing)} frame file{'s' if len(existing) > 1 else ''} "
             f"({existing[0].name}{', ...' if len(existing) > 1 else ''})" if frames
             else f"{out} exists")
-    interactive = stdin is not None and not stdin.closed and stdin.isatty()
+    interactive = stdin is not None and not getattr(stdin, "closed", False) and stdin.isatty()
     if interactive:
         stderr.write(f"{what}: replace {'them' if frames else 'it'}? [y/N] ")
         stderr.flush()
