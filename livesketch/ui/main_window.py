@@ -421,6 +421,9 @@ class MainWindow(WindowActions, QMainWindow):
         self.runner.shutdown()
         if self.video is not None:
             self.video.close()
+        # The preview's factored solvers (cholespy) go now, not at interpreter exit after
+        # their module (which then reports them as "leaked instances").
+        self.sketch_flow.engine.clear("")
         event.accept()
 
 
