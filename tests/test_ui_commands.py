@@ -41,6 +41,23 @@ def test_replace_sketch_do_undo_redo():
     assert doc.project.sketch == new
 
 
+def test_replace_sketch_takes_the_old_drawings_placements_pins_and_joints_along():
+    from livesketch.core.model import Binding, Joint, Pin
+
+    doc = _document()
+    p = doc.project
+    p.bindings = [Binding(0, 0, 5.0, 6.0, user_set=True), Binding(0, 1, 7.0, 8.0)]
+    p.pins, p.joints = [Pin(0, 1.0, 2.0)], [Joint(0, 0, 1, 3.0, 4.0)]
+    before = (list(p.bindings), list(p.pins), list(p.joints))
+    seen = _events(doc)
+    command = ReplaceSketch(Sketch(50, 40, [Stroke(0, [[1, 2], [3, 4]], "#ff0000")]))
+    command.do(doc)
+    assert (p.bindings, p.pins, p.joints) == ([], [], [])
+    assert {"bindings", "pins", "joints"} <= set(seen)
+    command.undo(doc)
+    assert (p.bindings, p.pins, p.joints) == before
+
+
 def test_relocate_video_do_undo_redo():
     doc = _document()
     moved = VideoRef("/new/clip.mp4", 24.0, 64, 48, 10)

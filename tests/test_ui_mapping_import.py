@@ -46,9 +46,9 @@ def test_import_hides_the_old_placements_and_undo_brings_them_back(qtbot, tmp_pa
     svg.write_text(SQUARE)
     window.projects.import_sketch(str(svg))
     flow.refresh()
-    # The model keeps the bindings (the import's undo needs them), but they describe the
-    # last drawing: no markers, nothing to drag, and the preview asks for Map Points.
-    assert len(window.document.project.bindings) == 6
+    # The placements went with the last drawing (ReplaceSketch; its undo brings them
+    # back): no markers, nothing to drag, and the preview asks for Map Points.
+    assert window.document.project.bindings == []
     assert not any(_marker_colours(window))
     assert pane.binding_at(pane.to_widget(first.x, first.y), 4.0) is None
     assert not flow.engine.ready
@@ -58,6 +58,7 @@ def test_import_hides_the_old_placements_and_undo_brings_them_back(qtbot, tmp_pa
 
     window.undo_stack.undo()  # the old drawing, with its placements and preview
     flow.refresh()
+    assert len(window.document.project.bindings) == 6
     assert flow.engine.ready, flow.engine.message
     assert all(_marker_colours(window))
 

@@ -18,22 +18,37 @@ from livesketch.core.model import Sketch, VideoRef
 
 @dataclass
 class ReplaceSketch(Command):
-    """Import a drawing in place of the current one (mapped points are kept)."""
+    """Import a drawing in place of the current one.
+
+    The placements of the points on the old drawing (bindings, dragged ones too), its
+    pins and its joints go with it: they are positions on a drawing that is no longer
+    there (kept, a save and reopen put the old swan's points onto the new kite, and Map
+    Points kept the dragged ones). Undo brings them all back.
+    """
 
     sketch: Sketch
     _old: Sketch | None = field(default=None, repr=False)
+    _old_places: tuple = field(default=(), repr=False)
     text = "Import sketch"
 
     def do(self, doc: Document) -> None:
-        self._old = doc.project.sketch
-        doc.project.sketch = copy.deepcopy(self.sketch)
-        doc.events.emit("strokes")
-        doc.events.emit("layers")
+        p = doc.project
+        self._old = p.sketch
+        self._old_places = (p.bindings, p.pins, p.joints)
+        p.sketch = copy.deepcopy(self.sketch)
+        p.bindings, p.pins, p.joints = [], [], []
+        self._emit(doc)
 
     def undo(self, doc: Document) -> None:
-        doc.project.sketch = self._old
-        doc.events.emit("strokes")
-        doc.events.emit("layers")
+        p = doc.project
+        p.sketch = self._old
+        p.bindings, p.pins, p.joints = (list(x) for x in self._old_places)
+        self._emit(doc)
+
+    @staticmethod
+    def _emit(doc: Document) -> None:
+        for kind in ("strokes", "layers", "bindings", "pins", "joints"):
+            doc.events.emit(kind)
 
 
 @dataclass
