@@ -342,3 +342,22 @@ def test_mesh_edges_lists_each_edge_once():
     edges = mesh_edges(np.array([[0, 1, 2], [2, 1, 3]]))
     assert edges.tolist() == [[0, 1], [0, 2], [1, 2], [1, 3], [2, 3]]
     assert mesh_edges(np.zeros((0, 3), dtype=np.int64)).shape == (0, 2)
+
+
+def test_the_motion_panel_counts_frames_from_1_as_the_timeline_does(ex, qtbot):
+    from livesketch.core.model import MotionAdjust
+
+    area, project = ex.sketch_area, ex.document.project
+    n = project.motions[0].video.frames
+    start, end = area.adjust_widgets["start"], area.adjust_widgets["end"]
+    assert (start.value(), end.value()) == (1, n)  # the whole clip: frames 1 .. n
+    assert (start.minimum(), end.maximum()) == (1, n)
+    start.setValue(3)
+    end.setValue(n - 1)
+    adjust = area.current_adjust()
+    assert (adjust.start, adjust.end) == (2, n - 2)  # the model counts from 0
+    end.setValue(n)
+    assert area.current_adjust().end == -1  # to the last frame
+    project.adjust[0] = MotionAdjust(start=4, end=9)
+    ex.document.events.emit("adjust")  # as a command does
+    assert (start.value(), end.value()) == (5, 10)

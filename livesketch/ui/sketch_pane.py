@@ -370,7 +370,10 @@ class SketchPane(Canvas):
             # On the dark background, or on the paper the Draw tool shows.
             painter.setPen(QColor("#d0d0d0") if not self.has_scene() else QColor("#707070"))
             painter.setFont(QFont(painter.font().family(), 13))
-            painter.drawText(self.rect(), Qt.AlignmentFlag.AlignCenter, EMPTY_TEXT)
+            # Wrapped inside a margin: a narrow pane cut the long lines at both sides.
+            painter.drawText(self.rect().adjusted(16, 0, -16, 0),
+                             Qt.AlignmentFlag.AlignCenter | Qt.TextFlag.TextWordWrap,
+                             EMPTY_TEXT)
             if self.tools.drag is None:
                 return
         font = QFont(painter.font())

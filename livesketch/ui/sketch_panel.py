@@ -240,8 +240,9 @@ class SketchArea(QWidget):
             "rotation": self._spin(-180.0, 180.0, 5.0, "Rotate the motion, degrees", 1),
             "offset_x": self._spin(-5000.0, 5000.0, 5.0, "Shift the drawing sideways", 1),
             "offset_y": self._spin(-5000.0, 5000.0, 5.0, "Shift the drawing up or down", 1),
-            "start": self._spin(0, 100000, 1, "First video frame used", integer=True),
-            "end": self._spin(0, 100000, 1, "Last video frame used", integer=True),
+            # Frames counted from 1, as the timeline shows them ("Frame 1 / 50").
+            "start": self._spin(1, 100000, 1, "First video frame used", integer=True),
+            "end": self._spin(1, 100000, 1, "Last video frame used", integer=True),
             "speed": self._spin(0.1, 8.0, 0.25, "Playback speed of the motion"),
             "smoothing": self._spin(0.0, 1.0, 0.1, "Smooth the motion (0 = off)"),
         }
@@ -349,11 +350,11 @@ class SketchArea(QWidget):
         a = project.adjust.get(motion.id, MotionAdjust())
         n = max(1, motion.video.frames)
         values = {"scale": a.scale, "rotation": a.rotation, "offset_x": a.offset[0],
-                  "offset_y": a.offset[1], "start": a.start,
-                  "end": (n - 1) if a.end == -1 else a.end, "speed": a.speed,
+                  "offset_y": a.offset[1], "start": a.start + 1,
+                  "end": n if a.end == -1 else a.end + 1, "speed": a.speed,
                   "smoothing": a.smoothing}
-        self.adjust_widgets["start"].setMaximum(n - 1)
-        self.adjust_widgets["end"].setMaximum(n - 1)
+        self.adjust_widgets["start"].setMaximum(n)
+        self.adjust_widgets["end"].setMaximum(n)
         for key, w in self.adjust_widgets.items():
             w.blockSignals(True)
             w.setValue(values[key])
@@ -498,10 +499,10 @@ class SketchArea(QWidget):
         base = project.adjust.get(motion.id, MotionAdjust())
         v = {k: w.value() for k, w in self.adjust_widgets.items()}
         n = max(1, motion.video.frames)
-        end = int(v["end"])
+        end = int(v["end"]) - 1  # the boxes count from 1, the model from 0
         return dataclasses.replace(
             base, scale=float(v["scale"]), rotation=float(v["rotation"]),
-            offset=(float(v["offset_x"]), float(v["offset_y"])), start=int(v["start"]),
+            offset=(float(v["offset_x"]), float(v["offset_y"])), start=int(v["start"]) - 1,
             end=-1 if end >= n - 1 else end, speed=float(v["speed"]),
             smoothing=float(v["smoothing"]), loop=self.loop_check.isChecked())
 
