@@ -586,9 +586,16 @@ def run_pipeline(
     transfers = []
     report = stage("transfer")
     for k, motion in enumerate(project.motions):
-        outline = (video_outlines or {}).get(motion.id, motion.outline)
-        mt = transfer_motion(project, motion, video_outline=outline,
-                             sketch_outline=drawing_outlines.get(motion.id))
+        given = (video_outlines or {}).get(motion.id)
+        if given is None and all(project.binding(motion.id, p.id) is not None
+                                 for p in motion.points):
+            # A saved project with every point placed: its places are what the app
+            # showed and previewed, so they are exported as they are, not mapped anew.
+            mt = stored_transfer(project, motion)
+        else:
+            mt = transfer_motion(project, motion,
+                                 video_outline=motion.outline if given is None else given,
+                                 sketch_outline=drawing_outlines.get(motion.id))
         result_notes.extend(transfer_notes(project, motion, mt))
         transfers.append(mt)
         report(k + 1, n)

@@ -301,3 +301,15 @@ def test_app_places_a_straight_line_drawing_on_its_ink(clip):
     lo, hi = np.array([38.0, 98.0]), np.array([162.0, 102.0])  # the ink's extent
     assert np.all(mt.sketch_points >= lo - 1e-6) and np.all(mt.sketch_points <= hi + 1e-6)
     assert len(project.bindings) == len(POINTS)
+
+
+def test_a_project_with_every_point_placed_is_exported_with_its_stored_places(clip):
+    project = model_project(clip)
+    run_pipeline(project, fit=False)  # places every point (automatic bindings)
+    b = project.binding(0, 1)
+    assert b is not None and not b.user_set
+    b.x, b.y = b.x + 3.0, b.y - 2.0  # as the app saved it, say: not what mapping gives
+    stored = [(q.point_id, q.x, q.y) for q in project.bindings]
+    result = run_pipeline(project, fit=False)
+    np.testing.assert_allclose(result.geometry.handle_targets[0, 1], [b.x, b.y], atol=1e-9)
+    assert [(q.point_id, q.x, q.y) for q in project.bindings] == stored  # left as stored
