@@ -605,9 +605,11 @@ def run_pipeline(
     geometry = deform_project(project, transfers, progress=stage("deforming"), cancel=cancel)
     seconds["deforming"] = time.perf_counter() - t0
     offset = np.zeros(2)
+    drawn = geometry
     if fit:
         geometry, offset = fit_canvas(geometry)
-    if np.any(offset != 0):
+    # The offset stays zero when the drawing leaves only on the right or the bottom.
+    if geometry is not drawn:
         result_notes.append(
             f"the drawing moves beyond its canvas; the canvas was enlarged to "
             f"{geometry.width:.0f} x {geometry.height:.0f} to keep it in view"

@@ -313,3 +313,9 @@ def test_a_project_with_every_point_placed_is_exported_with_its_stored_places(cl
     result = run_pipeline(project, fit=False)
     np.testing.assert_allclose(result.geometry.handle_targets[0, 1], [b.x, b.y], atol=1e-9)
     assert [(q.point_id, q.x, q.y) for q in project.bindings] == stored  # left as stored
+
+
+def test_a_drawing_that_leaves_only_on_the_right_is_said_to_enlarge_the_canvas(clip):
+    result = run_pipeline(model_project(clip))  # the disc swims right: so does the ring
+    assert result.geometry.width > 200 and np.all(result.canvas_offset == 0)
+    assert any("canvas was enlarged" in n for n in result.notes)
