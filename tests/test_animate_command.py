@@ -105,6 +105,16 @@ def test_animate_keeps_the_drawn_outline_in_the_project(inputs, tmp_path):
     assert np.array_equal(load_project(project).motions[0].outline, np.array(outline))
 
 
+def test_animate_refuses_an_outline_outside_the_video(inputs, tmp_path, capsys):
+    outline = [[20.0, 30.0], [5000.0, 30.0], [90.0, 66.0]]
+    (tmp_path / "outline.json").write_text(json.dumps({"outline": outline}))
+    out = tmp_path / "o.gif"
+    assert animate(inputs, out, "--outline", str(tmp_path / "outline.json")) == 2
+    err = capsys.readouterr().err
+    assert "the point (5000, 30) lies outside the" in err
+    assert not out.exists()
+
+
 def test_animate_on_a_video_without_an_object_says_it_fell_back(inputs, tmp_path, capsys):
     out = tmp_path / "flat.gif"
     assert animate(inputs, out, video="flat.mp4") == 0

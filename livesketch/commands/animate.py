@@ -209,6 +209,15 @@ def run(args: argparse.Namespace) -> int:
                          canvas=(project.sketch.width, project.sketch.height))
     project.export = export_settings(args.out, options)
     if outline is not None:
+        v = project.motions[0].video
+        outside = ~((outline >= 0).all(axis=1) & (outline[:, 0] <= v.width)
+                    & (outline[:, 1] <= v.height))
+        if outside.any():
+            x, y = outline[int(np.argmax(outside))]
+            raise PointsError(
+                f"outline file {args.outline}: the point ({x:g}, {y:g}) lies outside the "
+                f"{v.width} x {v.height} video; give the outline in the video's pixels"
+            )
         project.motions[0].outline = outline  # kept in the project it writes
     if args.motion:
         apply_motion_file(project, args.motion)
