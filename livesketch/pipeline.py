@@ -610,10 +610,7 @@ def run_pipeline(
         geometry, offset = fit_canvas(geometry)
     # The offset stays zero when the drawing leaves only on the right or the bottom.
     if geometry is not drawn:
-        result_notes.append(
-            f"the drawing moves beyond its canvas; the canvas was enlarged to "
-            f"{geometry.width:.0f} x {geometry.height:.0f} to keep it in view"
-        )
+        result_notes.append(canvas_note(drawn, geometry))
     if progress is not None:
         progress(1.0, 1.0)
     return PipelineResult(geometry, transfers, result_notes, seconds, offset)
@@ -642,6 +639,14 @@ def animation_from_project(
     result = run_pipeline(project, progress=progress, cancel=cancel)
     print_notes(result.notes)
     return result.geometry
+
+
+def canvas_note(drawn: AnimationGeometry, fitted: AnimationGeometry) -> str:
+    """The note for a canvas that :func:`fit_canvas` grew (sizes to 4 digits: a growth of
+    less than a unit read "enlarged to 72 x 72" on a 72 x 72 drawing)."""
+    return (f"the drawing moves beyond its canvas; the canvas was enlarged from "
+            f"{drawn.width:.4g} x {drawn.height:.4g} to {fitted.width:.4g} x "
+            f"{fitted.height:.4g} to keep it in view")
 
 
 def print_notes(notes: list[str]) -> None:

@@ -143,8 +143,8 @@ def test_a_drawing_moving_off_its_canvas_gets_a_larger_canvas_with_a_note(tmp_pa
                  "--out", str(out)]) == 0
     width = float(re.search(r'<svg[^>]* width="([\d.]+)"', out.read_text()).group(1))
     assert width > 95 + 90  # the whole last frame is on the canvas (it was cut at 100)
-    assert (f"note: the drawing moves beyond its canvas; the canvas was enlarged to "
-            f"{width:.0f} x 60 to keep it in view") in capsys.readouterr().err
+    assert (f"note: the drawing moves beyond its canvas; the canvas was enlarged from "
+            f"100 x 60 to {width:.4g} x 60 to keep it in view") in capsys.readouterr().err
 
 
 def test_deform_refuses_a_bad_export_option_before_deforming(files, capsys, monkeypatch):

@@ -227,14 +227,13 @@ def run(args: argparse.Namespace) -> int:
     else:
         from livesketch.core.animation import fit_canvas
         from livesketch.io.writers import write_animation
-        from livesketch.pipeline import print_notes
+        from livesketch.pipeline import canvas_note, print_notes
 
         # As 'animate' does: a drawing that moves off its canvas is not cut off.
         drawn = geometry
         geometry, _offset = fit_canvas(drawn)
         if geometry is not drawn:  # grown on any side (the offset is zero for right/bottom)
-            print_notes([f"the drawing moves beyond its canvas; the canvas was enlarged to "
-                         f"{geometry.width:.0f} x {geometry.height:.0f} to keep it in view"])
+            print_notes([canvas_note(drawn, geometry)])
         write_animation(geometry, args.out, options=options, progress=ProgressBar("writing"),
                         replace_frames=True)
     return 0
