@@ -101,6 +101,14 @@ class PipelineResult:
     canvas_offset: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
+def named(point) -> str:
+    """A point as the notes name it: its number, and the name the user gave it if any
+    ("3 (left wing)"; a point named by default, "Point 3", is just "3")."""
+    if point.name and point.name != f"Point {point.id + 1}":
+        return f"{point.label} ({point.name})"
+    return point.label
+
+
 def needs_tracking(motion: Motion) -> list[int]:
     """Ids of the motion's points without a track of the video's length."""
     n = motion.video.frames
@@ -153,7 +161,7 @@ def track_motion(motion: Motion, progress: Progress = None,
             p.track = Track(r.positions, r.visible, float(r.cost))
     if not smooth:
         return None
-    labels = [motion.point(pid).label for pid in smooth]
+    labels = [named(motion.point(pid)) for pid in smooth]
     hint = smooth_hint(labels)
     return f"motion {motion.id}: control {hint[0].lower()}{hint[1:].rstrip('.')}"
 
@@ -183,7 +191,7 @@ def fold_note(motion: Motion, ref_frame: int = 0) -> str | None:
     report = fold_report(motion_tracks(motion), ref_frame=ref_frame)
     if report.n_folded == 0:
         return None
-    labels = ", ".join(motion.points[i].label for i in report.points_involved())
+    labels = ", ".join(named(motion.points[i]) for i in report.points_involved())
     first = int(np.argmax(report.folded))
     return (
         f"motion {motion.id}: control points {labels} cross over each other on "
@@ -349,7 +357,7 @@ def transfer_notes(project: Project, motion: Motion, transfer: MotionTransfer) -
     if folded:
         notes.append(folded)
     if transfer.moved_onto_drawing:
-        labels = ", ".join(str(pid + 1) for pid in transfer.moved_onto_drawing)
+        labels = ", ".join(named(motion.point(pid)) for pid in transfer.moved_onto_drawing)
         notes.append(
             f"motion {motion.id}: control point(s) {labels} landed off the drawing and "
             "were moved onto its nearest part; check them"

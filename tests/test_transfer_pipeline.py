@@ -319,3 +319,18 @@ def test_a_drawing_that_leaves_only_on_the_right_is_said_to_enlarge_the_canvas(c
     result = run_pipeline(model_project(clip))  # the disc swims right: so does the ring
     assert result.geometry.width > 200 and np.all(result.canvas_offset == 0)
     assert any("canvas was enlarged" in n for n in result.notes)
+
+
+def test_notes_name_the_points_the_user_named():
+    from livesketch.pipeline import fold_note, named
+
+    a, b = ControlPoint(0, name="left wing"), ControlPoint(2)
+    assert (named(a), named(b)) == ("1 (left wing)", "3")
+    n = 4
+    still = [[0.0, 0.0]] * n
+    crossing = [[20.0, 30.0 - 20.0 * t] for t in range(n)]  # passes between points 1 and 2
+    points = [ControlPoint(i, name=nm, track=Track(tr, [True] * n))
+              for i, (nm, tr) in enumerate([("head", still), ("", [[40.0, 0.0]] * n),
+                                            ("tail", crossing)])]
+    note = fold_note(Motion(0, VideoRef("v.mp4", 24.0, 64, 48, n), points))
+    assert note.startswith("motion 0: control points 1 (head), 2, 3 (tail) cross over")
