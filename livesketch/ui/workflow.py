@@ -23,7 +23,7 @@ from livesketch.core.commands import (
 )
 from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Motion
-from livesketch.pipeline import motion_tracks, needs_tracking
+from livesketch.pipeline import motion_tracks, named, needs_tracking
 from livesketch.tracking.frame_cache import to_gray
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
@@ -111,7 +111,7 @@ class PointWorkflow(QObject):
                              ref_frame=self.document.project.reference_frame)
         if report.n_folded == 0:
             return ""
-        labels = ", ".join(motion.points[i].label for i in report.points_involved())
+        labels = ", ".join(named(motion.points[i]) for i in report.points_involved())
         first = int(np.argmax(report.folded)) + 1
         return (f"Points {labels} cross over each other on {report.n_folded} of "
                 f"{len(report.folded)} frames, from frame {first}: the drawing would fold "
