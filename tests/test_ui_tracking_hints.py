@@ -164,3 +164,15 @@ def test_a_project_opened_without_its_video_draws_no_trails(qtbot, tmp_path):
     hsv = cv2.cvtColor(cv2.imread(str(tmp_path / "pane.png")), cv2.COLOR_BGR2HSV)
     colourful = (hsv[..., 1] > 80) & (hsv[..., 2] > 60)  # the pane is grey, its text too
     assert colourful.sum() == 0  # neither a trail nor a point, only the "no video" text
+
+
+def test_the_selected_point_is_named_once(qtbot, tmp_path):
+    folder = _clip_folder(tmp_path)
+    window, dialogs = make_window(qtbot, tmp_path)
+    new_project(qtbot, window, folder)
+    pane = window.video_pane
+    click(pane, *TEXTURED)
+    assert pane.hint_text().startswith("Point 1 selected: drag to move")
+    dialogs.answer(text="nose")
+    window.workflow.rename_point(0)
+    assert pane.hint_text().startswith("Point 1 “nose” selected: drag to move")

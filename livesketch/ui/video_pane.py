@@ -252,9 +252,10 @@ class VideoPane(Canvas):
                     "frame); then Map Points.")
         if self.selected is not None and any(p.id == self.selected for p in points):
             p = next(p for p in points if p.id == self.selected)
-            what = f"Point {p.label} “{p.name}” selected: drag to move, Delete removes it, " \
-                "double-click renames."
-            return what
+            # "Point 12 “Point 12”" said the default name twice.
+            called = "" if p.name == f"Point {p.label}" else f" “{p.name}”"
+            return (f"Point {p.label}{called} selected: drag to move, Delete removes it, "
+                    "double-click renames.")
         if not points:
             return "Click (or tap) on the moving object to add control points."
         if all(p.track is None for p in points):
