@@ -230,7 +230,7 @@ def test_the_hint_line_says_what_to_do_next(qtbot, window):
     pane = window.video_pane
     assert pane.hint_text().startswith("Click (or tap) on the moving object")
     click(pane, 40.0, 30.0)
-    assert pane.hint_text().startswith("Point 1 “Point 1” selected")
+    assert pane.hint_text().startswith("Point 1 selected: drag to move")
     pane.select(None)
     assert "Track All Points" in pane.hint_text()
     window.track_all_action.trigger()
