@@ -176,3 +176,4 @@ def test_the_selected_point_is_named_once(qtbot, tmp_path):
     dialogs.answer(text="nose")
     window.workflow.rename_point(0)
     assert pane.hint_text().startswith("Point 1 “nose” selected: drag to move")
+

@@ -84,7 +84,12 @@ def run_job(mirror: SessionMirror, keyframes: Keyframes, point_ids: list[int],
             progress: Callable[[int, int], None],
             deliver: Callable[[dict[int, Track]], None],
             cancelled: Callable[[], bool]) -> None:
-    """Track ``point_ids`` one after another, delivering each as it finishes.
+    """Track ``point_ids`` together in one solve, as ``livesketch track`` does.
+
+    One solve, not one per point: the session's common motion, the visibility check's
+    neighbour votes and the fill of hidden frames read every point being solved, so
+    solving them one after another gave other tracks than the command line (the user
+    test: up to 323 px apart on dance-twirl, 105 px on cat, from the same clicks).
 
     Parameters
     ----------
@@ -93,34 +98,32 @@ def run_job(mirror: SessionMirror, keyframes: Keyframes, point_ids: list[int],
         Every point's keyframes ``{point_id: {frame: (x, y)}}`` (the session holds all
         points, so ambiguity groups are found across them).
     point_ids : list of int
-        The points to solve, in order.
+        The points to solve.
     progress : callable
         ``progress(done, total)`` in thousandths of a point.
     deliver : callable
-        ``deliver({point_id: Track})`` for each finished point (and its group).
+        ``deliver({point_id: Track})`` once, with every solved point (and whatever the
+        session re-solved with them, e.g. their ambiguity groups).
     cancelled : callable
-        True when the job should stop; :class:`Cancelled` is raised then.
+        True when the job should stop; :class:`Cancelled` is raised then and nothing is
+        delivered.
     """
     mirror.sync(keyframes)
     todo = [pid for pid in point_ids if pid in keyframes]
+    if not todo:
+        return
     total = len(todo) * 1000
-    done: set[int] = set()
-    for index, pid in enumerate(todo):
-        if pid in done:
-            continue
-        if cancelled():
-            raise Cancelled("tracking was cancelled")
+    if cancelled():
+        raise Cancelled("tracking was cancelled")
 
-        def point_progress(d: float, t: float, index: int = index) -> None:
-            progress(index * 1000 + int(1000 * d / max(t, 1e-9)), total)
+    def solve_progress(d: float, t: float) -> None:
+        progress(int(total * d / max(t, 1e-9)), total)
 
-        tracks = mirror.solve([pid], point_progress, cancelled)
-        # The session may re-solve the point's ambiguity group with it; those count too.
-        fresh = {p: t for p, t in tracks.items() if p in keyframes and p not in done}
-        done.update(fresh)
-        progress((index + 1) * 1000, total)
-        if fresh:
-            deliver(fresh)
+    tracks = mirror.solve(todo, solve_progress, cancelled)
+    progress(total, total)
+    fresh = {p: t for p, t in tracks.items() if p in keyframes}
+    if fresh:
+        deliver(fresh)
 
 
 # --------------------------------------------------------------------- the wire

@@ -298,7 +298,8 @@ class PointWorkflow(QObject):
                 note = "Tracking finished. " + (
                     self._crossing_note() or "Scrub the timeline; drag a point that drifts.")
             elif status == "cancelled":
-                note = f"Tracking cancelled; {len(applied)} finished tracks kept."
+                note = (f"Tracking cancelled; {len(applied)} finished tracks kept." if applied
+                        else "Tracking cancelled; the tracks are as they were.")
             else:
                 note = "Tracking failed."
                 self.window.error("Tracking failed", message)
