@@ -22,6 +22,7 @@ from livesketch.core.document import Document
 from livesketch.core.model import ROLE_DECORATION
 from livesketch.render.colors import parse_color
 from livesketch.ui.canvas import Canvas, draw_hint
+from livesketch.ui.point_display import label_color
 from livesketch.ui.pointer import PointerEvent
 from livesketch.ui.sketch_tools import (
     DECORATION,
@@ -430,8 +431,7 @@ class SketchPane(Canvas):
             painter.setPen(QPen(QColor("#000000"), 1.5))
             painter.setBrush(QBrush(QColor(color)))
             painter.drawEllipse(at, r, r)
-            light = QColor(color).lightnessF() > 0.62
-            painter.setPen(QColor("#000000") if light else QColor("#ffffff"))
+            painter.setPen(QColor(label_color(QColor(color).name())))
             painter.drawText(QRectF(at.x() - r, at.y() - r, 2 * r, 2 * r),
                              Qt.AlignmentFlag.AlignCenter, label)
 

@@ -40,6 +40,7 @@ from livesketch.core.commands import AddLayer, SetAdjustment, SetStrokeRigidity
 from livesketch.core.model import MotionAdjust
 from livesketch.core.project_commands import SetCanvas, SetLayerMotion
 from livesketch.ui.outline_tool import OutlineTool
+from livesketch.ui.point_display import label_color
 from livesketch.ui.sketch_pane import SketchPane
 from livesketch.ui.sketch_tools import (
     DECORATION,
@@ -394,8 +395,7 @@ class SketchArea(QWidget):
     def _show_color(self) -> None:
         self.color_button.setText(self.color)
         self.color_button.setStyleSheet(
-            f"background: {self.color}; color: "
-            f"{'#000' if QColor(self.color).lightnessF() > 0.5 else '#fff'};")
+            f"background: {self.color}; color: {label_color(QColor(self.color).name())};")
 
     def set_preview(self, on: bool) -> None:
         if self.preview_box.isChecked() != on:

@@ -292,5 +292,11 @@ class VideoPane(Canvas):
             painter.drawEllipse(at, r, r)
         text = QColor(label_color(color.name()))
         painter.setPen(text if state != UNTRACKED else color)
+        font = painter.font()
+        if len(point.label) > 1:  # two digits spilled out of the marker at the full size
+            small = QFont(font)
+            small.setPointSizeF(font.pointSizeF() * 0.78)
+            painter.setFont(small)
         painter.drawText(QRectF(at.x() - r, at.y() - r, 2 * r, 2 * r),
                          Qt.AlignmentFlag.AlignCenter, point.label)
+        painter.setFont(font)
