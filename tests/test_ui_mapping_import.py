@@ -68,3 +68,65 @@ def test_import_hides_the_old_placements_and_undo_brings_them_back(qtbot, tmp_pa
     assert flow.engine.ready, flow.engine.message
     assert all(_marker_colours(window))
     assert all(150 <= b.x <= 280 and 20 <= b.y <= 180 for b in window.document.project.bindings)
+
+
+def _ready(qtbot, window):
+    from test_ui_support import wait_idle
+
+    wait_idle(qtbot, window)
+    flow = window.sketch_flow
+    qtbot.waitUntil(lambda: not flow._restoring(), timeout=30_000)
+    flow.refresh()
+    return flow.engine.ready
+
+
+def test_undo_and_redo_across_an_import_and_a_map_points_keep_the_preview(qtbot, tmp_path):
+    # The second user test: map, import, map the new drawing, undo twice, redo twice.
+    window, _loaded = open_saved(qtbot, tmp_path, swan_project(write_swan_clip(tmp_path / "c")))
+    map_points(qtbot, window)
+    first = [(b.point_id, b.x, b.y) for b in window.document.project.bindings]
+    svg = tmp_path / "square.svg"
+    svg.write_text(SQUARE)
+    window.projects.import_sketch(str(svg))
+    map_points(qtbot, window)
+    second = [(b.point_id, b.x, b.y) for b in window.document.project.bindings]
+    assert _ready(qtbot, window)
+    stack = window.undo_stack
+    stack.undo()  # the square's Map Points
+    assert not _ready(qtbot, window)
+    stack.undo()  # the import: the round drawing and its placements
+    assert [(b.point_id, b.x, b.y) for b in window.document.project.bindings] == first
+    assert _ready(qtbot, window), window.sketch_flow.engine.message
+    assert all(_marker_colours(window))
+    stack.redo()
+    stack.redo()  # the square and its placements again
+    assert [(b.point_id, b.x, b.y) for b in window.document.project.bindings] == second
+    assert _ready(qtbot, window), window.sketch_flow.engine.message
+    assert all(_marker_colours(window))
+
+
+def test_locating_the_missing_video_brings_the_stored_placements_back(qtbot, tmp_path):
+    import shutil
+
+    from test_ui_support import make_window, wait_idle
+
+    from livesketch.core.project_file import save_project
+
+    clip = write_swan_clip(tmp_path / "c")
+    window, _loaded = open_saved(qtbot, tmp_path, swan_project(clip))
+    map_points(qtbot, window)
+    path = tmp_path / "mapped.livesketch"
+    save_project(window.document.project, path)
+    moved = tmp_path / "moved"
+    shutil.move(str(clip), moved)
+    other, dialogs = make_window(qtbot, tmp_path)
+    dialogs.answer(choice="Open without the video")
+    other.projects.open_project(path, ask_to_save=False)
+    wait_idle(qtbot, other)
+    assert other.video is None
+    assert not _ready(qtbot, other)  # nothing to find the outline match on
+    dialogs.answer(file=moved)
+    other.projects.locate_video()
+    wait_idle(qtbot, other)
+    assert other.video is not None
+    assert _ready(qtbot, other), other.sketch_flow.engine.message

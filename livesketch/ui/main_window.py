@@ -219,6 +219,8 @@ class MainWindow(WindowActions, QMainWindow):
         if old is not None and old is not video:
             # The worker may still be reading it: close only when it is idle.
             self._close_when_idle(old)
+        if video is not old:
+            self.sketch_flow.video_changed()  # a located video lets stored places preview
         self._update_actions()
 
     def _close_when_idle(self, video) -> None:

@@ -131,8 +131,10 @@ class SketchWorkflow(QObject):
         self._generation = 0  # bumped by every rebuild started; stale results are dropped
         self._building: int | None = None  # generation of the background rebuild, if any
         # The transfers belong to the drawing they were made for (an imported drawing
-        # replaces the Sketch object; its undo brings the same object back).
-        self._mapped: tuple | None = None  # (Sketch, {motion id: MotionTransfer})
+        # replaces the Sketch object; its undo brings the same object back), so one is
+        # kept per drawing: undo and redo across an import find theirs again.
+        self._mapped: dict[int, tuple] = {}  # id(Sketch) -> (Sketch, {motion id: transfer})
+        self._restore_failed_for: tuple | None = None  # (drawing, video) a restore failed on
         self._restore_wanted = False  # an opened project's placements await their transfers
         self._restore_token: object | None = None  # the background restore running, if any
         self.notes: list[str] = []  # the last Map Points' notes, as sentences
@@ -151,7 +153,8 @@ class SketchWorkflow(QObject):
         self._generation += 1  # a rebuild of the last document must not land here
         self._building = None
         self.engine = PreviewEngine(self.engine.vertex_budget)
-        self._mapped, self._restore_token, self.notes = None, None, []
+        self._mapped, self._restore_token, self.notes = {}, None, []
+        self._restore_failed_for = None
         # A saved project (or an autosave) holds placements but not the outline match
         # the preview needs: it is found again, the placements kept as stored.
         self._restore_wanted = True
@@ -197,7 +200,13 @@ class SketchWorkflow(QObject):
         preview asks for Map Points and the pane shows the points as not placed.
         """
         sketch = self.document.project.sketch
-        wanted = self._mapped[1] if self._mapped and self._mapped[0] is sketch else {}
+        entry = self._mapped.get(id(sketch))
+        wanted = entry[1] if entry is not None and entry[0] is sketch else {}
+        if not wanted and self._restore_token is None and all_placed(self.document.project) \
+                and self._restore_failed_for != self._restore_key():
+            # Placements this drawing holds but no match in memory for (an undo or redo
+            # across an import or a Map Points): found again from the stored places.
+            self._restore_wanted = True
         have = self.engine.transfers
         if have.keys() != wanted.keys() or any(have[k] is not t for k, t in wanted.items()):
             self.engine.transfers = dict(wanted)
@@ -211,8 +220,24 @@ class SketchWorkflow(QObject):
 
     def _restoring(self) -> bool:
         return self._restore_token is not None or (
-            self._restore_wanted and self._mapped is None
+            self._restore_wanted and self._mapping_for_shown() is None
             and all_placed(self.document.project))
+
+    def _mapping_for_shown(self) -> dict | None:
+        """The transfers kept for the drawing shown, or None."""
+        sketch = self.document.project.sketch
+        entry = self._mapped.get(id(sketch))
+        return entry[1] if entry is not None and entry[0] is sketch else None
+
+    def _restore_key(self) -> tuple:
+        return (id(self.document.project.sketch), id(self.window.video))
+
+    def video_changed(self) -> None:
+        """The window's video was set (opened, located): placements that could not be
+        prepared without it are tried again."""
+        self._restore_failed_for = None
+        self._sync_transfers()
+        self._mark("rig")
 
     # -------------------------------------------------------------- opened projects
     def _frames(self, project: Project) -> Frames:
@@ -258,13 +283,15 @@ class SketchWorkflow(QObject):
         self._timer.stop()
 
     def _restored(self, sketch, transfers: list[MotionTransfer]) -> None:
-        if self._mapped is not None:
+        entry = self._mapped.get(id(sketch))
+        if entry is not None and entry[0] is sketch:
             return  # Map Points ran meanwhile: its result stands
-        self._mapped = (sketch, {t.motion_id: t for t in transfers})
+        self._mapped[id(sketch)] = (sketch, {t.motion_id: t for t in transfers})
         self._sync_transfers()
         self._mark("rig")
 
     def _restore_failed(self, message: str) -> None:
+        self._restore_failed_for = self._restore_key()  # not again until something changes
         self.engine.clear(f"The saved placements cannot be previewed: {message} Press Map "
                           "Points to place the points again.")
         self.preview_changed.emit()
@@ -282,7 +309,7 @@ class SketchWorkflow(QObject):
         if self._building is not None or self._restore_token is not None:
             return  # _built (or the restore) starts the next one
         if self._restore_wanted:
-            if self._mapped is None and all_placed(self.document.project):
+            if self._mapping_for_shown() is None and all_placed(self.document.project):
                 self._start_restore()
                 return
             self._restore_wanted = False
@@ -414,7 +441,8 @@ class SketchWorkflow(QObject):
         self.mapping = False
         self.window.end_busy()
         self._restore_wanted, self._restore_token = False, None
-        self._mapped = (self.document.project.sketch, {t.motion_id: t for t in transfers})
+        sketch = self.document.project.sketch
+        self._mapped[id(sketch)] = (sketch, {t.motion_id: t for t in transfers})
         self._sync_transfers()
         self.push(SetBindings(bindings), text="Map points")
         self._mark("rig")
