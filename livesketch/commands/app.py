@@ -42,8 +42,44 @@ def has_display() -> bool:
     if os.environ.get("QT_QPA_PLATFORM", "") in ("offscreen", "minimal"):
         return False
     if sys.platform.startswith("linux"):
-        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+        if os.environ.get("WAYLAND_DISPLAY"):
+            return True
+        display = os.environ.get("DISPLAY", "")
+        # Qt aborts the process when the X server named is not there (a stale DISPLAY
+        # in a terminal, an Xvfb that ended): then render headless instead.
+        return bool(display) and x_server_answers(display)
     return True
+
+
+def x_server_answers(display: str, timeout: float = 0.5) -> bool:
+    """Whether an X server accepts a connection at ``display`` (``:0``, ``host:10.0``).
+
+    A local display is its socket ``/tmp/.X11-unix/X<n>`` (or the abstract socket of
+    that name, which X servers on Linux also open); ``host:<n>`` is TCP port 6000 + n
+    (ssh's X forwarding). A name of another form is left for Qt to judge (True).
+    """
+    import re
+    import socket
+
+    m = re.fullmatch(r"(?:unix/)?(?P<host>[^:/]*):(?P<num>\d+)(?:\.\d+)?", display)
+    if m is None:
+        return True
+    host, num = m["host"], int(m["num"])
+    if host in ("", "unix"):
+        for address in (f"/tmp/.X11-unix/X{num}", f"\0/tmp/.X11-unix/X{num}"):
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+                sock.settimeout(timeout)
+                try:
+                    sock.connect(address)
+                    return True
+                except OSError:
+                    continue
+        return False
+    try:
+        with socket.create_connection((host, 6000 + num), timeout=timeout):
+            return True
+    except OSError:
+        return False
 
 
 def _default_out(args) -> Path:

@@ -12,17 +12,18 @@ _app: QGuiApplication | None = None
 def ensure_gui_app() -> QGuiApplication:
     """Return the running QGuiApplication, creating an offscreen one if there is none.
 
-    Batch exports run where there is no display; Qt aborts the whole process when it
-    cannot open its platform plugin, so without a display we ask for ``offscreen`` first.
-    A process that will also show widgets must create its QApplication before the first
-    render: Qt allows one application object, and a QGuiApplication cannot host widgets.
+    Drawing into an image needs no display, and Qt aborts the whole process when it
+    cannot open its platform plugin (a DISPLAY that names no running X server did, after
+    all the work of an export), so an application made here for rendering is always
+    ``offscreen`` unless QT_QPA_PLATFORM asks for another plugin. A process that will
+    also show widgets must create its QApplication before the first render: Qt allows
+    one application object, and a QGuiApplication cannot host widgets.
     """
     global _app
     app = QGuiApplication.instance()
     if app is not None:
         return app  # the app's own, or a test's (pytest-qt)
-    has_display = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-    if not has_display and os.name != "nt" and "QT_QPA_PLATFORM" not in os.environ:
+    if not os.environ.get("QT_QPA_PLATFORM"):  # unset or empty
         os.environ["QT_QPA_PLATFORM"] = "offscreen"
     _app = QGuiApplication([])
     return _app
