@@ -64,6 +64,15 @@ def test_plan_fps_override_keeps_duration_and_speed_scales_playback():
     assert fast.duration == 0.5
 
 
+def test_plan_with_fps_and_speed_writes_the_fps_asked_for():
+    g = two_strokes(n_frames=8, fps=4.0)  # 2 s
+    slow = plan_frames(g, ExportOptions(fps=4.0, speed=0.5))  # 4 s at 4 fps
+    assert slow.playback_fps == 4.0 and slow.duration == 4.0
+    assert slow.indices.tolist() == [0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7]
+    quick = plan_frames(g, ExportOptions(fps=4.0, speed=2.0))  # 1 s at 4 fps
+    assert quick.playback_fps == 4.0 and quick.indices.tolist() == [0, 2, 4, 6]
+
+
 # -- SVG ----------------------------------------------------------------------------------
 
 def test_svg_paths_animate_every_frame_with_rounded_coordinates(tmp_path):

@@ -25,7 +25,9 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
     size.add_argument("--scale", type=float, help="output pixels per sketch unit (default 1)")
     size.add_argument("--width", type=int, help="output width in pixels (height follows)")
     group.add_argument("--fps", type=float,
-                       help="output frame rate; the duration is kept (default: the animation's)")
+                       help="output frame rate; frames are picked so the animation lasts "
+                            "its duration over --speed (default: the animation's rate "
+                            "times --speed, every frame kept)")
     group.add_argument("--frames", type=_frame_range, metavar="START:STOP",
                        help="export only frames START..STOP-1 (0-based)")
     group.add_argument("--speed", type=float, default=1.0,

@@ -30,7 +30,8 @@ class ExportOptions:
     start, stop : int, optional
         Source frame range ``[start, stop)``, 0-based like a Python slice.
     speed : float
-        Playback speed factor (2.0 plays twice as fast; the frames are the same).
+        Playback speed factor (2.0 plays twice as fast). Without ``fps`` the frames are
+        the same, shown ``speed`` times as fast; with it, they are picked at ``fps``.
     background : str
         ``"#rrggbb"``, ``"#rrggbbaa"``, a basic colour name, or ``"transparent"``.
     loop : int
@@ -154,9 +155,18 @@ def plan_frames(geometry: AnimationGeometry, options: ExportOptions) -> FramePla
             f"the frame range {start}:{stop} is not inside the animation's frames 0:{n}"
         )
     count = stop - start
-    out_fps = src_fps if options.fps is None else float(options.fps)
-    # Same duration at the new rate; the small epsilon keeps exact ratios (24 -> 12) exact.
-    n_out = max(1, int(math.ceil(count * out_fps / src_fps - 1e-9)))
-    picks = np.floor(np.arange(n_out) * (src_fps / out_fps) + 1e-9).astype(np.int64)
+    speed = float(options.speed)
+    if options.fps is None:
+        # Every source frame, played ``speed`` times as fast.
+        return FramePlan(indices=np.arange(start, stop, dtype=np.int64),
+                         playback_fps=src_fps * speed)
+    # The rate asked for is the rate written: the frames are picked (or repeated) so
+    # that the animation lasts its duration over ``speed`` at ``fps`` (the speed used to
+    # multiply the fps given, and "--fps 30 --speed 0.5" wrote 15 fps).
+    out_fps = float(options.fps)
+    step = src_fps * speed / out_fps  # source frames per output frame
+    # The small epsilon keeps exact ratios (24 -> 12) exact.
+    n_out = max(1, int(math.ceil(count / step - 1e-9)))
+    picks = np.floor(np.arange(n_out) * step + 1e-9).astype(np.int64)
     indices = start + np.minimum(picks, count - 1)
-    return FramePlan(indices=indices, playback_fps=out_fps * float(options.speed))
+    return FramePlan(indices=indices, playback_fps=out_fps)
