@@ -361,3 +361,7 @@ def test_the_motion_panel_counts_frames_from_1_as_the_timeline_does(ex, qtbot):
     project.adjust[0] = MotionAdjust(start=4, end=9)
     ex.document.events.emit("adjust")  # as a command does
     assert (start.value(), end.value()) == (5, 10)
+    area.adjust_widgets["scale"].setValue(1.5)  # an edit still to be committed ...
+    start.setValue(12)  # ... then a first frame after the last: refused, and the box says so
+    assert (start.value(), end.value()) == (5, 10)
+    assert area.adjust_widgets["scale"].value() == 1.5  # the other edit is kept

@@ -258,6 +258,7 @@ class SketchArea(QWidget):
         form.addRow(self.loop_check)
         self.loop_check.toggled.connect(self._adjust_edited)
         self.adjust_box = box
+        self._last_range = (1, 1)  # the From / To last taken (see _adjust_edited)
         return box
 
     def _canvas_box(self) -> QGroupBox:
@@ -360,6 +361,7 @@ class SketchArea(QWidget):
             w.blockSignals(True)
             w.setValue(values[key])
             w.blockSignals(False)
+        self._last_range = (values["start"], values["end"])
         self.loop_check.blockSignals(True)
         self.loop_check.setChecked(a.loop)
         self.loop_check.blockSignals(False)
@@ -513,7 +515,16 @@ class SketchArea(QWidget):
         adjust = self.current_adjust()
         if adjust.end != -1 and adjust.end < adjust.start:
             self.status("The motion's last frame must not come before its first.")
+            # The two boxes go back to the last range taken (the other boxes keep their
+            # edits, which are still to be committed).
+            for key, value in zip(("start", "end"), self._last_range, strict=True):
+                box = self.adjust_widgets[key]
+                box.blockSignals(True)
+                box.setValue(value)
+                box.blockSignals(False)
             return
+        self._last_range = (self.adjust_widgets["start"].value(),
+                            self.adjust_widgets["end"].value())
         self.flow.preview_adjust(project.motions[0].id, adjust)
         self._adjust_timer.start()
 
