@@ -177,3 +177,16 @@ def test_the_selected_point_is_named_once(qtbot, tmp_path):
     window.workflow.rename_point(0)
     assert pane.hint_text().startswith("Point 1 “nose” selected: drag to move")
 
+
+
+def test_undo_and_redo_say_what_they_did(qtbot, tmp_path):
+    folder = _clip_folder(tmp_path)
+    window, _ = make_window(qtbot, tmp_path)
+    new_project(qtbot, window, folder)
+    click(window.video_pane, *TEXTURED)
+    window.workflow.delete_point()
+    window.undo_action.trigger()
+    assert window.statusBar().currentMessage() == "Undone: Delete point 1."
+    assert len(window.document.project.motions[0].points) == 1
+    window.redo_action.trigger()
+    assert window.statusBar().currentMessage() == "Redone: Delete point 1."

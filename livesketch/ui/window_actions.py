@@ -14,6 +14,20 @@ from PySide6.QtWidgets import QStyle
 class WindowActions:
     """Builds ``self.*_action``, the menus, the tool bar and the window shortcuts."""
 
+    def _undo_step(self) -> None:
+        # Says what was undone: the status bar may still describe the step itself
+        # ("Deleted point 2. Undo brings it back.").
+        text = self.undo_stack.undoText()
+        self.undo_stack.undo()
+        if text:
+            self.status(f"Undone: {text}.")
+
+    def _redo_step(self) -> None:
+        text = self.undo_stack.redoText()
+        self.undo_stack.redo()
+        if text:
+            self.status(f"Redone: {text}.")
+
     def _action(self, text: str, slot, shortcut=None, tip: str = "",
                 icon: QStyle.StandardPixmap | None = None) -> QAction:
         action = QAction(text, self)
@@ -45,10 +59,10 @@ class WindowActions:
         self.quit_action = self._action("&Quit", self.close, QKeySequence.StandardKey.Quit)
         # Own actions rather than the stack's: those put the whole step name on the
         # tool bar button; here it goes into the tooltip and the Edit menu's status tip.
-        self.undo_action = self._action("&Undo", self.undo_stack.undo,
+        self.undo_action = self._action("&Undo", self._undo_step,
                                         QKeySequence.StandardKey.Undo, "Undo",
                                         sp.SP_ArrowBack)
-        self.redo_action = self._action("&Redo", self.undo_stack.redo, "Ctrl+Shift+Z", "Redo",
+        self.redo_action = self._action("&Redo", self._redo_step, "Ctrl+Shift+Z", "Redo",
                                         sp.SP_ArrowForward)
         self.redo_action.setShortcuts([QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")])
         w = self.workflow
