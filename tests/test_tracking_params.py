@@ -73,3 +73,14 @@ def test_track_replaces_a_motion_file_only_when_told(clip, tmp_path, capsys):  #
     assert main(["track", str(clip), "--points", str(pts), "--out", str(out),
                  "--overwrite"]) == 0
     assert json.loads(out.read_text())["format"] == "livesketch.motion"
+
+
+def test_track_quiet_prints_no_progress(clip, tmp_path, capsys):  # noqa: F811
+    pts = _points(tmp_path)
+    out = tmp_path / "motion.json"
+    assert main(["track", str(clip), "--points", str(pts), "--out", str(out), "--quiet"]) == 0
+    assert "tracking" not in capsys.readouterr().err
+    assert out.exists()
+    assert main(["track", str(clip), "--points", str(pts), "--out", str(out),
+                 "--overwrite"]) == 0
+    assert "tracking" in capsys.readouterr().err  # the bar, without --quiet

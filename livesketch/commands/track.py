@@ -44,6 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--lambda-o", type=float, default=d.lambda_o, metavar="W",
                         help=f"cost of one occlusion skip (default {d.lambda_o})")
     add_overwrite_argument(parser)
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--search-radius", type=float, default=None, metavar="PX",
                         help="search for a point only this far from where it is predicted "
                              "(default: the whole frame)")
@@ -80,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         session = TrackerSession(video, params)
         for spec in points:
             session.add_point(spec.id, spec.keyframes, spec.name)
-        results = session.solve(progress=ProgressBar("tracking"))
+        results = session.solve(progress=None if args.quiet else ProgressBar("tracking"))
         smooth = smooth_keyframes(lambda k: to_gray(video.frame(k)),
                                   {spec.id: spec.keyframes for spec in points},
                                   params.lk_window)
