@@ -104,7 +104,7 @@ def export_options(settings):
 
 def run_headless(args) -> int:
     """Render the example (or the project) to a file and print its path."""
-    from livesketch.commands.export import project_inputs
+    from livesketch.commands.export import project_videos
     from livesketch.commands.overwrite import check_outputs
     from livesketch.commands.progress import ProgressBar
     from livesketch.io.writers import write_animation
@@ -115,12 +115,15 @@ def run_headless(args) -> int:
     # The example's default file is the program's own: replaced each run, so the README's
     # first command can be run again. A file the user named follows the usual rule.
     own_file = not args.out and not args.project
-    inputs = [args.project, *project_inputs(args.project)] if args.project else []
-    check_outputs([out], inputs, overwrite=args.overwrite or own_file)
     if args.project:
         from livesketch.core.project_file import load_project
 
         project = load_project(args.project)
+        inputs = [args.project, *project_videos(project)]
+    else:
+        project, inputs = None, []
+    check_outputs([out], inputs, overwrite=args.overwrite or own_file)
+    if project is not None:
         print(f"Rendering {args.project} ...", file=sys.stderr)
     else:
         project = example_project()

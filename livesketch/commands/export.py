@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _read_project(path: str | os.PathLike[str]):
     """The project at ``path``, or None for another input or one that cannot be read
-    (its own error comes when it is loaded for the export)."""
+    (its own error comes when :func:`load_animation_input` loads it)."""
     if Path(path).suffix.lower() != ".livesketch" or not Path(path).is_file():
         return None
     from livesketch.core.project_file import load_project
@@ -49,22 +49,11 @@ def _read_project(path: str | os.PathLike[str]):
         return None
 
 
-def project_inputs(path: str | os.PathLike[str]) -> list[str]:
-    """The videos a ``.livesketch`` project reads (absolute paths); [] for other inputs."""
-    project = _read_project(path)
+def project_videos(project) -> list[str]:
+    """The videos a project reads (absolute paths); [] for None (a geometry file)."""
     if project is None:
         return []
     return [m.video.path for m in project.motions if m.video is not None and m.video.path]
-
-
-def saved_options(path: str | os.PathLike[str]):
-    """The ExportOptions a project was saved with (None for a geometry file)."""
-    project = _read_project(path)
-    if project is None:
-        return None
-    from livesketch.commands.app import export_options
-
-    return export_options(project.export)
 
 
 def written_summary(geometry, out: str, options) -> str:
@@ -85,13 +74,15 @@ def written_summary(geometry, out: str, options) -> str:
     return f"{n} frames, {plan.duration:.2f} s at {fps:g} fps{note}"
 
 
-def load_animation_input(path: str | os.PathLike[str]):
+def load_animation_input(path: str | os.PathLike[str], project=None):
     """Read the AnimationGeometry to export from a geometry file or a project.
 
     Parameters
     ----------
     path : path-like
         ``.npz`` geometry, or ``.livesketch`` project (needs :mod:`livesketch.pipeline`).
+    project : Project, optional
+        The project at ``path`` already read (it is then not read again).
 
     Returns
     -------
@@ -115,24 +106,27 @@ def load_animation_input(path: str | os.PathLike[str]):
     if ending == ".livesketch":
         from livesketch.pipeline import animation_from_project
 
-        return animation_from_project(p)
+        return animation_from_project(p if project is None else project)
     raise ExportError(
         f"cannot export {p}: INPUT must be a geometry file (.npz) or a project (.livesketch)"
     )
 
 
 def run(args: argparse.Namespace) -> int:
+    from livesketch.commands.app import export_options
     from livesketch.commands.progress import ProgressBar
     from livesketch.io.writers import write_animation
 
+    project = _read_project(args.input)  # read once: options, inputs and the animation
     # a project's saved choices (size, fps, background ...) unless given here
-    options = options_from_args(args, saved=saved_options(args.input))
+    saved = None if project is None else export_options(project.export)
+    options = options_from_args(args, saved=saved)
     check_export_options(args.output, options)
     if not Path(args.input).exists():
         raise ExportError(f"cannot export {args.input}: the file does not exist")
-    check_outputs([args.output], [args.input, *project_inputs(args.input)],
+    check_outputs([args.output], [args.input, *project_videos(project)],
                   overwrite=args.overwrite)
-    geometry = load_animation_input(args.input)
+    geometry = load_animation_input(args.input, project)
     progress = None if args.quiet else ProgressBar("exporting")
     written = write_animation(geometry, args.output, options=options, progress=progress,
                               replace_frames=True)
