@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from livesketch.commands.app import has_display, x_server_answers
 
 REPO = Path(__file__).resolve().parents[1]
@@ -25,7 +27,7 @@ def test_no_server_at_a_display_means_no_display(monkeypatch):
 
 def test_a_listening_local_socket_counts_as_a_server():
     if not sys.platform.startswith("linux"):
-        return  # abstract sockets are Linux's
+        pytest.skip("abstract sockets are Linux's")
     with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as server:
         server.bind("\0/tmp/.X11-unix/X986")  # where an X server on :986 listens too
         server.listen(1)

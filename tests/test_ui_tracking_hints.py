@@ -64,8 +64,9 @@ def test_finished_tracking_names_the_points_that_cross_and_the_first_frame(qtbot
         return window.statusBar().currentMessage()
 
     message = finish(paths)
-    assert message.startswith("Tracking finished. Points 1, 2, 3 cross over each other on "
-                              "1 of 6 frames, from frame 6: the drawing would fold there.")
+    assert message == ("Tracking finished. Control points 1, 2, 3 cross over each other on "
+                       "1 of 6 frames (from frame 6); the drawing folds there: check those "
+                       "tracks and drag the points back where they drift.")
 
     paths[2] = np.column_stack([np.full(n, 60.0), 80.0 - 4.0 * np.arange(n)])  # stays below
     message = finish(paths)

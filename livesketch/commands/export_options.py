@@ -91,7 +91,11 @@ def check_export_options(out: str, options, n_frames: int | None = None,
     """
     from livesketch.core.errors import ExportError
     from livesketch.io.writers import writer_for
-    from livesketch.io.writers.options import check_format_options, validate_options
+    from livesketch.io.writers.options import (
+        check_format_options,
+        frame_range,
+        validate_options,
+    )
 
     writer_for(out)
     validate_options(options)
@@ -108,10 +112,4 @@ def check_export_options(out: str, options, n_frames: int | None = None,
                 f"scale)"
             )
     if n_frames is not None:
-        start = 0 if options.start is None else int(options.start)
-        stop = n_frames if options.stop is None else int(options.stop)
-        if not (0 <= start < stop <= n_frames):
-            raise ExportError(
-                f"the frame range {start}:{stop} is not inside the animation's frames "
-                f"0:{n_frames}"
-            )
+        frame_range(options, n_frames)

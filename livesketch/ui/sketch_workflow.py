@@ -199,9 +199,7 @@ class SketchWorkflow(QObject):
         After a new drawing is imported the old placements do not describe it: the
         preview asks for Map Points and the pane shows the points as not placed.
         """
-        sketch = self.document.project.sketch
-        entry = self._mapped.get(id(sketch))
-        wanted = entry[1] if entry is not None and entry[0] is sketch else {}
+        wanted = self._mapping_for(self.document.project.sketch) or {}
         if not wanted and self._restore_token is None and all_placed(self.document.project) \
                 and self._restore_failed_for != self._restore_key():
             # Placements this drawing holds but no match in memory for (an undo or redo
@@ -223,11 +221,13 @@ class SketchWorkflow(QObject):
             self._restore_wanted and self._mapping_for_shown() is None
             and all_placed(self.document.project))
 
-    def _mapping_for_shown(self) -> dict | None:
-        """The transfers kept for the drawing shown, or None."""
-        sketch = self.document.project.sketch
+    def _mapping_for(self, sketch) -> dict | None:
+        """The transfers kept for ``sketch`` (that very object), or None."""
         entry = self._mapped.get(id(sketch))
         return entry[1] if entry is not None and entry[0] is sketch else None
+
+    def _mapping_for_shown(self) -> dict | None:
+        return self._mapping_for(self.document.project.sketch)
 
     def _restore_key(self) -> tuple:
         return (id(self.document.project.sketch), id(self.window.video))
@@ -283,8 +283,7 @@ class SketchWorkflow(QObject):
         self._timer.stop()
 
     def _restored(self, sketch, transfers: list[MotionTransfer]) -> None:
-        entry = self._mapped.get(id(sketch))
-        if entry is not None and entry[0] is sketch:
+        if self._mapping_for(sketch) is not None:
             return  # Map Points ran meanwhile: its result stands
         self._mapped[id(sketch)] = (sketch, {t.motion_id: t for t in transfers})
         self._sync_transfers()

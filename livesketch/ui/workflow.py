@@ -23,11 +23,11 @@ from livesketch.core.commands import (
 )
 from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Motion
-from livesketch.pipeline import motion_tracks, named, needs_tracking
+from livesketch.pipeline import fold_note, needs_tracking
 from livesketch.tracking.frame_cache import to_gray
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
-from livesketch.transfer.folds import fold_report
+from livesketch.ui.sketch_workflow import readable_notes
 from livesketch.ui.tracking_jobs import Keyframes
 from livesketch.ui.tracking_runner import PREVIEW, RESOLVE, TRACK, TrackingRunner
 
@@ -102,20 +102,13 @@ class PointWorkflow(QObject):
 
     def _crossing_note(self) -> str:
         """Where the tracks cross over each other ("" when they do not, or when a point is
-        untracked): the frames where the drawing would fold, so the user knows where to
-        drag a point back (paper: correcting the tracks is the user's part)."""
+        untracked): the pipeline's note, so the user knows which frames to correct
+        (paper: correcting the tracks is the user's part)."""
         motion = self.motion()
-        if motion is None or len(motion.points) < 3 or needs_tracking(motion):
+        if motion is None or needs_tracking(motion):
             return ""
-        report = fold_report(motion_tracks(motion),
-                             ref_frame=self.document.project.reference_frame)
-        if report.n_folded == 0:
-            return ""
-        labels = ", ".join(named(motion.points[i]) for i in report.points_involved())
-        first = int(np.argmax(report.folded)) + 1
-        return (f"Points {labels} cross over each other on {report.n_folded} of "
-                f"{len(report.folded)} frames, from frame {first}: the drawing would fold "
-                "there. Go to that frame and drag the points back where they drifted.")
+        note = fold_note(motion, self.document.project.reference_frame)
+        return readable_notes([note], len(self.document.project.motions))[0] if note else ""
 
     def _smooth_hint(self, label: str, frame: int, x: float, y: float) -> str:
         """The warning for a click on a smooth patch of the frame ("" elsewhere)."""

@@ -19,12 +19,7 @@ _FIELD = re.compile(r"%(0?)(\d*)d")
 
 def is_frames_target(path: str | os.PathLike[str]) -> bool:
     """Whether ``path`` asks for PNG frames (a folder, a ``%d`` pattern or a ``.png``)."""
-    text = os.fspath(path)
-    return (
-        text.endswith(("/", os.sep))
-        or Path(text).is_dir()
-        or text.lower().endswith(".png")
-    )
+    return is_folder_target(path) or os.fspath(path).lower().endswith(".png")
 
 
 def is_folder_target(path: str | os.PathLike[str]) -> bool:

@@ -133,6 +133,24 @@ def output_scale(geometry: AnimationGeometry, options: ExportOptions) -> float:
     return 1.0 if options.scale is None else float(options.scale)
 
 
+def frame_range(options: ExportOptions, n_frames: int) -> tuple[int, int]:
+    """The source frames ``[start, stop)`` the options ask for out of ``n_frames``.
+
+    Raises
+    ------
+    ExportError
+        The range is not inside the animation's frames.
+    """
+    start = 0 if options.start is None else int(options.start)
+    stop = n_frames if options.stop is None else int(options.stop)
+    if not (0 <= start < stop <= n_frames):
+        raise ExportError(
+            f"the frame range {start}:{stop} is not inside the animation's frames "
+            f"0:{n_frames}"
+        )
+    return start, stop
+
+
 def plan_frames(geometry: AnimationGeometry, options: ExportOptions) -> FramePlan:
     """Turn the frame range, fps override and speed into output frames.
 
@@ -148,12 +166,7 @@ def plan_frames(geometry: AnimationGeometry, options: ExportOptions) -> FramePla
     """
     n = geometry.n_frames
     src_fps = _positive(float(geometry.fps), "the animation's frame rate (fps)")
-    start = 0 if options.start is None else int(options.start)
-    stop = n if options.stop is None else int(options.stop)
-    if not (0 <= start < stop <= n):
-        raise ExportError(
-            f"the frame range {start}:{stop} is not inside the animation's frames 0:{n}"
-        )
+    start, stop = frame_range(options, n)
     count = stop - start
     speed = float(options.speed)
     if options.fps is None:
