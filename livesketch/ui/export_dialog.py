@@ -355,17 +355,19 @@ class ExportDialog(QDialog):
         Returns True when PNG frames already there may be replaced (the stale ones then
         removed), False when nothing is there or the save dialog confirmed the file.
         """
-        from livesketch.commands.overwrite import same_file
+        from livesketch.commands.export import project_videos
+        from livesketch.commands.overwrite import refuse_inputs, same_file
+        from livesketch.core.errors import ExportError
         from livesketch.io.writers.frame_names import existing_outputs, is_frames_target
 
-        project = self.window.document.project
-        videos = [m.video.path for m in project.motions if m.video is not None and m.video.path]
+        # The command line's own check (frames into an image-folder video included).
+        try:
+            refuse_inputs([path], project_videos(self.window.document.project))
+        except ExportError:
+            self.message.setText(f"Not exported: {path} is the project's video, which "
+                                 f"would be replaced. Choose another file.")
+            return None
         existing = existing_outputs(path)
-        for video in videos:
-            if any(same_file(f, video) for f in [Path(path), *existing]):
-                self.message.setText(f"Not exported: {path} is the project's video, which "
-                                     f"would be replaced. Choose another file.")
-                return None
         frames = is_frames_target(path)
         confirmed = bool(self.confirmed_path) and same_file(path, self.confirmed_path)
         if not existing or (not frames and confirmed):
