@@ -13,14 +13,15 @@ SQUARE = ('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 300 200">'
           'stroke-width="3"/></svg>')
 
 
-def _marker_colours(window) -> list[bool]:
-    """For each binding: is its point's colour painted where its marker would be?"""
+def _marker_colours(window, bindings=None) -> list[bool]:
+    """For each binding (the project's, or those given): is its point's colour painted
+    where its marker would be?"""
     pane = window.sketch_pane
     image = pane.grab().toImage()
     project = window.document.project
     colours = {p.id: QColor(p.color) for p in project.motions[0].points}
     out = []
-    for b in project.bindings:
+    for b in project.bindings if bindings is None else bindings:
         at = pane.to_widget(b.x, b.y).toPoint()
         want = colours[b.point_id]
         # Around the label, inside the disc (a neighbouring marker may cover one side).
@@ -38,7 +39,8 @@ def test_import_hides_the_old_placements_and_undo_brings_them_back(qtbot, tmp_pa
     window.sketch_area.set_tool(POINTS_TOOL)
     assert flow.engine.ready
     assert all(_marker_colours(window))
-    first = window.document.project.bindings[0]
+    old = list(window.document.project.bindings)
+    first = old[0]
     grab_at = pane.to_widget(first.x, first.y)
     assert pane.binding_at(grab_at, 4.0) == ("binding", 0, first.point_id)
 
@@ -49,7 +51,7 @@ def test_import_hides_the_old_placements_and_undo_brings_them_back(qtbot, tmp_pa
     # The placements went with the last drawing (ReplaceSketch; its undo brings them
     # back): no markers, nothing to drag, and the preview asks for Map Points.
     assert window.document.project.bindings == []
-    assert not any(_marker_colours(window))
+    assert not any(_marker_colours(window, old))  # nothing painted where they were
     assert pane.binding_at(pane.to_widget(first.x, first.y), 4.0) is None
     assert not flow.engine.ready
     assert flow.engine.message.startswith("Press Map Points")

@@ -47,8 +47,12 @@ class BackgroundTask(QObject):
         self._thread.join(timeout)
 
     def _run(self) -> None:
+        # The work is done once: drop it, and with it what its closure holds (a preview
+        # engine and its factored solvers, a project copy), while the task object may
+        # live on in its owner's attribute.
+        fn, self._fn = self._fn, None
         try:
-            result = self._fn()
+            result = fn()
         except LiveSketchError as exc:
             self.failed.emit(str(exc))
         except MemoryError:
