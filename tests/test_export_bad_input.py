@@ -79,18 +79,12 @@ def test_full_disk_leaves_nothing_and_says_why(tmp_path, monkeypatch, ending):
 
 
 def test_full_disk_during_mp4_encoding_leaves_nothing(tmp_path, monkeypatch):
-    import imageio_ffmpeg
+    from livesketch.io.writers import mp4
 
-    real = imageio_ffmpeg.write_frames
-
-    def failing_encoder(path, *args, **kwargs):
-        gen = real(path, *args, **kwargs)
-        gen.send(None)
-        yield
-        gen.close()
+    def stops_on_a_full_disk(*args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(imageio_ffmpeg, "write_frames", failing_encoder)
+    monkeypatch.setattr(mp4.subprocess, "Popen", stops_on_a_full_disk)
     with pytest.raises(ExportError, match="disk is full"):
         write_animation(two_strokes(n_frames=3), tmp_path / "out.mp4")
     assert list(tmp_path.iterdir()) == []

@@ -77,11 +77,28 @@ def output_file(path: Path) -> Iterator[BinaryIO]:
     try:
         yield fh
         fh.flush()
-        with contextlib.suppress(OSError, AttributeError, ValueError):
+        written = fh.tell()
+        try:
             os.fsync(fh.fileno())
+        except OSError as exc:
+            # a full disk or an I/O error can first show here; a file system that cannot
+            # sync at all (EINVAL) has still been given every byte
+            if exc.errno not in (errno.EINVAL, errno.ENOTSUP):
+                raise
+        except (AttributeError, ValueError):  # not a real file (tests' stand-ins)
+            pass
+        fh.close()  # a close that fails (a network disk's deferred write) is a failure
+        check_complete(path, written)
     finally:
         with contextlib.suppress(OSError):
             fh.close()
+
+
+def check_complete(path: Path, expected_bytes: int | None) -> None:
+    """Raise OSError unless ``path`` holds at least one byte (and ``expected_bytes``)."""
+    size = os.stat(path).st_size
+    if size == 0 or (expected_bytes is not None and size != expected_bytes):
+        raise OSError(errno.EIO, f"{path} was not written completely ({size} bytes)")
 
 
 def describe_os_error(exc: OSError) -> str:
