@@ -3,11 +3,6 @@ file whole, says so in words, and keeps a long job's result where the user is to
 
 from __future__ import annotations
 
-import errno
-import os
-import shutil
-from pathlib import Path
-
 import pytest
 from browser.synthetic import two_strokes
 from fault_support import fill_disk, mp4_frame_count, small_disk

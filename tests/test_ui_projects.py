@@ -51,7 +51,7 @@ def test_closing_asks_about_unsaved_changes(qtbot, tmp_path):
     dialogs.answer(choice="Save", file=path)
     assert window.close()
     assert path.is_file()
-    assert not autosave.autosave_path(None, window.autosave_dir).exists()
+    assert not window.autosave_file().exists()
 
 
 def test_an_unsaved_project_autosaves_and_is_offered_back_after_a_crash(qtbot, tmp_path):
@@ -60,7 +60,7 @@ def test_an_unsaved_project_autosaves_and_is_offered_back_after_a_crash(qtbot, t
     click(window.video_pane, 60.0, 40.0)
     window.projects.autosave_now()
     wait_idle(qtbot, window)
-    side = autosave.autosave_path(None, window.autosave_dir)
+    side = window.autosave_file()
     assert side.is_file()
     # A crash leaves the side file of another process behind.
     crashed = side.with_name("untitled-999999.livesketch.autosave")
@@ -75,7 +75,10 @@ def test_an_unsaved_project_autosaves_and_is_offered_back_after_a_crash(qtbot, t
         (p.keyframes[0].x, p.keyframes[0].y) for p in window.document.project.motions[0].points]
     assert again.video is not None
     assert again.isWindowModified() and again.document.path is None
-    assert not crashed.exists()
+    assert crashed.exists()  # until the restored work is autosaved again (a second crash)
+    again.projects.autosave_now()
+    wait_idle(qtbot, again)
+    assert not crashed.exists() and again.autosave_file().is_file()
 
 
 def test_a_saved_project_autosaves_beside_itself_and_restores(qtbot, tmp_path):
@@ -109,7 +112,7 @@ def test_a_clean_close_removes_the_autosave(qtbot, tmp_path):
     window, dialogs, _ = _window_with_clip(qtbot, tmp_path)
     window.projects.autosave_now()
     wait_idle(qtbot, window)
-    side = autosave.autosave_path(None, window.autosave_dir)
+    side = window.autosave_file()
     assert side.is_file()
     dialogs.answer(choice="Don't Save")
     assert window.close()
@@ -204,7 +207,7 @@ def test_keyboard_steps_plays_and_jumps(qtbot, tmp_path):
 
 def test_the_autosave_timer_writes_the_side_file(qtbot, tmp_path):
     window, dialogs, _ = _window_with_clip(qtbot, tmp_path)
-    side = autosave.autosave_path(None, window.autosave_dir)
+    side = window.autosave_file()
     assert window.autosave_timer.interval() == 60_000  # once a minute
     window.autosave_timer.setInterval(30)
     qtbot.waitUntil(side.is_file, timeout=10_000)
@@ -239,8 +242,13 @@ def test_ctrl_s_saves_and_an_unexpected_error_becomes_a_dialog(qtbot, tmp_path):
 def test_a_side_file_of_a_running_app_is_not_a_crash(tmp_path):
     folder = tmp_path / "autosave"
     folder.mkdir()
-    live = folder / f"untitled-{os.getppid()}.livesketch.autosave"  # a running process
+    live = autosave.autosave_path(None, folder, autosave.new_key())  # a running window's
     dead = folder / "untitled-999999.livesketch.autosave"
     live.write_text("{}", "utf-8")
     dead.write_text("{}", "utf-8")
-    assert autosave.leftover_unsaved(folder) == [dead]
+    autosave.hold(live)
+    try:
+        assert autosave.leftover_unsaved(folder) == [dead]
+    finally:
+        autosave.release(live)
+    assert sorted(autosave.leftover_unsaved(folder)) == sorted([dead, live])

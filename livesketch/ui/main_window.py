@@ -193,6 +193,7 @@ class MainWindow(WindowActions, QMainWindow):
         self.playback.pause()
         if self.document is not document:
             autosave.remove_autosave(self.autosave_file())
+            self.projects.forget_restored()
         self.document = document
         self.undo.document = document
         self.undo_stack.clear()
@@ -240,7 +241,8 @@ class MainWindow(WindowActions, QMainWindow):
         self.setWindowModified(self.is_modified())
 
     def autosave_file(self) -> Path:
-        return autosave.autosave_path(self.document.path, self.autosave_dir)
+        return autosave.autosave_path(self.document.path, self.autosave_dir,
+                                      self.projects.run_key)
 
     def last_folder(self) -> str:
         return str(self.settings.value("last_folder", str(Path.home())))
@@ -420,6 +422,7 @@ class MainWindow(WindowActions, QMainWindow):
         self.autosave_timer.stop()
         self.wait_for_tasks(10.0)
         autosave.remove_autosave(self.autosave_file())
+        self.projects.forget_restored()
         self.runner.shutdown()
         if self.video is not None:
             self.video.close()

@@ -69,6 +69,12 @@ class ProjectActions:
     def __init__(self, window) -> None:
         self.window = window
         self.saving = False
+        self.autosaving = False  # one autosave helper at a time: a slow disk never piles up
+        #: Names this window's unsaved side file (unique to the run, never the pid).
+        self.run_key = autosave.new_key()
+        #: The side file a restore came from: kept (and held) until the restored work is
+        #: saved or autosaved again, so a second crash before then loses nothing.
+        self.restored_side: Path | None = None
 
     @property
     def dialogs(self):
@@ -153,7 +159,7 @@ class ProjectActions:
                 self.forget_recent(path)
             return
         modified = False
-        after = None
+        restored = None
         side = autosave.leftover_for(path)
         if side is not None:
             choice = self.dialogs.choose(
@@ -170,19 +176,35 @@ class ProjectActions:
                 except LiveSketchError as exc:
                     w.error("Could not restore the autosaved copy", str(exc))
                     return
-                # Kept until the restored project is open: a failure must not lose it.
-                after = lambda: autosave.remove_autosave(side)  # noqa: E731
+                restored = side
             else:
                 autosave.remove_autosave(side)
-        self._open_with_video(Document(project, path=path), modified, after)
+        self._open_with_video(Document(project, path=path), modified, restored)
+
+    def _install(self, document: Document, video, modified: bool,
+                 restored: Path | None) -> None:
+        self.window.install(document, video, modified=modified)
+        if restored is not None:
+            autosave.hold(restored)
+            self.restored_side = restored
+
+    def forget_restored(self) -> None:
+        """The restored work was saved, autosaved anew, or discarded: its side file goes."""
+        side, self.restored_side = self.restored_side, None
+        if side is not None and side != self.window.autosave_file():
+            autosave.remove_autosave(side)
 
     def _open_with_video(self, document: Document, modified: bool,
-                         after: Callable[[], None] | None = None) -> None:
-        """Find the project's video (offer to locate a moved one), open it, install."""
+                         restored: Path | None = None) -> None:
+        """Find the project's video (offer to locate a moved one), open it, install.
+
+        ``restored`` is the side file the document was restored from: it is kept until
+        the restored work is saved or autosaved again.
+        """
         w = self.window
         project = document.project
         if not project.motions:
-            w.install(document, None, modified=modified)
+            self._install(document, None, modified, restored)
             return
         ref = project.motions[0].video
         video_path = Path(ref.path)
@@ -196,7 +218,7 @@ class ProjectActions:
             if choice == 2:
                 return
             if choice == 1:
-                w.install(document, None, modified=modified)
+                self._install(document, None, modified, restored)
                 w.status("The video is missing: File ▸ Locate Video… when you find it.")
                 return
             found = self.dialogs.open_file(w, f"Locate {video_path.name}", VIDEO_FILTER,
@@ -216,15 +238,13 @@ class ProjectActions:
                     "(Its points and tracks are kept; locate the right video later.)",
                     ["Open without the video", "Cancel"])
                 if choice == 0:
-                    w.install(document, None, modified=modified)
+                    self._install(document, None, modified, restored)
                 return
-            w.install(document, video, modified=modified)
+            self._install(document, video, modified, restored)
             if relocated is not None:
                 w.undo.push(RelocateVideo(video_ref(video_path, video)))
             if document.path is not None:
                 self.add_recent(document.path)
-            if after is not None:
-                after()
 
         self._open_video_then(video_path, opened, "Could not open the project's video")
 
@@ -359,6 +379,7 @@ class ProjectActions:
             if old_side != w.autosave_file():
                 autosave.remove_autosave(old_side)
             autosave.remove_autosave(w.autosave_file())
+            self.forget_restored()
             self.add_recent(path)
             w.update_title()
             w.status(f"Saved {path}")
@@ -394,6 +415,7 @@ class ProjectActions:
         autosave.remove_autosave(w.autosave_file())
         w.document.path = path
         w.undo_stack.setClean()
+        self.forget_restored()
         self.add_recent(path)
         w.update_title()
         return True
@@ -402,49 +424,54 @@ class ProjectActions:
     def autosave_now(self) -> None:
         """Write the side file if there are unsaved changes (the timer calls this)."""
         w = self.window
-        if not w.is_modified() or self.saving:
+        if not w.is_modified() or self.saving or self.autosaving:
             return
+        self.autosaving = True
         side = w.autosave_file()
+        autosave.hold(side)  # a running window's side file is never offered as a crash's
         payload = save_worker.snapshot(w.document.project, side, autosave_of=w.document.path)
 
         def failed(message: str) -> None:
+            self.autosaving = False
             w.status(f"Autosave failed: {message}")
 
         def written(_result) -> None:
+            self.autosaving = False
             if not w.is_modified() or w.autosave_file() != side:
                 autosave.remove_autosave(side)  # saved meanwhile: the side file is stale
             else:
+                self.forget_restored()  # the restored work is in the new side file now
                 w.status("Autosaved.")
 
         w.track_task(run_in_background(lambda: save_worker.write_in_helper(payload),
                                        written, failed, "autosave"))
 
     def offer_unsaved_restore(self) -> bool:
-        """On start: an unsaved project a crash left behind is offered back.
+        """On start: each unsaved project a crash left behind is offered back, newest
+        first, until one is restored (the others are offered on the next start).
 
-        Returns True when the user chose to restore it (it opens in the background).
+        Returns True when the user chose to restore one (it opens in the background).
         """
         w = self.window
         leftovers = autosave.leftover_unsaved(w.autosave_dir)
-        if not leftovers:
-            return False
-        side = leftovers[0]
-        choice = self.dialogs.choose(
-            w, "Restore unsaved work?",
-            "Live Sketch did not close cleanly last time, and an unsaved project was "
-            "autosaved. Restore it?", ["Restore", "Discard"])
-        if choice != 0:
-            for p in leftovers:
-                autosave.remove_autosave(p)
-            return False
-        try:
-            project, owner = autosave.read_autosave(side)
-        except LiveSketchError as exc:
-            w.error("Could not restore the autosaved project", str(exc))
-            return False
-        self._open_with_video(Document(project, path=owner), modified=True,
-                              after=lambda: autosave.remove_autosave(side))
-        return True
+        for k, side in enumerate(leftovers):
+            which = "" if len(leftovers) == 1 else f" ({k + 1} of {len(leftovers)})"
+            choice = self.dialogs.choose(
+                w, "Restore unsaved work?",
+                "Live Sketch did not close cleanly, and an unsaved project was autosaved"
+                f"{which}. Restore it?", ["Restore", "Discard"])
+            if choice != 0:
+                autosave.remove_autosave(side)
+                continue
+            try:
+                project, owner = autosave.read_autosave(side)
+            except LiveSketchError as exc:
+                w.error("Could not restore the autosaved project", str(exc))
+                continue
+            self._open_with_video(Document(project, path=owner), modified=True,
+                                  restored=side)
+            return True
+        return False
 
     # -------------------------------------------------------------- recent files
     def recent(self) -> list[str]:
