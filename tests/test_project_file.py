@@ -135,7 +135,7 @@ def test_a_failed_save_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatc
     monkeypatch.setattr(os, "replace", broken_replace)
     changed = make_project()
     changed.sketch.strokes.pop()
-    with pytest.raises(ProjectError, match="could not save the project .*No space left"):
+    with pytest.raises(ProjectError, match="could not save the project .*the disk is full"):
         save_project(changed, path)
     assert path.read_bytes() == good
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.livesketch"]

@@ -8,7 +8,6 @@ import json
 import os
 import signal
 import sys
-import tempfile
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,8 +19,10 @@ from livesketch.commands.export_options import (
     check_export_options,
     options_from_args,
 )
+from livesketch.commands.outputs import check_writable, keep_result
 from livesketch.commands.overwrite import add_overwrite_argument, check_outputs
-from livesketch.core.errors import ExportError, PointsError, TransferError
+from livesketch.core.atomic import remove_stale_parts, temp_beside
+from livesketch.core.errors import ExportError, PointsError, ProjectError, TransferError
 
 NAME = "animate"
 HELP = "track the points, carry them onto the drawing, deform it and write the animation"
@@ -63,9 +64,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _check_out(out: str, options) -> None:
-    folder = Path(out).parent  # for OUT/ its parent: the PNG writer makes OUT/ itself
-    if str(folder) and not folder.is_dir():
-        raise ExportError(f"cannot write {out}: the folder {folder} does not exist")
+    # for OUT/ its parent: the PNG writer makes OUT/ itself
+    check_writable(out.rstrip("/\\") if out.endswith(("/", "\\")) else out, ExportError)
     check_export_options(out, options)  # an unknown ending or a bad option: before any work
 
 
@@ -196,9 +196,7 @@ def run(args: argparse.Namespace) -> int:
     if args.project:
         if not args.project.endswith(".livesketch"):
             raise ExportError(f"the project file {args.project} must end in .livesketch")
-        folder = Path(args.project).parent
-        if str(folder) and not folder.is_dir():
-            raise ExportError(f"cannot write {args.project}: the folder {folder} does not exist")
+        check_writable(args.project, ExportError)
     check_outputs([args.out, args.project],
                   [args.video, args.sketch, args.points, args.motion, args.outline],
                   overwrite=args.overwrite)
@@ -228,15 +226,39 @@ def run(args: argparse.Namespace) -> int:
 
     result = run_pipeline(project, stage_progress=stage_bar)
     print_notes(result.notes)
-    written = write_outputs(
-        lambda path: write_animation(result.geometry, path, options=options,
-                                     progress=ProgressBar("writing"), replace_frames=True),
-        args.out, project, args.project,
-    )
+    try:
+        written = write_outputs(
+            lambda path: write_animation(result.geometry, path, options=options,
+                                         progress=ProgressBar("writing"),
+                                         replace_frames=True),
+            args.out, project, args.project,
+        )
+    except (ExportError, ProjectError) as exc:
+        raise ExportError(f"{exc}; {_rescue(result.geometry, project, args)}") from None
     if args.project:
         print(Path(args.project).resolve())
     print(Path(written).resolve())
     return 0
+
+
+def _rescue(geometry, project, args) -> str:
+    """Keep a result whose write failed: the project (tracks and placements: the slow
+    part) and the animation's geometry, in the rescue folder; says where, in words."""
+    from livesketch.core.project_file import save_project
+    from livesketch.io.geometry_npz import save_npz
+
+    name = Path(args.project).name if args.project else Path(args.out).stem + ".livesketch"
+    kept_project = keep_result(lambda p: save_project(project, p), name)
+    kept_geometry = keep_result(lambda p: save_npz(geometry, p), Path(args.out).stem + ".npz")
+    if kept_project is None and kept_geometry is None:
+        return "the result could not be kept anywhere either"
+    parts = []
+    if kept_project is not None:
+        parts.append(f"the project was kept in {kept_project} (the app opens it)")
+    if kept_geometry is not None:
+        parts.append(f"the animation in {kept_geometry} (write it again with "
+                     f"'livesketch export {kept_geometry} {args.out}')")
+    return "; ".join(parts)
 
 
 def write_outputs(write, out: str, project, project_path: str | None) -> Path:
@@ -273,7 +295,10 @@ def write_outputs(write, out: str, project, project_path: str | None) -> Path:
         already: list[Path] = []  # written in place before the renames (PNG frames)
         if project_path:
             project_tmp = stack.enter_context(_hidden_beside(Path(project_path)))
-            save_project(project, project_tmp)
+            try:
+                save_project(project, project_tmp)
+            except ProjectError as exc:  # named by its destination, not the hidden name
+                raise ProjectError(str(exc).replace(str(project_tmp), project_path)) from None
             renames.append((project_tmp, Path(project_path)))
         if is_frames_target(out):
             written = write(out)
@@ -291,15 +316,11 @@ def write_outputs(write, out: str, project, project_path: str | None) -> Path:
 @contextlib.contextmanager
 def _hidden_beside(dest: Path) -> Iterator[Path]:
     """A hidden temporary name beside ``dest`` with its ending (writers choose the format
-    by it); the file is removed on leaving unless it was renamed onto ``dest`` by then."""
-    fd, name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=dest.suffix, dir=dest.parent)
-    os.close(fd)
-    tmp = Path(name)
-    try:
+    by it); the file is removed on leaving unless it was renamed onto ``dest`` by then.
+    Those a killed run left beside ``dest`` are removed first."""
+    remove_stale_parts(dest)
+    with temp_beside(dest, ".part" + dest.suffix) as tmp:
         yield tmp
-    finally:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
 
 
 def _rename_all(renames: list[tuple[Path, Path]], already: list[Path]) -> None:

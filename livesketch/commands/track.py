@@ -51,9 +51,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from livesketch.commands.outputs import check_writable, keep_result
     from livesketch.commands.overwrite import check_outputs
     from livesketch.commands.progress import ProgressBar
-    from livesketch.core.errors import PointsError, TrackingError
+    from livesketch.core.errors import PointsError, TrackingError, describe_os_error
     from livesketch.io.motion_file import MotionFile, MotionTrack, write_motion
     from livesketch.io.points_file import check_fits_video, read_points
     from livesketch.io.video import open_video
@@ -70,8 +71,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise TrackingError(str(exc)) from None
     out = Path(args.out)
-    if not out.parent.is_dir():
-        raise PointsError(f"cannot write {out}: the folder {out.parent} does not exist")
+    check_writable(out, PointsError)  # not after minutes of tracking
     # Before the tracking, which can take minutes: never onto the clicks or the video,
     # and an existing motion file only with consent.
     check_outputs([out], [args.video, args.points], overwrite=args.overwrite)
@@ -90,7 +90,14 @@ def run(args: argparse.Namespace) -> int:
                   for spec in points]
         info = {"path": str(args.video), "fps": video.fps, "width": video.width,
                 "height": video.height, "frames": len(video)}
-    write_motion(out, MotionFile(video=info, points=tracks))
+    motion = MotionFile(video=info, points=tracks)
+    try:
+        write_motion(out, motion)
+    except OSError as exc:
+        kept = keep_result(lambda p: write_motion(p, motion), out.name)
+        where = (f"the tracks were kept in {kept}: copy that file where you want it"
+                 if kept else "the tracks could not be kept anywhere either")
+        raise PointsError(f"cannot write {out}: {describe_os_error(exc)}; {where}") from None
     if smooth:
         # Numbered from 1 as the app and `animate` number them, with the id the user wrote.
         hint = smooth_hint([f"{pid + 1} (id {pid})" for pid in smooth]).rstrip(".")

@@ -4,6 +4,8 @@ Every error the program raises on bad input derives from :class:`LiveSketchError
 the command line and the app can show ``str(error)`` as-is, never a traceback.
 """
 
+import errno
+
 
 class LiveSketchError(Exception):
     """Base class: the message is plain words a user can act on."""
@@ -43,3 +45,12 @@ class ExportError(LiveSketchError):
 
 class Cancelled(LiveSketchError):  # noqa: N818 - reads better at the call sites
     """The user cancelled a long operation; nothing was written."""
+
+
+def describe_os_error(exc: OSError) -> str:
+    """An OS error in words a user can act on (a full disk, a read-only folder ...)."""
+    if exc.errno == errno.ENOSPC:
+        return "the disk is full (no space left on device)"
+    if exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
+        return "permission denied (the folder is read-only or not yours)"
+    return exc.strerror or str(exc)

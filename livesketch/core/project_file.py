@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from livesketch.core.atomic import atomic_write_text
-from livesketch.core.errors import ProjectError
+from livesketch.core.errors import ProjectError, describe_os_error
 from livesketch.core.model import (
     STROKE_ROLES,
     Binding,
@@ -130,7 +130,8 @@ def save_project(project: Project, path: str | os.PathLike[str]) -> None:
     try:
         atomic_write_text(path, text)
     except OSError as exc:
-        raise ProjectError(f"could not save the project to {path}: {exc.strerror or exc}") from exc
+        raise ProjectError(f"could not save the project to {path}: {describe_os_error(exc)}"
+                           ) from exc
 
 
 # --------------------------------------------------------------------- reading

@@ -14,7 +14,7 @@ import numpy as np
 
 from livesketch.core.animation import AnimationGeometry
 from livesketch.core.atomic import atomic_path
-from livesketch.core.errors import Cancelled, ExportError
+from livesketch.core.errors import Cancelled, ExportError, describe_os_error
 
 Progress = Callable[[float, float], None] | None
 Cancel = Callable[[], bool] | threading.Event | None
@@ -99,14 +99,6 @@ def check_complete(path: Path, expected_bytes: int | None) -> None:
     size = os.stat(path).st_size
     if size == 0 or (expected_bytes is not None and size != expected_bytes):
         raise OSError(errno.EIO, f"{path} was not written completely ({size} bytes)")
-
-
-def describe_os_error(exc: OSError) -> str:
-    if exc.errno == errno.ENOSPC:
-        return "the disk is full (no space left on device)"
-    if exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
-        return "permission denied (the folder is read-only or not yours)"
-    return exc.strerror or str(exc)
 
 
 @contextlib.contextmanager

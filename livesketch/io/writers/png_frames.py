@@ -16,13 +16,12 @@ from __future__ import annotations
 
 import contextlib
 import os
-import shutil
-import tempfile
 from pathlib import Path
 
 from PIL import Image
 
 from livesketch.core.animation import AnimationGeometry
+from livesketch.core.atomic import remove_stale_parts, temp_folder_beside
 from livesketch.io.writers import common
 from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
 from livesketch.io.writers.frame_names import (
@@ -81,23 +80,23 @@ def write_png_frames(
     with common.output_errors(targets[0]):
         if not folder.is_dir():
             raise FileNotFoundError(f"the folder {folder} does not exist")
-        staging = Path(tempfile.mkdtemp(prefix=".frames.", suffix=".part", dir=folder))
+        remove_stale_parts(targets[0])  # a killed export's staging folder
         try:
-            frames = iter_rgba_frames(geometry, plan, options, progress=progress,
-                                      cancel=cancel, total=total)
-            for target, rgba in zip(targets, frames, strict=True):
-                with common.output_file(staging / target.name) as fh:
-                    Image.fromarray(rgba, mode="RGBA").save(fh, format="PNG", compress_level=3)
-            check_cancel(cancel)
-            for target in targets:
-                os.replace(staging / target.name, target)
+            with temp_folder_beside(targets[0]) as staging:
+                frames = iter_rgba_frames(geometry, plan, options, progress=progress,
+                                          cancel=cancel, total=total)
+                for target, rgba in zip(targets, frames, strict=True):
+                    with common.output_file(staging / target.name) as fh:
+                        Image.fromarray(rgba, mode="RGBA").save(fh, format="PNG",
+                                                                compress_level=3)
+                check_cancel(cancel)
+                for target in targets:
+                    os.replace(staging / target.name, target)
         except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
             if make_folder:
                 with contextlib.suppress(OSError):
                     folder.rmdir()  # only when still empty: nothing of the user's is lost
             raise
-        shutil.rmtree(staging, ignore_errors=True)
         if remove_stale:
             written = set(targets)
             for old in existing_frames(text):
