@@ -104,9 +104,9 @@ def test_a_newer_version_is_refused_with_a_clear_message(tmp_path):
 @pytest.mark.parametrize(
     ("content", "message"),
     [
-        (b"", "broken JSON at line 1"),
-        (b'{"format": "livesketch.project", "version": 1, ', "broken JSON"),
-        (b"\xff\xfe\x00garbage", "not text"),
+        (b"", "not a valid project file: the file is empty"),
+        (b'{"format": "livesketch.project", "version": 1, ', "not valid JSON .* at line 1"),
+        (b"\xff\xfe\x00garbage", "not a text file"),
         (b"[1, 2, 3]", "does not hold a JSON object"),
     ],
 )

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import os
 import signal
 import sys
@@ -69,14 +68,15 @@ def _check_out(out: str, options) -> None:
     check_export_options(out, options)  # an unknown ending or a bad option: before any work
 
 
+#: An outline is a few thousand [x, y] at most (docs/formats.md).
+MAX_OUTLINE_BYTES = 16 * 2**20
+
+
 def read_outline(path: str) -> np.ndarray:
     """Read OUTLINE.json: ``{"outline": [[x, y], ...]}`` or a bare list, shape (n, 2)."""
-    try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise PointsError(f"outline file {path}: no such file") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise PointsError(f"outline file {path}: cannot read it as JSON ({exc})") from None
+    from livesketch.core.json_input import read_json_file
+
+    doc = read_json_file(path, PointsError, f"outline file {path}", MAX_OUTLINE_BYTES)
     pts = doc.get("outline") if isinstance(doc, dict) else doc
     try:
         arr = np.asarray(pts, dtype=np.float64)

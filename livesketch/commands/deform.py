@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 
@@ -60,15 +59,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_overwrite_argument(parser)
 
 
-def _read_json(path: str, what: str) -> object:
-    try:
-        return json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise PointsError(f"{what} {path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PointsError(f"{what} {path}: cannot read it ({exc})") from None
-    except json.JSONDecodeError as exc:
-        raise PointsError(f"{what} {path}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
+#: A targets file holds one [x, y] per frame for each handle (docs/formats.md).
+MAX_TARGETS_BYTES = 256 * 2**20
+MAX_HANDLES = 1000
+MAX_ROLES_BYTES = 64 * 2**20
+
+
+def _read_json(path: str, what: str, max_bytes: int = MAX_TARGETS_BYTES) -> object:
+    from livesketch.core.json_input import read_json_file
+
+    return read_json_file(path, PointsError, f"{what} {path}", max_bytes)
 
 
 def _xy(value, where: str) -> list[float]:
@@ -97,13 +97,16 @@ def load_targets(path: str) -> tuple[float, list[int], np.ndarray, np.ndarray]:
     points = doc.get("points")
     if not isinstance(points, list) or not points:
         raise PointsError(f"{path}: 'points' must be a non-empty list of control points")
+    if len(points) > MAX_HANDLES:
+        raise PointsError(f"{path}: {len(points)} control points; at most {MAX_HANDLES}")
     ids, rest, tracks = [], [], []
     for k, p in enumerate(points):
         if not isinstance(p, dict):
             raise PointsError(f"{path}: points[{k}] must be an object")
         pid = p.get("id", k)
-        if not isinstance(pid, int) or isinstance(pid, bool):
-            raise PointsError(f"{path}: points[{k}].id must be an integer, got {pid!r}")
+        if not isinstance(pid, int) or isinstance(pid, bool) or not 0 <= pid < 2**31:
+            raise PointsError(f"{path}: points[{k}].id must be a whole number from 0 to "
+                              f"{2**31 - 1}, got {pid!r}")
         if pid in ids:
             raise PointsError(f"{path}: point id {pid} appears twice")
         where = f"{path}: point {pid}"
@@ -129,7 +132,7 @@ def load_roles(path: str | None, n_strokes: int) -> dict:
     out = {"role": {}, "rigidity": {}, "layer": {}, "pins": np.zeros((0, 2)), "joints": "auto"}
     if path is None:
         return out
-    doc = _read_json(path, "roles file")
+    doc = _read_json(path, "roles file", MAX_ROLES_BYTES)
     if not isinstance(doc, dict):
         raise PointsError(f"{path}: expected an object with 'strokes'")
     for k, entry in enumerate(doc.get("strokes", [])):

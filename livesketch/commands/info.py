@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from livesketch.core.errors import LiveSketchError
@@ -79,10 +78,10 @@ def describe_project(path: Path) -> list[str]:
 
 
 def describe_json(path: Path) -> list[str]:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise LiveSketchError(f"{path} is not a readable JSON file ({exc})") from None
+    from livesketch.core.json_input import read_json_file
+    from livesketch.io.motion_file import MAX_FILE_BYTES
+
+    data = read_json_file(path, LiveSketchError, f"{path}", MAX_FILE_BYTES)
     if not isinstance(data, dict) or not isinstance(data.get("points"), list):
         raise LiveSketchError(f"{path} holds no 'points' list: not a points or motion file")
     entries = data["points"]

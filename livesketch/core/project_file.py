@@ -18,6 +18,7 @@ import numpy as np
 
 from livesketch.core.atomic import atomic_write_text
 from livesketch.core.errors import ProjectError, describe_os_error
+from livesketch.core.json_input import read_json_file
 from livesketch.core.model import (
     STROKE_ROLES,
     Binding,
@@ -395,24 +396,16 @@ def load_project(path: str | os.PathLike[str]) -> Project:
         (the message names the field and says why).
     """
     path = Path(path)
+    if path.is_dir():
+        raise ProjectError(f"{path} is a folder, not a project file")
+    if not path.exists():
+        raise ProjectError(f"there is no project file at {path}")
     try:
         size = path.stat().st_size
-        if size > MAX_BYTES:
-            raise ProjectError(f"{path} is {size / 2**20:.0f} MB, too large to be a project file")
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise ProjectError(f"there is no project file at {path}") from None
-    except IsADirectoryError:
-        raise ProjectError(f"{path} is a folder, not a project file") from None
     except OSError as exc:
         raise ProjectError(f"could not read {path}: {exc.strerror or exc}") from exc
-    try:
-        data = json.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise ProjectError(f"{path} is not a Live Sketch project (it is not text)") from None
-    except json.JSONDecodeError as exc:
-        raise ProjectError(
-            f"{path} is not a valid project file: broken JSON at line {exc.lineno}, "
-            f"column {exc.colno} ({exc.msg})"
-        ) from None
+    if size > MAX_BYTES:
+        raise ProjectError(f"{path} is {size / 2**20:.0f} MB, too large to be a project file")
+    data = read_json_file(path, ProjectError, f"{path} is not a valid project file",
+                          MAX_BYTES)
     return project_from_dict(data, path)

@@ -95,6 +95,27 @@ def save_npz(geometry: AnimationGeometry, path: str | os.PathLike[str]) -> Path:
     return Path(path)
 
 
+#: The most the arrays of one geometry file may take once read (docs/formats.md): a
+#: 1000-frame animation of 100,000 points is 1.6 GB.
+MAX_ARRAY_BYTES = 2 * 2**30
+
+
+def _check_sizes(path, where: str) -> None:
+    """Refuse, before reading any array, a file whose arrays would not fit the bound
+    (a compressed npz can unpack to far more than its size on disk)."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            total = sum(info.file_size for info in zf.infolist())
+    except FileNotFoundError:
+        raise ExportError(f"{where}: no such file") from None
+    except (OSError, zipfile.BadZipFile, EOFError, ValueError) as exc:
+        raise ExportError(f"{where}: not a readable npz file ({exc or type(exc).__name__})"
+                          ) from None
+    if total > MAX_ARRAY_BYTES:
+        raise ExportError(f"{where}: its arrays take {total / 2**30:.1f} GB once read; a "
+                          f"geometry file may hold at most {MAX_ARRAY_BYTES / 2**30:g} GB")
+
+
 def load_npz(path: str | os.PathLike[str]) -> AnimationGeometry:
     """Read a geometry export back into an :class:`AnimationGeometry`.
 
@@ -104,6 +125,7 @@ def load_npz(path: str | os.PathLike[str]) -> AnimationGeometry:
         Missing file, not an npz, missing or inconsistent arrays (named).
     """
     where = f"{os.fspath(path)}"
+    _check_sizes(path, where)
     try:
         with np.load(path, allow_pickle=False) as data:
             missing = [k for k in ARRAYS if k not in data.files]
@@ -112,8 +134,9 @@ def load_npz(path: str | os.PathLike[str]) -> AnimationGeometry:
             arrays = {k: np.asarray(data[k]) for k in ARRAYS}
     except FileNotFoundError:
         raise ExportError(f"{where}: no such file") from None
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise ExportError(f"{where}: not a readable npz file ({exc})") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise ExportError(f"{where}: not a readable npz file ({exc or type(exc).__name__})"
+                          ) from None
     _check(arrays, where)
     rest = arrays["rest_points"]
     hi = rest.max(axis=0) if len(rest) else np.zeros(2)

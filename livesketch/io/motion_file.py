@@ -23,9 +23,13 @@ import numpy as np
 
 from livesketch.core.atomic import atomic_write_text
 from livesketch.core.errors import PointsError
+from livesketch.core.json_input import MB, read_json_file
+from livesketch.io.points_file import MAX_CONTROL_POINTS, MAX_ID
 
 FORMAT = "livesketch.motion"
 VERSION = 1
+#: About 25 bytes a tracked position: 200 points over 40,000 frames (docs/formats.md).
+MAX_FILE_BYTES = 256 * MB
 
 
 @dataclass
@@ -111,14 +115,16 @@ def parse_motion(doc: object, source: str = "motion file") -> MotionFile:
     entries = doc.get("points")
     if not isinstance(entries, list):
         raise _fail(source, "points", "expected a list")
+    if len(entries) > MAX_CONTROL_POINTS:
+        raise _fail(source, "points", f"{len(entries)} tracks; at most {MAX_CONTROL_POINTS}")
     tracks = []
     for n, e in enumerate(entries):
         where = f"points[{n}]"
         if not isinstance(e, dict):
             raise _fail(source, where, "expected an object")
         pid = e.get("id")
-        if not isinstance(pid, int) or isinstance(pid, bool):
-            raise _fail(source, f"{where}.id", "expected an integer")
+        if not isinstance(pid, int) or isinstance(pid, bool) or not 0 <= pid <= MAX_ID:
+            raise _fail(source, f"{where}.id", f"expected a whole number from 0 to {MAX_ID}")
         try:
             pos = np.asarray(e.get("track"), dtype=np.float64)
         except (TypeError, ValueError):
@@ -143,6 +149,9 @@ def parse_motion(doc: object, source: str = "motion file") -> MotionFile:
                 x, y = (float(v) for v in xy)
             except (TypeError, ValueError):
                 raise _fail(source, f"{where}.keyframes[{f!r}]", "expected [x, y]") from None
+            if not (0 <= frame < n_frames and math.isfinite(x) and math.isfinite(y)):
+                raise _fail(source, f"{where}.keyframes[{f!r}]",
+                            f"expected a frame from 0 to {n_frames - 1} and a finite [x, y]")
             kfs[frame] = (x, y)
         name = e.get("name")
         if name is not None and not isinstance(name, str):
@@ -154,13 +163,5 @@ def parse_motion(doc: object, source: str = "motion file") -> MotionFile:
 def read_motion(path: str | os.PathLike[str]) -> MotionFile:
     """Read and validate ``motion.json``."""
     p = Path(path)
-    try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise PointsError(f"motion file {p}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PointsError(f"motion file {p}: cannot read it ({exc})") from None
-    except json.JSONDecodeError as exc:
-        raise PointsError(f"motion file {p}: not valid JSON ({exc.msg} at line {exc.lineno})") \
-            from None
+    doc = read_json_file(p, PointsError, f"motion file {p}", MAX_FILE_BYTES)
     return parse_motion(doc, f"motion file {p}")

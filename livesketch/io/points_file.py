@@ -11,13 +11,21 @@ Several entries with one ``id`` are that point's keyframes. Errors name the entr
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from livesketch.core.errors import PointsError
+from livesketch.core.json_input import MB, read_json_file
+
+#: A points file is the user's clicks: a few KB. These bounds keep a wrong file from
+#: filling the memory or running tracking for hours (docs/formats.md).
+MAX_FILE_BYTES = 16 * MB
+MAX_ENTRIES = 20_000
+MAX_CONTROL_POINTS = 200
+#: Ids are stored as 32-bit integers by the app and the project file.
+MAX_ID = 2**31 - 1
 
 
 @dataclass
@@ -70,6 +78,8 @@ def parse_points(doc: object, source: str = "points file") -> list[PointSpec]:
         raise PointsError(f'{source}: "points" must be a list')
     if not entries:
         raise PointsError(f"{source}: there are no points; click at least one point to track")
+    if len(entries) > MAX_ENTRIES:
+        raise PointsError(f"{source}: {len(entries)} entries; at most {MAX_ENTRIES} are read")
     specs: dict[int, PointSpec] = {}
     seen: dict[tuple[int, int], int] = {}
     for n, entry in enumerate(entries):
@@ -80,6 +90,9 @@ def parse_points(doc: object, source: str = "points file") -> list[PointSpec]:
             if key not in entry:
                 raise PointsError(f'{where}: "{key}" is missing')
         pid = _integer(entry["id"], where, "id")
+        if not 0 <= pid <= MAX_ID:
+            raise PointsError(f"{where}.id: ids are whole numbers from 0 to {MAX_ID}, "
+                              f"got {pid}")
         frame = _integer(entry["frame"], where, "frame")
         if frame < 0:
             raise PointsError(f"{where}.frame: frames count from 0, got {frame}")
@@ -93,6 +106,10 @@ def parse_points(doc: object, source: str = "points file") -> list[PointSpec]:
                 f"{where}: point {pid} is given twice on frame {frame} (also "
                 f"points[{seen[pid, frame]}]); keep one position per point and frame")
         seen[pid, frame] = n
+        if pid not in specs and len(specs) == MAX_CONTROL_POINTS:
+            raise PointsError(
+                f"{where}: more than {MAX_CONTROL_POINTS} control points; a drawing moves "
+                "well with a few dozen (tracking takes time for each)")
         spec = specs.setdefault(pid, PointSpec(pid))
         if name is not None and spec.name is None:
             spec.name = name
@@ -103,19 +120,8 @@ def parse_points(doc: object, source: str = "points file") -> list[PointSpec]:
 def read_points(path: str | os.PathLike[str]) -> list[PointSpec]:
     """Read and validate ``points.json``; see :func:`parse_points`."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise PointsError(f"points file {p}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PointsError(f"points file {p}: cannot read it ({exc})") from None
-    if not text.strip():
-        raise PointsError(f"points file {p} is empty; click at least one point to track")
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise PointsError(f"points file {p}: not valid JSON ({exc.msg} at line {exc.lineno})") \
-            from None
+    doc = read_json_file(p, PointsError, f"points file {p}", MAX_FILE_BYTES,
+                         empty=f"points file {p} is empty; click at least one point to track")
     return parse_points(doc, f"points file {p}")
 
 

@@ -8,7 +8,6 @@ drawing reaches beyond it.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from pathlib import Path
@@ -16,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from livesketch.core.errors import SketchError
+from livesketch.core.json_input import parse_json
 from livesketch.core.model import Sketch, Stroke
 
 #: Canvas of the simplified Quick, Draw! data.
@@ -97,10 +97,8 @@ def load_ndjson(path: str | os.PathLike[str], record: int = 0) -> Sketch:
     if line is None:
         raise _fail(p, f"it has {index + 1} records, so there is no record {record} "
                        f"(records count from 0)")
-    try:
-        data = json.loads(line)
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise _fail(p, f"line {line_no} is not valid JSON ({exc})") from None
+    data = parse_json(line, SketchError, f"{p} could not be imported as a drawing: line "
+                                         f"{line_no}")
     if not isinstance(data, dict) or not isinstance(data.get("drawing"), list):
         raise _fail(p, f"line {line_no} has no 'drawing' list")
     strokes = []

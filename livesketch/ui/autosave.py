@@ -23,8 +23,9 @@ from pathlib import Path
 
 from livesketch.core.atomic import atomic_write_text
 from livesketch.core.errors import ProjectError
+from livesketch.core.json_input import read_json_file
 from livesketch.core.model import Project
-from livesketch.core.project_file import load_project, project_to_dict
+from livesketch.core.project_file import MAX_BYTES, load_project, project_to_dict
 
 try:
     import fcntl
@@ -138,10 +139,11 @@ def read_autosave(path: Path) -> tuple[Project, Path | None]:
         When the side file is unreadable or not a valid project.
     """
     project = load_project(path)  # validates, names the bad field
-    try:
-        owner = json.loads(path.read_text(encoding="utf-8")).get(OWNER_KEY, "")
-    except (OSError, ValueError) as exc:
-        raise ProjectError(f"could not read the autosaved copy {path}: {exc}") from None
+    doc = read_json_file(path, ProjectError, f"could not read the autosaved copy {path}",
+                         MAX_BYTES)
+    owner = doc.get(OWNER_KEY, "") if isinstance(doc, dict) else ""
+    if not isinstance(owner, str):
+        raise ProjectError(f"the autosaved copy {path} names no project file")
     return project, (Path(owner) if owner else None)
 
 
