@@ -89,9 +89,8 @@ def test_negative_point_ids_are_refused_by_the_points_reader(tmp_path):
 
 
 def test_animate_with_a_negative_id_writes_no_project_it_cannot_open(tmp_path, capsys):
-    from test_animate_command import OVAL, _clip
-
     import imageio.v2 as iio
+    from test_animate_command import OVAL, _clip
 
     iio.mimwrite(tmp_path / "clip.mp4", _clip(False), fps=12, quality=10, macro_block_size=16)
     (tmp_path / "s.svg").write_text(

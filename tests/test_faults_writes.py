@@ -183,12 +183,11 @@ def _animate_inputs(folder):
 # -- hidden temporary files a kill left behind ----------------------------------------------
 
 def test_a_killed_exports_part_file_is_removed_by_the_next_export(tmp_path):
+    import dataclasses
     import signal
     import subprocess
     import sys
     import time
-
-    import dataclasses
 
     import numpy as np
 

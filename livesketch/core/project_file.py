@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from livesketch.core import export_limits as lim
 from livesketch.core.atomic import atomic_write_text
 from livesketch.core.errors import ProjectError, describe_os_error
 from livesketch.core.json_input import read_json_file
@@ -173,15 +174,18 @@ class _Reader:
             raise self.fail("expected an object")
         return {k: _Reader(v, f"{self.where}.{k}") for k, v in self.value.items()}
 
-    def int(self, minimum: int | None = None) -> int:
+    def int(self, minimum: int | None = None, maximum: int | None = None) -> int:
         v = self.value
         if isinstance(v, bool) or not isinstance(v, int):
             raise self.fail(f"expected a whole number, got {json.dumps(v)[:40]}")
         if minimum is not None and v < minimum:
             raise self.fail(f"must be at least {minimum}, got {v}")
+        if maximum is not None and v > maximum:
+            raise self.fail(f"must be at most {maximum}, got {v}")
         return v
 
-    def float(self, minimum: float | None = None, positive: bool = False) -> float:
+    def float(self, minimum: float | None = None, positive: bool = False,
+              maximum: float | None = None) -> float:
         v = self.value
         if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
             raise self.fail(f"expected a finite number, got {json.dumps(v)[:40]}")
@@ -189,7 +193,17 @@ class _Reader:
             raise self.fail(f"must be positive, got {v}")
         if minimum is not None and v < minimum:
             raise self.fail(f"must be at least {minimum}, got {v}")
+        if maximum is not None and v > maximum:
+            raise self.fail(f"must be at most {maximum:g}, got {v:g}")
         return float(v)
+
+    def export_fps(self) -> float:
+        """0 (the animation's own rate) or a rate an export can write."""
+        v = self.float(minimum=0.0, maximum=lim.MAX_FPS)
+        if 0 < v < lim.MIN_FPS:
+            raise self.fail(f"must be 0 (the video's rate) or at least {lim.MIN_FPS:g}, "
+                            f"got {v:g}")
+        return v
 
     def str(self) -> str:
         if not isinstance(self.value, str):
@@ -376,11 +390,15 @@ def project_from_dict(data: Any, project_path: Path | None = None) -> Project:
             min(1.0, ar.get("smoothing", 0.0).float(minimum=0.0)),
         )
     er = root.get("export", {})
+    # in the ranges an export can write (core/export_limits.py), so that a project is
+    # never one that `livesketch export` or the headless render fails on
     export = ExportSettings(
-        er.get("path", "").str(), er.get("scale", 1.0).float(positive=True),
-        er.get("width", 0).int(0), er.get("fps", 0.0).float(minimum=0.0),
-        er.get("background", "#ffffff").str(), er.get("loop_count", 0).int(0),
-        er.get("svg_precision", 0.1).float(positive=True),
+        er.get("path", "").str(),
+        er.get("scale", 1.0).float(minimum=lim.MIN_SCALE, maximum=lim.MAX_SCALE),
+        er.get("width", 0).int(0, lim.MAX_OUTPUT_PX), er.get("fps", 0.0).export_fps(),
+        er.get("background", "#ffffff").str(), er.get("loop_count", 0).int(0, lim.MAX_LOOP),
+        er.get("svg_precision", 0.1).float(minimum=lim.MIN_PRECISION,
+                                           maximum=lim.MAX_PRECISION),
     )
     return Project(motions, sketch, bindings, pins, joints, root.get("auto_joints", True).bool(),
                    adjust, root.get("reference_frame", 0).int(0), export)

@@ -18,7 +18,12 @@ from livesketch.core.animation import AnimationGeometry
 from livesketch.core.atomic import atomic_path
 from livesketch.io.writers import common
 from livesketch.io.writers.common import Cancel, Progress, check_cancel, report
-from livesketch.io.writers.options import ExportOptions, check_format_options, plan_frames
+from livesketch.io.writers.options import (
+    ExportOptions,
+    check_format_options,
+    check_frame_count,
+    plan_frames,
+)
 from livesketch.io.writers.raster import iter_rgba_frames, raster_size
 
 CRF = 18  # visually lossless for line art; x264's default (23) smears thin strokes
@@ -101,6 +106,7 @@ def write_mp4(
     plan = plan_frames(geometry, options)
     repeats = max(1, int(options.loop))
     n_out = len(plan.indices) * repeats
+    check_frame_count(n_out)  # the loop count repeats the frames in the file
     total = n_out + 1
     w, h, _ = raster_size(geometry, options, even=True)
 

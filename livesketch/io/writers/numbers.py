@@ -17,8 +17,20 @@ def grid_integers(values: np.ndarray, step: float) -> np.ndarray:
     Returns
     -------
     ndarray of int64, same shape
+
+    Raises
+    ------
+    ExportError
+        When a multiple does not fit exactly in 53 bits (a tiny step on large values).
     """
-    return np.rint(np.asarray(values, dtype=np.float64) / step).astype(np.int64)
+    scaled = np.rint(np.asarray(values, dtype=np.float64) / step)
+    if scaled.size and not np.abs(scaled).max() < 2.0**53:  # past it int64 and float differ
+        from livesketch.core.errors import ExportError
+
+        raise ExportError(
+            f"coordinates up to {np.abs(values).max():g} cannot be written at a precision "
+            f"of {step:g}: choose a coarser precision")
+    return scaled.astype(np.int64)
 
 
 def format_grid_values(ints: np.ndarray, step: float) -> list[str]:

@@ -7,12 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from livesketch.core import export_limits as lim
 from livesketch.core.animation import AnimationGeometry
 from livesketch.core.errors import ExportError
+from livesketch.core.export_limits import MAX_OUTPUT_PX
 
-#: Largest output side in pixels: beyond it a frame takes gigabytes, and Qt images,
-#: video encoders and browsers refuse or fail on it anyway.
-MAX_OUTPUT_PX = 16384
 
 @dataclass
 class ExportOptions:
@@ -82,12 +81,20 @@ def _positive(value: float, what: str) -> float:
     return float(value)
 
 
+def _in_range(value: float, low: float, high: float, what: str) -> float:
+    value = _positive(value, what)
+    if not low <= value <= high:
+        raise ExportError(f"{what} must be from {low:g} to {high:g}, not {value:g}")
+    return value
+
+
 def validate_options(options: ExportOptions) -> None:
-    """Raise :class:`ExportError` naming the first option that makes no sense."""
+    """Raise :class:`ExportError` naming the first option that makes no sense or lies
+    outside what the formats can hold (:mod:`livesketch.core.export_limits`)."""
     if options.scale is not None and options.width is not None:
         raise ExportError("give either an output scale or an output width, not both")
     if options.scale is not None:
-        _positive(options.scale, "the output scale")
+        _in_range(options.scale, lim.MIN_SCALE, lim.MAX_SCALE, "the output scale")
     if options.width is not None and (int(options.width) != options.width or options.width < 1):
         raise ExportError(
             f"the output width must be a whole number of pixels >= 1, not {options.width!r}"
@@ -98,13 +105,19 @@ def validate_options(options: ExportOptions) -> None:
             f"{MAX_OUTPUT_PX} px"
         )
     if options.fps is not None:
-        _positive(options.fps, "the frame rate (fps)")
-    _positive(options.speed, "the speed")
-    _positive(options.precision, "the coordinate precision")
-    if int(options.loop) != options.loop or options.loop < 0:
+        _in_range(options.fps, lim.MIN_FPS, lim.MAX_FPS, "the frame rate (fps)")
+    _in_range(options.speed, lim.MIN_SPEED, lim.MAX_SPEED, "the speed")
+    _in_range(options.precision, lim.MIN_PRECISION, lim.MAX_PRECISION,
+              "the coordinate precision")
+    if (isinstance(options.loop, bool) or not isinstance(options.loop, int | float)
+            or not math.isfinite(options.loop) or int(options.loop) != options.loop
+            or options.loop < 0):
         raise ExportError(
             f"the loop count must be 0 (forever) or a whole number of plays, not {options.loop!r}"
         )
+    if options.loop > lim.MAX_LOOP:
+        raise ExportError(f"the loop count must be at most {lim.MAX_LOOP} (or 0: forever), "
+                          f"not {int(options.loop)}")
     from livesketch.render.colors import parse_color  # pure Python, no Qt
 
     try:
@@ -151,6 +164,14 @@ def frame_range(options: ExportOptions, n_frames: int) -> tuple[int, int]:
     return start, stop
 
 
+def check_frame_count(n_out: float) -> None:
+    """Refuse an export of more than :data:`~livesketch.core.export_limits.MAX_OUTPUT_FRAMES`."""
+    if not n_out <= lim.MAX_OUTPUT_FRAMES:
+        raise ExportError(
+            f"the export would have {n_out:.0f} frames; at most {lim.MAX_OUTPUT_FRAMES} "
+            "are written: choose a lower fps, a higher speed, fewer frames or fewer plays")
+
+
 def plan_frames(geometry: AnimationGeometry, options: ExportOptions) -> FramePlan:
     """Turn the frame range, fps override and speed into output frames.
 
@@ -171,15 +192,24 @@ def plan_frames(geometry: AnimationGeometry, options: ExportOptions) -> FramePla
     speed = float(options.speed)
     if options.fps is None:
         # Every source frame, played ``speed`` times as fast.
+        playback = src_fps * speed
+        if not lim.MIN_FPS <= playback <= lim.MAX_PLAYBACK_FPS:
+            raise ExportError(
+                f"the animation would play at {playback:g} fps ({src_fps:g} fps at speed "
+                f"{speed:g}); an export plays from {lim.MIN_FPS:g} to "
+                f"{lim.MAX_PLAYBACK_FPS:g} fps: choose another speed or give --fps")
+        check_frame_count(count)
         return FramePlan(indices=np.arange(start, stop, dtype=np.int64),
-                         playback_fps=src_fps * speed)
+                         playback_fps=playback)
     # The rate asked for is the rate written: the frames are picked (or repeated) so
     # that the animation lasts its duration over ``speed`` at ``fps`` (the speed used to
     # multiply the fps given, and "--fps 30 --speed 0.5" wrote 15 fps).
     out_fps = float(options.fps)
     step = src_fps * speed / out_fps  # source frames per output frame
     # The small epsilon keeps exact ratios (24 -> 12) exact.
-    n_out = max(1, int(math.ceil(count / step - 1e-9)))
+    n_out = count / step
+    check_frame_count(n_out)  # before any array of that size is made
+    n_out = max(1, int(math.ceil(n_out - 1e-9)))
     picks = np.floor(np.arange(n_out) * step + 1e-9).astype(np.int64)
     indices = start + np.minimum(picks, count - 1)
     return FramePlan(indices=indices, playback_fps=out_fps)
