@@ -22,6 +22,12 @@ from livesketch.deform.layers import GAMMA_LINK, GAMMA_SKETCH, LayeredRig, Layer
 from livesketch.deform.locate import nearest_in_mesh
 from livesketch.deform.mesh import build_mesh
 from livesketch.deform.rig import mean_edge_length
+from livesketch.deform.simplify import (
+    SAMPLES_PER_VERTEX,
+    check_output_size,
+    rides_mesh,
+    within_sample_budget,
+)
 from livesketch.deform.strokes import (
     SAMPLE_SPACING_EDGES,
     apply_segment_frames,
@@ -108,22 +114,33 @@ def build_rig(
         budget = max(60, int(vertex_budget * share))
         V, F = build_mesh([pts[s] for s in members], wid[members], budget, radius=radius,
                           fill_points=fill, closed=[bool(cl[s]) for s in members])
-        h = SAMPLE_SPACING_EDGES * mean_edge_length(V, F)
-        samples = []
+        edge = mean_edge_length(V, F)
+        h = SAMPLE_SPACING_EDGES * edge
+        shaped = [not rides_mesh(pts[s], bool(cl[s]), edge, rig_r[s]) for s in members]
+        fits = within_sample_budget([_length(pts[s]) if k else 0.0
+                                     for s, k in zip(members, shaped, strict=True)],
+                                    [rig_r[s] > 1.0 for s in members], h,
+                                    SAMPLES_PER_VERTEX * budget)
+        samples, sampled, riding = [], [], []
         first = len(V)  # a layer's unknowns: its mesh vertices, then its strokes' samples
-        for s in members:
+        for s, keeps_shape, fit in zip(members, shaped, fits, strict=True):
             smp = resample_stroke(pts[s], h, bool(cl[s]))
             drawn = merge_with_samples(pts[s], smp, bool(cl[s]))
-            if preserve_strokes:
+            if preserve_strokes and keeps_shape and fit:
                 samples.append(smp)
+                sampled.append(s)
                 seg, coords = segment_frames(drawn, smp, bool(cl[s]))
                 mapping[s] = ("segments", len(meshes), (seg + first, coords), drawn)
                 first += len(smp)
             else:
-                t, b, _ = nearest_in_mesh(V, F, drawn)
-                mapping[s] = ("mesh", len(meshes), (F[t], b), drawn)
-        meshes.append(LayerMesh(V, F, samples, members if preserve_strokes else [],
-                                [bool(cl[s]) for s in members] if preserve_strokes else [],
+                riding.append((s, drawn))
+        if riding:  # located together: one search over the mesh, not one per stroke
+            t, b, _ = nearest_in_mesh(V, F, np.vstack([d for _, d in riding]))
+            ends = np.cumsum([len(d) for _, d in riding])
+            for (s, drawn), hi in zip(riding, ends, strict=True):
+                lo = hi - len(drawn)
+                mapping[s] = ("mesh", len(meshes), (F[t[lo:hi]], b[lo:hi]), drawn)
+        meshes.append(LayerMesh(V, F, samples, sampled, [bool(cl[s]) for s in sampled],
                                 contact=radius))
 
     if isinstance(joints, str):
@@ -137,7 +154,8 @@ def build_rig(
     rig = LayeredRig(
         meshes, handles, handle_names=handle_names, joints=joint_list,
         rigidity=rig_r, gamma_link=gamma_link, gamma_sketch=gamma_sketch,
-        slider_strokes=[s for s in (slider_strokes or ()) if roles[s] == "normal"],
+        slider_strokes=[s for s in (slider_strokes or ())
+                        if mapping.get(s, ("",))[0] == "segments"],
     )
     return rig, {"layer_ids": layer_ids, "deform": deform, "mapping": mapping,
                  "joints": joint_list}
@@ -270,6 +288,7 @@ def deform_animation(
     z = layer_z or {}
     order = sorted(range(n), key=lambda s: (z.get(int(layer_of[s]), int(layer_of[s])), s))
     offsets = np.concatenate([[0], np.cumsum([len(pts[s]) for s in order])]).astype(np.int64)
+    check_output_size(int(offsets[-1]), T)  # before the (T, N, 2) frames are made
     rest_points = np.concatenate([pts[s] for s in order])
     frames = np.broadcast_to(rest_points, (T, *rest_points.shape)).copy()
 

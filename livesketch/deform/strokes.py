@@ -223,11 +223,15 @@ def segment_frames(points: np.ndarray, samples: np.ndarray, closed: bool = False
     b = (a + 1) % k
     sa, e = samples[a], samples[b] - samples[a]
     ee = np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
-    d = p[:, None, :] - sa[None]  # (n, segs, 2)
-    t = np.clip(np.einsum("nsd,sd->ns", d, e) / ee, 0.0, 1.0)
-    dist = np.linalg.norm(d - t[..., None] * e[None], axis=2)
-    best = np.argmin(dist, axis=1)
-    dd, eb = d[np.arange(len(p)), best], e[best]
+    # blocks of points, so the (points, segments, 2) arrays stay near 2^22 values
+    block = max(1, 2**22 // (2 * len(a)))
+    best = np.empty(len(p), dtype=np.int64)
+    for lo in range(0, len(p), block):
+        d = p[lo:lo + block, None, :] - sa[None]  # (block, segs, 2)
+        t = np.clip(np.einsum("nsd,sd->ns", d, e) / ee, 0.0, 1.0)
+        best[lo:lo + block] = np.argmin(np.linalg.norm(d - t[..., None] * e[None], axis=2),
+                                        axis=1)
+    dd, eb = p - sa[best], e[best]
     alpha = np.einsum("ij,ij->i", dd, eb) / ee[best]
     beta = (dd[:, 1] * eb[:, 0] - dd[:, 0] * eb[:, 1]) / ee[best]
     return np.column_stack([a[best], b[best]]), np.column_stack([alpha, beta])
