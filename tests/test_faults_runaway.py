@@ -59,3 +59,60 @@ def test_an_animation_too_large_for_memory_is_refused_in_words():
     check_output_size(100_000, 100)
     with pytest.raises(DeformError, match=r"GB\); at most 2 GB"):
         check_output_size(2_000_000, 1000)
+
+
+@pytest.mark.parametrize("css", ["a" * 100_000, "/*" + "a{b:c}" * 20_000,
+                                 "g {" + "stroke:red;" * 10_000],
+                         ids=["unclosed rule", "unclosed comment", "unclosed block"])
+def test_a_large_unclosed_style_sheet_imports_in_linear_time(tmp_path, css):
+    import time
+
+    from livesketch.io.svg_import import load_svg
+
+    svg = tmp_path / "s.svg"
+    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><style>'
+                   f'{css}</style><path d="M0 0 L5 5" stroke="#000"/></svg>')
+    t0 = time.perf_counter()
+    sketch = load_svg(svg)
+    assert time.perf_counter() - t0 < 2.0 and len(sketch.strokes) == 1
+
+
+def test_the_style_sheet_still_styles_by_tag_class_and_id(tmp_path):
+    from livesketch.io.svg_import import load_svg
+
+    svg = tmp_path / "s.svg"
+    svg.write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><style>'
+        "/* a comment */ path { stroke: #00ff00 } .thick { stroke-width: 3 !important }"
+        " #red, .other { stroke: #ff0000 } @media print { path { stroke: #0000ff } }"
+        '</style><path d="M0 0 L5 5"/><path class="thick" d="M0 1 L5 6"/>'
+        '<path id="red" d="M0 2 L5 7"/></svg>')
+    strokes = load_svg(svg).strokes
+    assert [s.color for s in strokes] == ["#00ff00", "#00ff00", "#ff0000"]
+    assert [s.width for s in strokes] == [1.0, 3.0, 1.0]
+
+
+def test_import_sketch_runs_off_the_ui_thread(qtbot, tmp_path, monkeypatch):
+    import threading
+
+    from test_ui_support import make_window, wait_idle
+
+    from livesketch.ui import projects
+
+    window, _ = make_window(qtbot, tmp_path)
+    real, seen = projects.load_sketch_file, []
+
+    def slow_load(path, record=0):
+        seen.append(threading.current_thread() is threading.main_thread())
+        threading.Event().wait(0.5)
+        return real(path, record)
+
+    monkeypatch.setattr(projects, "load_sketch_file", slow_load)
+    svg = tmp_path / "s.svg"
+    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10">'
+                   '<path d="M0 0 L5 5" stroke="#000"/></svg>')
+    window.projects.import_sketch(str(svg))
+    assert len(window.document.project.sketch.strokes) == 0  # not yet: the UI goes on
+    wait_idle(qtbot, window)
+    assert seen == [False]
+    assert len(window.document.project.sketch.strokes) == 1

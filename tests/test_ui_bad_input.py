@@ -69,6 +69,7 @@ def test_an_invalid_svg_is_refused_and_the_sketch_kept(qtbot, tmp_path, window_w
     bad.write_text("<svg xmlns='http://www.w3.org/2000/svg'><path d='M 0 0 L", "utf-8")
     before = _state(window)
     window.projects.import_sketch(str(bad))
+    wait_idle(qtbot, window)  # the import runs in the background
     _one_plain_error(dialogs, "sketch", "broken.svg")
     assert _state(window) == before
 

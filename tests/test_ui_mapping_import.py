@@ -5,6 +5,7 @@ from __future__ import annotations
 from PySide6.QtGui import QColor
 from test_ui_mapping_support import open_saved, swan_project, write_swan_clip
 from test_ui_sketch_support import map_points
+from test_ui_support import wait_idle
 
 from livesketch.ui.sketch_tools import POINTS as POINTS_TOOL
 
@@ -47,6 +48,7 @@ def test_import_hides_the_old_placements_and_undo_brings_them_back(qtbot, tmp_pa
     svg = tmp_path / "square.svg"
     svg.write_text(SQUARE)
     window.projects.import_sketch(str(svg))
+    wait_idle(qtbot, window)  # the import runs in the background
     flow.refresh()
     # The placements went with the last drawing (ReplaceSketch; its undo brings them
     # back): no markers, nothing to drag, and the preview asks for Map Points.
@@ -90,6 +92,7 @@ def test_undo_and_redo_across_an_import_and_a_map_points_keep_the_preview(qtbot,
     svg = tmp_path / "square.svg"
     svg.write_text(SQUARE)
     window.projects.import_sketch(str(svg))
+    wait_idle(qtbot, window)  # the import runs in the background
     map_points(qtbot, window)
     second = [(b.point_id, b.x, b.y) for b in window.document.project.bindings]
     assert _ready(qtbot, window)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from test_ui_sketch_support import example_window, map_points
 from test_ui_sketch_tools import _fake_tracks
+from test_ui_support import wait_idle
 
 STICK_FIGURE = (
     '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 200 200">'
@@ -20,6 +21,7 @@ def test_stick_figure_is_mapped_roughly_and_the_user_is_told_to_drag(qtbot, tmp_
     svg = tmp_path / "stick.svg"
     svg.write_text(STICK_FIGURE)
     window.projects.import_sketch(str(svg))
+    wait_idle(qtbot, window)  # the import runs in the background
     assert len(window.document.project.sketch.strokes) == 5
     messages = []
     window.sketch_flow.mapping_done.connect(messages.append)

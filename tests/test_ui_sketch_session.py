@@ -78,6 +78,7 @@ def _session(qtbot, tmp_path, svg_path):
     # -- import an SVG: replaces the drawing, one step
     if svg_path is not None:
         window.projects.import_sketch(str(svg_path))
+        wait_idle(qtbot, window)  # the import runs in the background
         expected = load_sketch(svg_path)
         assert _steps(window) == steps0 + 2
         assert project.sketch is not start.sketch

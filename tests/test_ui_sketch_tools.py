@@ -11,6 +11,7 @@ from PySide6.QtGui import QPointingDevice, QTabletEvent
 from PySide6.QtTest import QTest
 from PySide6.QtWidgets import QApplication
 from test_ui_sketch_support import drag_path, example_window, isolated_strokes, map_points
+from test_ui_support import wait_idle
 
 from livesketch.core.commands import SetTrack
 from livesketch.core.model import Track
@@ -257,13 +258,14 @@ def test_canvas_size_and_position(ex):
     assert all(np.array_equal(s.points, b) for s, b in zip(sketch.strokes, before, strict=True))
 
 
-def test_a_quickdraw_file_asks_which_drawing(ex, tmp_path):
+def test_a_quickdraw_file_asks_which_drawing(ex, tmp_path, qtbot):
     path = tmp_path / "cats.ndjson"
     records = [{"word": w, "drawing": [[[0, 50 + k, 100], [0, 40, 0]]]}
                for k, w in enumerate(("cat", "dog", "fish"))]
     path.write_text("\n".join(json.dumps(r) for r in records) + "\n")
     ex.dialogs.answer(number=2)
     ex.projects.import_sketch(str(path))
+    wait_idle(qtbot, ex)  # the import runs in the background
     asked = ex.dialogs.shown[-1]
     assert asked.kind == "number" and "holds 3 drawings" in asked.message
     sketch = ex.document.project.sketch
@@ -271,6 +273,7 @@ def test_a_quickdraw_file_asks_which_drawing(ex, tmp_path):
     assert np.array_equal(sketch.strokes[0].points, [[0, 0], [51, 40], [100, 0]])
     before = ex.undo_stack.index()
     ex.projects.import_sketch(str(path))  # no answer: Cancel, nothing changes
+    wait_idle(qtbot, ex)  # the import runs in the background
     assert ex.dialogs.shown[-1].kind == "number"
     assert ex.undo_stack.index() == before and "dog" in ex.document.project.sketch.source
 

@@ -146,15 +146,27 @@ def _declarations(text: str) -> dict[str, str]:
 
 
 def _style_sheet(root: ET.Element) -> list[tuple[str, str, dict[str, str]]]:
-    """Rules of ``<style>`` elements with simple selectors: ``tag``, ``.class``, ``#id``."""
+    """Rules of ``<style>`` elements with simple selectors: ``tag``, ``.class``, ``#id``.
+
+    The sheet is tokenised by tinycss2 in one linear pass: regular expressions over an
+    unclosed rule or comment backtracked quadratically (100 KB took 85 s).
+    """
+    import tinycss2
+
     rules = []
     for el in root.iter():
         if _local(el.tag) != "style" or not el.text:
             continue
-        css = re.sub(r"/\*.*?\*/", "", el.text, flags=re.S)
-        for selectors, body in re.findall(r"([^{}]+)\{([^}]*)\}", css):
-            decls = _declarations(body)
-            for sel in selectors.split(","):
+        for rule in tinycss2.parse_stylesheet(el.text, skip_comments=True,
+                                              skip_whitespace=True):
+            if rule.type != "qualified-rule":
+                continue  # at-rules (@media, @import ...) and parse errors are skipped
+            decls = {}
+            for decl in tinycss2.parse_declaration_list(rule.content, skip_comments=True,
+                                                        skip_whitespace=True):
+                if decl.type == "declaration":
+                    decls[decl.lower_name] = tinycss2.serialize(decl.value).strip()
+            for sel in tinycss2.serialize(rule.prelude).split(","):
                 sel = sel.strip()
                 m = re.fullmatch(r"([a-zA-Z][\w-]*)?(?:([.#])([\w-]+))?", sel)
                 if sel and m:

@@ -302,12 +302,24 @@ class ProjectActions:
                 record = self._choose_record(path)
                 if record is None:
                     return
-            sketch = load_sketch_file(path, record)
         except SketchError as exc:
             w.error("Could not read the sketch", str(exc))
             return
-        w.undo.push(ReplaceSketch(sketch), text=f"Import {Path(path).name}")
-        w.status(f"Imported {Path(path).name}: {len(sketch.strokes)} strokes.")
+        name = Path(path).name
+        w.begin_busy(f"Importing {name}…")
+
+        def failed(message: str) -> None:
+            w.end_busy()
+            w.error("Could not read the sketch", message)
+
+        def imported(sketch: Sketch) -> None:
+            w.end_busy()
+            w.undo.push(ReplaceSketch(sketch), text=f"Import {name}")
+            w.status(f"Imported {name}: {len(sketch.strokes)} strokes.")
+
+        # a large drawing takes seconds to parse: the window stays responsive meanwhile
+        w.track_task(run_in_background(lambda: load_sketch_file(path, record), imported,
+                                       failed, f"importing {name}"))
 
     def _choose_record(self, path: str) -> int | None:
         """Which drawing of a Quick, Draw! file to import (they hold many); None: cancel."""
