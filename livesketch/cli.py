@@ -83,6 +83,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("\nlivesketch: interrupted; nothing was written.", file=sys.stderr)
         return 130
+    except SystemError as exc:
+        # Ctrl-C inside a call into Qt or another C extension surfaces as a SystemError
+        # whose context is the KeyboardInterrupt: an interrupt all the same
+        if isinstance(exc.__context__ or exc.__cause__, KeyboardInterrupt):
+            print("\nlivesketch: interrupted; nothing was written.", file=sys.stderr)
+            return 130
+        raise
     except LiveSketchError as exc:
         print(f"livesketch: error: {exc}", file=sys.stderr)
         return 2

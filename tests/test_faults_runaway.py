@@ -116,3 +116,43 @@ def test_import_sketch_runs_off_the_ui_thread(qtbot, tmp_path, monkeypatch):
     wait_idle(qtbot, window)
     assert seen == [False]
     assert len(window.document.project.sketch.strokes) == 1
+
+
+def test_ctrl_c_during_an_mp4_export_always_ends_with_130_and_no_traceback(tmp_path):
+    import dataclasses
+    import os
+    import random
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    from browser.synthetic import two_strokes
+
+    from livesketch.io.geometry_npz import save_npz
+
+    g = two_strokes(n_frames=300)
+    wiggle = 20 * np.sin(np.arange(300) / 7.0)[:, None, None]
+    save_npz(dataclasses.replace(g, frames=g.rest_points[None] + wiggle), tmp_path / "a.npz")
+    env = {**os.environ, "QT_QPA_PLATFORM": "offscreen"}
+    rng = random.Random(11)
+    for run in range(8):
+        out = tmp_path / "out.mp4"
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "livesketch", "export", str(tmp_path / "a.npz"), str(out),
+             "--quiet", "--scale", "2"], env=env, stderr=subprocess.PIPE, text=True,
+            cwd=Path(__file__).resolve().parents[1])
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and proc.poll() is None and not any(
+                p.name.startswith(".out.mp4.") for p in tmp_path.iterdir()):
+            time.sleep(0.01)
+        time.sleep(rng.uniform(0.0, 0.6))  # somewhere among the frames
+        proc.send_signal(signal.SIGINT)
+        err = proc.communicate(timeout=60)[1]
+        assert "Traceback" not in err and "SystemError" not in err, (run, err[-1500:])
+        if proc.returncode == 0:  # the export finished before the signal
+            out.unlink()
+            continue
+        assert proc.returncode == 130, (run, err[-800:])
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["a.npz"]

@@ -186,6 +186,7 @@ def export_settings(out: str, options):
 
 
 def run(args: argparse.Namespace) -> int:
+    from livesketch.commands.interrupt import interrupt_between_frames
     from livesketch.commands.progress import ProgressBar
     from livesketch.io.writers import write_animation
     from livesketch.pipeline import print_notes, run_pipeline
@@ -227,12 +228,13 @@ def run(args: argparse.Namespace) -> int:
     result = run_pipeline(project, stage_progress=stage_bar)
     print_notes(result.notes)
     try:
-        written = write_outputs(
-            lambda path: write_animation(result.geometry, path, options=options,
-                                         progress=ProgressBar("writing"),
-                                         replace_frames=True),
-            args.out, project, args.project,
-        )
+        with interrupt_between_frames() as stop:
+            written = write_outputs(
+                lambda path: write_animation(result.geometry, path, options=options,
+                                             progress=ProgressBar("writing"), cancel=stop,
+                                             replace_frames=True),
+                args.out, project, args.project,
+            )
     except (ExportError, ProjectError) as exc:
         raise ExportError(f"{exc}; {_rescue(result.geometry, project, args)}") from None
     if args.project:

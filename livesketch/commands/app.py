@@ -129,8 +129,12 @@ def run_headless(args) -> int:
         project = example_project()
         print("Rendering the bundled example (a swimming fish) ...", file=sys.stderr)
     geometry = animation_from_project(project, progress=ProgressBar("animating"))
-    written = write_animation(geometry, out, options=export_options(project.export),
-                              progress=ProgressBar("writing"), replace_frames=True)
+    from livesketch.commands.interrupt import interrupt_between_frames
+
+    with interrupt_between_frames() as stop:
+        written = write_animation(geometry, out, options=export_options(project.export),
+                                  progress=ProgressBar("writing"), cancel=stop,
+                                  replace_frames=True)
     print(Path(written if written is not None else out).resolve())
     return 0
 

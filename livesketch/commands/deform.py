@@ -237,6 +237,9 @@ def run(args: argparse.Namespace) -> int:
         geometry, _offset = fit_canvas(drawn)
         if geometry is not drawn:  # grown on any side (the offset is zero for right/bottom)
             print_notes([canvas_note(drawn, geometry)])
-        write_animation(geometry, args.out, options=options, progress=ProgressBar("writing"),
-                        replace_frames=True)
+        from livesketch.commands.interrupt import interrupt_between_frames
+
+        with interrupt_between_frames() as stop:
+            write_animation(geometry, args.out, options=options,
+                            progress=ProgressBar("writing"), cancel=stop, replace_frames=True)
     return 0

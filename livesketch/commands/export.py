@@ -114,6 +114,7 @@ def load_animation_input(path: str | os.PathLike[str], project=None):
 
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.app import export_options
+    from livesketch.commands.interrupt import interrupt_between_frames
     from livesketch.commands.progress import ProgressBar
     from livesketch.io.writers import write_animation
 
@@ -128,7 +129,8 @@ def run(args: argparse.Namespace) -> int:
                   overwrite=args.overwrite)
     geometry = load_animation_input(args.input, project)
     progress = None if args.quiet else ProgressBar("exporting")
-    written = write_animation(geometry, args.output, options=options, progress=progress,
-                              replace_frames=True)
+    with interrupt_between_frames() as stop:
+        written = write_animation(geometry, args.output, options=options, progress=progress,
+                                  cancel=stop, replace_frames=True)
     print(f"wrote {written} ({written_summary(geometry, args.output, options)})")
     return 0

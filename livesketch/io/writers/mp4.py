@@ -113,8 +113,11 @@ def write_mp4(
     dest = Path(path)
     with (common.output_errors(dest), atomic_path(dest) as tmp,
           tempfile.TemporaryFile() as log):
+        # its own session: a Ctrl-C at the terminal is ours to take between frames (and
+        # then to stop the encoder), not the encoder's to die of mid-file
         proc = subprocess.Popen(encoder_command((w, h), plan.playback_fps, tmp),
-                                stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log)
+                                stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log,
+                                start_new_session=True)
         try:
             done = 0
             for _ in range(repeats):
