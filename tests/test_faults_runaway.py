@@ -156,3 +156,41 @@ def test_ctrl_c_during_an_mp4_export_always_ends_with_130_and_no_traceback(tmp_p
             continue
         assert proc.returncode == 130, (run, err[-800:])
         assert sorted(p.name for p in tmp_path.iterdir()) == ["a.npz"]
+
+
+def _gif_peak(tmp_path, n_frames: int) -> int:
+    """Peak RSS of a separate ``livesketch export`` of an ``n_frames`` GIF, 1200 px wide."""
+    import dataclasses
+    import subprocess
+    import sys
+
+    from browser.synthetic import two_strokes
+
+    from livesketch.io.geometry_npz import save_npz
+
+    g = two_strokes(n_frames=n_frames)
+    wiggle = 20 * np.sin(np.arange(n_frames) / 7.0)[:, None, None]
+    save_npz(dataclasses.replace(g, frames=g.rest_points[None] + wiggle),
+             tmp_path / f"a{n_frames}.npz")
+    script = ("import resource, sys\n"
+              "from livesketch.cli import main\n"
+              "code = main(sys.argv[1:])\n"
+              "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
+              "sys.exit(code)\n")
+    done = subprocess.run(
+        [sys.executable, "-c", script, "export", str(tmp_path / f"a{n_frames}.npz"),
+         str(tmp_path / f"a{n_frames}.gif"), "--width", "1200", "--quiet"],
+        capture_output=True, text=True, timeout=300,
+        env={**__import__("os").environ, "QT_QPA_PLATFORM": "offscreen"})
+    assert done.returncode == 0, done.stderr[-800:]
+    return int(done.stdout.strip().splitlines()[-1]) * 1024
+
+
+def test_a_long_gif_export_does_not_hold_its_frames(tmp_path):
+    short, long = _gif_peak(tmp_path, 40), _gif_peak(tmp_path, 240)
+    # 200 more indexed 1200 x 900 frames are 216 MB: a writer that keeps them shows it
+    assert long < short + 60 * 2**20, (short / 2**20, long / 2**20)
+    from PIL import Image
+
+    with Image.open(tmp_path / "a240.gif") as gif:
+        assert gif.n_frames == 240

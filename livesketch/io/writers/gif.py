@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from PIL import Image
+from PIL import GifImagePlugin, Image
 
 from livesketch.core.animation import AnimationGeometry
 from livesketch.io.writers import common
@@ -192,8 +192,8 @@ def write_gif(
     total = n_out + 1
     transparent = options.transparent
     usable = 255 if transparent else 256
-    # The palette sample is rendered on its own so that only 1-byte indexed frames, never
-    # all the RGBA frames, are held for the encoder: long or large exports fit in memory.
+    # Two passes: a sample of frames for the palette, then every frame, each encoded and
+    # written as it is drawn, so memory does not grow with the number of frames.
     picks = np.unique(np.linspace(0, n_out - 1, min(_PALETTE_SAMPLES, n_out)).round())
     sample_plan = FramePlan(indices=plan.indices[picks.astype(np.int64)],
                             playback_fps=plan.playback_fps)
@@ -202,30 +202,36 @@ def write_gif(
     del sample
     palette = palette_img.getpalette()[: 3 * 256]
     to_index = _PaletteMapper(np.asarray(palette, dtype=np.int64).reshape(-1, 3)[:usable])
-    images = []
-    for rgba in iter_rgba_frames(geometry, plan, options, progress=progress, cancel=cancel,
-                                 total=total):
-        idx = to_index(rgba)
-        if transparent:
-            idx[rgba[..., 3] < 128] = TRANSPARENT_INDEX
-        p = Image.fromarray(idx, mode="P")
-        p.putpalette(palette)
-        images.append(p)
 
-    save_args: dict = {
-        "format": "GIF", "save_all": True, "append_images": images[1:],
-        "duration": delays, "optimize": False,
-    }
-    # GIF loop extension: absent = play once, 0 = forever, n = n extra plays.
-    if options.loop == 0:
-        save_args["loop"] = 0
-    elif options.loop > 1:
-        save_args["loop"] = int(options.loop) - 1
+    def indexed_frames():
+        for rgba in iter_rgba_frames(geometry, plan, options, progress=progress,
+                                     cancel=cancel, total=total):
+            idx = to_index(rgba)
+            if transparent:
+                idx[rgba[..., 3] < 128] = TRANSPARENT_INDEX
+            p = Image.fromarray(idx, mode="P")
+            p.putpalette(palette)
+            yield p
+
+    frame_args: dict = {}
     if transparent:
         # Disposal 2 clears each frame to transparent, so strokes never smear.
-        save_args.update(transparency=TRANSPARENT_INDEX, disposal=2)
+        frame_args.update(transparency=TRANSPARENT_INDEX, disposal=2)
+    # GIF loop extension: absent = play once, 0 = forever, n = n extra plays.
+    header_args: dict = {"optimize": False}
+    if options.loop == 0:
+        header_args["loop"] = 0
+    elif options.loop > 1:
+        header_args["loop"] = int(options.loop) - 1
 
-    return common.write_output(
-        path, lambda fh: images[0].save(fh, **save_args),
-        total=total, progress=progress, cancel=cancel,
-    )
+    def write(fh) -> None:
+        # Each frame is encoded and written as soon as it is drawn: Pillow's save_all
+        # keeps every frame until the end (a 1000-frame GIF at 2560 px hit 10 GB).
+        for k, (frame, delay) in enumerate(zip(indexed_frames(), delays, strict=True)):
+            if k == 0:
+                header, _ = GifImagePlugin.getheader(frame, bytes(palette), dict(header_args))
+                fh.write(b"".join(header))
+            fh.write(b"".join(GifImagePlugin.getdata(frame, duration=delay, **frame_args)))
+        fh.write(b";")  # the GIF trailer
+
+    return common.write_output(path, write, total=total, progress=progress, cancel=cancel)
