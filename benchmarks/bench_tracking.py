@@ -17,6 +17,15 @@ points; a point is reported visible where its flow status is 1. In one run:
   tracked positions inside the mask dilated by 5 px; beside it, the fraction of
   positions each tracker reports visible and the fraction of all positions (visible or
   not) inside the mask, so hiding doubtful frames cannot pass for tracking them;
+- hand-labelled animal joints (BADJA labels of DAVIS ``dog`` and ``horsejump-high``,
+  ``../shared/data/joints``; scoring in ``benchmarks/joints_eval.py``): PCK-T with no
+  edits, candidate recall within 4 px, 8 px and the PCK-T radius (all sources, then each
+  source alone, then with the optional dense-flow chains), the fraction of labelled
+  visible joints reported visible, and the oracle user's edits per point per 100 frames
+  (drag every point that is off on its worst labelled frame, re-solve, repeat; KLT
+  restarted from each drag), also with the optional sources switched on;
+- a real clip's speed: goat.mp4, 20 points from ``goodFeaturesToTrack`` in its mask,
+  cold seconds per frame, and the re-solve after one drag (median and worst of 8);
 - an oracle user on a 150-frame synthetic clip: while a visible frame is more than 4 px
   off, drag the worst frame of the worst point to the ground truth and re-solve; edits
   per point per 100 frames, and the re-solve time per edit (KLT has no edit: its
@@ -41,12 +50,15 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import cv2  # noqa: E402
+import joints_eval  # noqa: E402
 import numpy as np  # noqa: E402
 
 from livesketch.io.video import ArrayVideo, open_video  # noqa: E402
 from livesketch.tracking import TrackerSession  # noqa: E402
+from livesketch.tracking.params import TrackerParams  # noqa: E402
 from livesketch.tracking.synthetic import object_clip  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
@@ -321,6 +333,159 @@ def speed_section(rows, quick):
     rows.append((label, "warm s / frame", warm / n_frames, k / n_frames, None))
 
 
+def _labelled_session(video, queries, params=None):
+    """A session with each joint's query as its one keyframe, solved; (session, seconds)."""
+    t0 = time.perf_counter()
+    s = TrackerSession(video, params)
+    for i, (_, f0, xy) in enumerate(queries):
+        s.add_point(i, {f0: (float(xy[0]), float(xy[1]))})
+    s.solve()
+    return s, time.perf_counter() - t0
+
+
+def _session_tracks(s, n):
+    return np.stack([s.track(i).positions for i in range(n)], axis=1)
+
+
+def _session_solver(s, n):
+    """``solve(keyframes)`` of the oracle on a live session (drags are set, not re-made)."""
+    def solve(keys):
+        for i, frames in keys.items():
+            have = s.keyframes(i)
+            for f, xy in frames.items():
+                if have.get(f) != tuple(map(float, xy)):
+                    s.set_keyframe(i, f, float(xy[0]), float(xy[1]))
+        s.solve()
+        return _session_tracks(s, n)
+    return solve
+
+
+def _recall(clip, q, s, sources=None):
+    return joints_eval.candidate_recall(clip, q, [s.candidates(i, sources)
+                                                  for i in range(len(q))])
+
+
+def joints_section(rows, quick):
+    """PCK-T, candidate recall and oracle edits on the hand-labelled joints (BADJA)."""
+    clips = [c for c in joints_eval.CLIPS if joints_eval.available(c)]
+    if not clips:
+        rows.append(("joints", "labelled clips absent", float("nan"), float("nan"), None))
+        return
+    pcks = []
+    for name in clips[:1] if quick else clips:
+        clip = joints_eval.load_clip(name)
+        q = clip.queries()
+        video = open_video(DATA / "videos" / f"{name}.mp4")
+        n = len(video)
+        label = f"{name} {n} fr, {len(q)} joints"
+        s, _ = _labelled_session(video, q)
+        ours = _session_tracks(s, len(q))
+        klt = joints_eval.run_klt(video, clip, q)
+        p_o, p_k = joints_eval.pck_t(clip, q, ours), joints_eval.pck_t(clip, q, klt)
+        pcks.append((p_o, p_k))
+        rows.append((label, "PCK-T, no edits (avg >= 0.60, each >= 0.50)", p_o, p_k,
+                     p_o >= 0.50))
+        # KLT's candidates are its one track.
+        rec_k = joints_eval.candidate_recall(clip, q, [klt[:, i, None] for i in range(len(q))])
+        rec = _recall(clip, q, s)
+        for c, (what, bar) in enumerate((("4 px", None), ("8 px (>= 0.90)", 0.90),
+                                         ("PCK-T radius (>= 0.98)", 0.98))):
+            rows.append((label, f"candidate recall {what}", rec[c], rec_k[c],
+                         None if bar is None else rec[c] >= bar))
+        for src in ("appearance", "lk"):
+            r = _recall(clip, q, s, [src])
+            rows.append((label, f"  recall of '{src}' alone, 4 / 8 / radius",
+                         f"{r[0]:.3f} / {r[1]:.3f} / {r[2]:.3f}", "", None))
+        # The optional sources (off by default, see TrackerParams): what they would add.
+        sf, _ = _labelled_session(video, q, TrackerParams(flow_chains=True))
+        r = _recall(clip, q, sf)
+        r1 = _recall(clip, q, sf, ["flow"])
+        rows.append((label, "  with flow_chains: recall 4 / 8 / radius; PCK-T",
+                     f"{r[0]:.3f} / {r[1]:.3f} / {r[2]:.3f}; "
+                     f"{joints_eval.pck_t(clip, q, _session_tracks(sf, len(q))):.3f}", "",
+                     None))
+        rows.append((label, "  recall of 'flow' alone, 4 / 8 / radius",
+                     f"{r1[0]:.3f} / {r1[1]:.3f} / {r1[2]:.3f}", "", None))
+        del sf
+        # Labelled visible joints the tracker reports visible (KLT: its flow status).
+        vis_o = np.stack([s.track(i).visible for i in range(len(q))], axis=1)
+        shown = [np.mean([v[f, i] for i, _, f in clip.scored(q)]) for v in
+                 (vis_o, _klt_alive(video, q))]
+        rows.append((label, "labelled visible reported visible", shown[0], shown[1], None))
+        edits, rounds, times, final, _ = joints_eval.oracle(clip, q, _session_solver(s, len(q)))
+        k_edits, _, _, k_final, _ = joints_eval.oracle(
+            clip, q, lambda keys, v=video, c=clip, qq=q: joints_eval.run_klt(v, c, qq, keys))
+        e_o = joints_eval.per_100(edits, len(q), n)
+        e_k = joints_eval.per_100(k_edits, len(q), n)
+        rows.append((label, "oracle edits / point / 100 frames (<= 2.0)", e_o, e_k, e_o <= 2.0))
+        rows.append((label, "  oracle: rounds; final PCK-T ours / KLT",
+                     f"{rounds}; {final:.3f} / {k_final:.3f}", "", None))
+        for flag in ("drift_correction", "flow_chains"):
+            sd, _ = _labelled_session(video, q, TrackerParams(**{flag: True}))
+            e_d, _, _, f_d, _ = joints_eval.oracle(clip, q, _session_solver(sd, len(q)))
+            rows.append((label, f"  with {flag}: oracle edits / pt / 100 fr",
+                         joints_eval.per_100(e_d, len(q), n), e_k, None))
+            del sd
+        video.close()
+    if len(pcks) == len(joints_eval.CLIPS):
+        avg = tuple(float(np.mean([p[c] for p in pcks])) for c in range(2))
+        rows.append(("joints, both clips", "PCK-T average (>= 0.60)", avg[0], avg[1],
+                     avg[0] >= 0.60))
+
+
+def _klt_alive(video, queries):
+    """KLT's visibility (flow status still 1) from each query frame on, (T, P)."""
+    n = len(video)
+    grays = [cv2.cvtColor(np.ascontiguousarray(video.frame(t)), cv2.COLOR_RGB2GRAY)
+             for t in range(n)]
+    alive = np.zeros((n, len(queries)), bool)
+    for i, (_, f0, xy) in enumerate(queries):
+        p = np.array(xy, np.float32).reshape(1, 1, 2)
+        alive[f0, i] = True
+        for t in range(f0 + 1, n):
+            nxt, st, _ = cv2.calcOpticalFlowPyrLK(grays[t - 1], grays[t], p, None,
+                                                  winSize=(21, 21), maxLevel=3)
+            if st[0, 0] != 1:
+                break
+            p = nxt
+            alive[t, i] = True
+    return alive
+
+
+def goat_speed_section(rows, quick):
+    """Cold tracking and one-drag re-solves on a real clip: goat, 20 points."""
+    path = DATA / "videos" / "goat.mp4"
+    if not path.exists():
+        rows.append(("goat", "clip absent", float("nan"), float("nan"), None))
+        return
+    video = open_video(path)
+    n = len(video)
+    inner = cv2.erode(_mask("goat", 0).astype(np.uint8), np.ones((17, 17), np.uint8))
+    gray = cv2.cvtColor(np.ascontiguousarray(video.frame(0)), cv2.COLOR_RGB2GRAY)
+    q = cv2.goodFeaturesToTrack(gray, 20, 0.01, 10, mask=inner).reshape(-1, 2)
+    _, _, cold, s = run_ours(video, q)
+    _, _, k = run_klt(video, q)
+    label = f"goat.mp4 {n} fr, {len(q)} pts"
+    rows.append((label, "cold s / frame (<= 0.050)", cold / n, k / n, cold / n <= 0.050))
+    # A user's drag: a point moved 6 px on a frame far from its keyframe, then re-solved.
+    times = []
+    drags = 3 if quick else 8
+    for d in range(drags):
+        i = (3 * d) % len(q)
+        f = int(n - 1 - (d * 7) % (n // 2))
+        x, y = s.track(i).positions[f]
+        s.set_keyframe(i, f, float(np.clip(x + 6, 0, video.width - 1)),
+                       float(np.clip(y - 4, 0, video.height - 1)))
+        t0 = time.perf_counter()
+        s.solve()
+        times.append(time.perf_counter() - t0)
+    rows.append((label, "re-solve after one drag, median s (<= 0.150)",
+                 float(np.median(times)), float("nan"), float(np.median(times)) <= 0.150))
+    rows.append((label, "re-solve after one drag, max s (<= 0.300)", float(np.max(times)),
+                 float("nan"), float(np.max(times)) <= 0.300))
+    video.close()
+
+
 class GeneratedVideo:
     """A 1080p video whose frames are made on demand (a photo drifting), never stored."""
 
@@ -374,16 +539,17 @@ def _fmt(v):
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller inputs, for a smoke run")
-    ap.add_argument("--only", help="comma-separated sections: synthetic,lookalike,davis,oracle,"
-                                   "speed,memory")
+    ap.add_argument("--only", help="comma-separated sections: synthetic,lookalike,davis,joints,"
+                                   "oracle,speed,goat,memory")
     ap.add_argument("--memory-child", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.memory_child:
         memory_child(args.memory_child)
         return 0
     sections = {"synthetic": synthetic_section, "lookalike": lookalike_section,
-                "davis": davis_section,
-                "oracle": oracle_section, "speed": speed_section, "memory": memory_section}
+                "davis": davis_section, "joints": joints_section,
+                "oracle": oracle_section, "speed": speed_section, "goat": goat_speed_section,
+                "memory": memory_section}
     wanted = args.only.split(",") if args.only else list(sections)
     rows = []
     t0 = time.perf_counter()

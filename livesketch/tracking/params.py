@@ -157,8 +157,19 @@ class TrackerParams:
         positions there (usually the background) or a straight line, where the path
         departs from that motion. DAVIS: all positions inside the mask 0.748 -> 0.840;
         synthetic delta_avg 0.900 -> 0.912.
+    drift_correction : bool
+        A Lucas-Kanade chain from one keyframe that reaches the next is also offered with
+        its drift spread out linearly so that it meets that keyframe (an addition to the
+        paper, see :mod:`livesketch.tracking.drift`): one drag then corrects every frame
+        back to the keyframe before it.
+    flow_chains : bool
+        Chains from each keyframe also follow OpenCV's dense DIS flow (an addition to
+        the paper, see :mod:`livesketch.tracking.dense_flow`): they go on where a
+        Lucas-Kanade chain stops (fast motion, plain fur).
     cache_bytes : int
         Memory budget of the per-frame cache (gray frames, pyramids, blurred frames).
+    flow_cache_bytes : int
+        Memory budget of the dense flow fields.
     """
 
     lambda_d: float = 4.0
@@ -196,7 +207,11 @@ class TrackerParams:
     bridge_skips: bool = True
     flow_voters: bool = True
     fill_hidden: bool = True
-    cache_bytes: int = 512 * 1024 * 1024
+    drift_correction: bool = False
+    flow_chains: bool = False
+    # The two budgets share the 512 MB the frame cache alone had before the flow came.
+    cache_bytes: int = 320 * 1024 * 1024
+    flow_cache_bytes: int = 192 * 1024 * 1024
 
     def __post_init__(self) -> None:
         for f in fields(self):

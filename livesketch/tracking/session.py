@@ -39,12 +39,15 @@ from livesketch.tracking.ambiguity import (
 )
 from livesketch.tracking.blas_threads import single_blas_thread
 from livesketch.tracking.cv_threads import single_cv_thread
+from livesketch.tracking.dense_flow import FlowFields
 from livesketch.tracking.descriptors import (
     DESCRIPTOR_SIZE,
     descriptors_at,
     squared_distances,
 )
+from livesketch.tracking.drift import drift_corrected
 from livesketch.tracking.frame_cache import FrameCache
+from livesketch.tracking.graph import assemble, chain_block
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.shortest_path import interpolate_hidden, path_energy, shortest_paths
 from livesketch.tracking.visibility import (
@@ -112,6 +115,8 @@ class _Point:
     app_pos: np.ndarray | None = None  # (T, Ka, 2), NaN where empty
     app_desc: np.ndarray | None = None  # (T, Ka, D)
     chains: dict[tuple, _Chain] = field(default_factory=dict)
+    # The same starts and ends followed through the dense flow (direction "F" / "B").
+    flow_chains: dict[tuple, _Chain] = field(default_factory=dict)
     # Chain starts (direction, frame, xy) whose first Lucas-Kanade step failed: they give
     # no chain whatever their end, so they are not re-run on every solve.
     dead_chains: set = field(default_factory=set)
@@ -126,6 +131,8 @@ class _Point:
     # Frames of the last track verified by the first pass of the check (the neighbour
     # tests of the other points count it there only).
     voter_frames: np.ndarray | None = None
+    # (chain key, target keyframe xy) -> (chain, its drift-corrected copy).
+    corrected: dict = field(default_factory=dict)
 
 
 class TrackerSession:
@@ -149,6 +156,8 @@ class TrackerSession:
         self.height = int(video.height)
         p = self.params
         self.cache = FrameCache(video, p.cache_bytes)
+        self.flow = FlowFields(lambda k: self.cache.get(int(k)).gray, self.n_frames,
+                               self.width, self.height, p.flow_cache_bytes)
         self.motion_scale = p.scale_for(self.width, self.height)
         self._points: dict[int, _Point] = {}
         self._published: dict[int, TrackResult] = {}
@@ -252,6 +261,18 @@ class TrackerSession:
     def tracks(self) -> dict[int, TrackResult]:
         with self._lock:
             return {pid: self.track(pid) for pid in self._published}
+
+    def candidates(self, point_id: int, sources: Iterable[str] | None = None) -> np.ndarray:
+        """The positions the last solve could choose from for a point, (T, K, 2), NaN
+        where a slot holds none (keyframe frames hold the keyframe only): what the
+        candidate stage offered Eq. 1, for judging its recall. ``sources`` names the
+        candidate sources to include (see :mod:`livesketch.tracking.graph`)."""
+        with self._lock:
+            pt = self._require(point_id)
+            if pt.app_pos is None:
+                raise TrackingError(f"point {point_id} has not been solved yet")
+            pos, _, node_w, _ = self._graph(point_id, dict(pt.keyframes), sources)
+            return np.where(np.isfinite(node_w)[..., None], pos, np.nan)
 
     @property
     def dirty(self) -> set[int]:
@@ -696,6 +717,8 @@ class TrackerSession:
                 new_chains[(*base, end)] = _Chain((*base, end), chain.frames[sel],
                                                   chain.pos[sel], chain.desc[sel],
                                                   longer=chain)
+        if self.params.flow_chains:
+            self._update_flow_chains(pt, wanted, check)
         have = {key[:3] for key in new_chains}
         pt.dead_chains &= set(wanted)
         for base, end in wanted.items():
@@ -708,6 +731,23 @@ class TrackerSession:
             else:
                 pt.dead_chains.add(base)
         pt.chains = new_chains
+
+    def _update_flow_chains(self, pt: _Point, wanted: dict, check) -> None:
+        """Dense-flow chains for the same starts and ends as the Lucas-Kanade ones
+        (``wanted``: (direction, frame, xy) -> last frame), reusing those computed."""
+        chains = {}
+        for (direction, start, xy), end in wanted.items():
+            key = (direction.upper(), start, xy, end)
+            chain = pt.flow_chains.get(key)
+            if chain is None:
+                frames, pos = self.flow.chain(start, end, xy, check)
+                if not len(frames):
+                    continue
+                desc = descriptors_at([self.cache.get(int(f)).blurred for f in frames],
+                                      (self.height, self.width), pos)
+                chain = _Chain(key, frames, pos, desc)
+            chains[key] = chain
+        pt.flow_chains = chains
 
     def _run_chain(self, base: tuple, end: int, check) -> _Chain | None:
         direction, start, xy = base
@@ -737,37 +777,73 @@ class TrackerSession:
         return _Chain((*base, end), np.asarray(frames), pos, desc)
 
     # --------------------------------------------------------------- the graph
-    def _graph(self, pid: int, keyframes: dict[int, tuple]):
-        """The point's candidate graph: pos (T, K, 2), desc (T, K, D), node_w (T, K),
-        keyframe mask (T,)."""
+    def candidate_sources(self, pid: int, keyframes: dict[int, tuple]) -> dict[str, list]:
+        """The point's candidates by source (see :mod:`livesketch.tracking.graph`):
+        name -> list of blocks (pos (T, k, 2), desc (T, k, D), valid (T, k))."""
         pt = self._points[pid]
-        n_frames = self.n_frames
-        chains = list(pt.chains.values())
-        n_app = pt.app_pos.shape[1]
-        k = n_app + len(chains)
-        pos = np.zeros((n_frames, k, 2))
-        desc = np.zeros((n_frames, k, DESCRIPTOR_SIZE), np.float32)
-        valid = np.zeros((n_frames, k), bool)
-        pos[:, :n_app] = np.nan_to_num(pt.app_pos)
-        desc[:, :n_app] = pt.app_desc
-        valid[:, :n_app] = np.isfinite(pt.app_pos[:, :, 0])
-        for c, chain in enumerate(chains):
-            pos[chain.frames, n_app + c] = chain.pos
-            desc[chain.frames, n_app + c] = chain.desc
-            valid[chain.frames, n_app + c] = True
-        kf = np.zeros(n_frames, bool)
-        q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
-        node_w = squared_distances(desc.reshape(-1, DESCRIPTOR_SIZE), q).min(axis=1)
-        node_w = node_w.reshape(n_frames, k).astype(np.float64)
-        node_w[~valid] = np.inf
+        n = self.n_frames
+        app = [(np.nan_to_num(pt.app_pos), pt.app_desc, np.isfinite(pt.app_pos[:, :, 0]))]
+        sources = {
+            "appearance": app,
+            "lk": [chain_block(c.frames, c.pos, c.desc, n) for c in pt.chains.values()],
+            "flow": [chain_block(c.frames, c.pos, c.desc, n)
+                     for c in pt.flow_chains.values()],
+        }
+        if self.params.drift_correction:
+            sources["corrected"] = [chain_block(c.frames, c.pos, c.desc, n)
+                                    for c in self._corrected_chains(pid, keyframes)]
+        return sources
+
+    def _graph(self, pid: int, keyframes: dict[int, tuple], only: Iterable[str] | None = None):
+        """The point's candidate graph: pos (T, K, 2), desc (T, K, D), node_w (T, K),
+        keyframe mask (T,); ``only`` names the sources to take (default all)."""
+        sources = self.candidate_sources(pid, keyframes)
+        blocks = [b for name, bl in sources.items() if only is None or name in only
+                  for b in bl]
+        pos, desc, node_w, kf = assemble(blocks, self.n_frames, keyframes,
+                                         self._points[pid].kf_desc)
         node_w = _appearance_gate(node_w, self.params.max_appearance, self.params.skip)
-        for f, xy in keyframes.items():
-            kf[f] = True
-            pos[f, 0] = xy
-            desc[f, 0] = pt.kf_desc[f]
-            node_w[f] = np.inf
-            node_w[f, 0] = 0.0
+        for f in keyframes:  # the gate must not reopen a keyframe frame's other slots
+            node_w[f, 1:] = np.inf
         return pos, desc, node_w, kf
+
+    def _corrected_chains(self, pid: int, keyframes: dict[int, tuple]) -> list[_Chain]:
+        """The point's chains that reach the next keyframe, with their drift taken out.
+
+        A chain from keyframe a that runs to keyframe b misses b's position by the drift
+        it gathered; spreading that miss linearly over the frames between (see
+        :func:`livesketch.tracking.drift.drift_corrected`) gives a candidate track that
+        agrees with both keyframes. This is what makes an edit carry: the user's drag on
+        frame b corrects every frame back to a, not only the frames next to it. Cached
+        per chain and target (a chain is replaced, never changed)."""
+        pt = self._points[pid]
+        out = []
+        keep = {}
+        for key, chain in [*pt.chains.items(), *pt.flow_chains.items()]:
+            direction, kf, _xy, end = key
+            step = 1 if direction in "fF" else -1
+            target_frame = end + step
+            if target_frame not in keyframes or len(chain.frames) == 0 \
+                    or int(chain.frames[-1]) != end:
+                continue
+            target = keyframes[target_frame]
+            ckey = (key, target)
+            got = pt.corrected.get(ckey)
+            if got is None or got[0] is not chain:
+                p = self.params
+                tip, ok = cand.lk_step_local(self.cache.get(end), self.cache.get(target_frame),
+                                             chain.pos[-1], p.lk_window, p.lk_levels)
+                if not ok:
+                    tip = chain.pos[-1]
+                pos = drift_corrected(chain.frames, chain.pos, kf, target_frame, tip,
+                                      np.asarray(target, dtype=np.float64))
+                desc = descriptors_at([self.cache.get(int(f)).blurred for f in chain.frames],
+                                      (self.height, self.width), pos)
+                got = (chain, _Chain(ckey, chain.frames, pos, desc))
+            keep[ckey] = got
+            out.append(got[1])
+        pt.corrected = keep
+        return out
 
     def _dp_args(self) -> dict:
         """Weights of Eq. 1 for the solvers, with the common-motion reference (1, T, 2)

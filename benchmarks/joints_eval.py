@@ -1,0 +1,162 @@
+"""Scores on hand-labelled animal joints (BADJA labels of DAVIS clips, ``../shared/data/joints``).
+
+Shared by ``bench_tracking.py`` and the tuning runs, so every figure is computed one way:
+
+- PCK-T: the fraction of labelled visible joints, on the labelled frames after the
+  joint's query frame, within ``0.2 * sqrt(mask area)`` of the label (the mask being that
+  frame's DAVIS object mask);
+- candidate recall: on the same frames, the fraction of labelled joints with at least one
+  candidate of the tracker within 4 px, 8 px and the PCK-T radius;
+- oracle edits: a user who, while some labelled frame of a point is off by more than the
+  PCK-T radius, drags that point to the label on its worst frame (every such point in one
+  round), then re-solves; edits per point per 100 frames.
+
+A joint's query is its first labelled frame where it is visible (joints seen on fewer than
+two labelled frames are left out): the tracker is given that one keyframe.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+CLIPS = ("dog", "horsejump-high")
+
+
+@dataclass
+class LabelledClip:
+    """Labels of one clip: frames (K,), gt (K, J, 2), visible (K, J), radius (K,)."""
+
+    name: str
+    frames: np.ndarray
+    gt: np.ndarray
+    visible: np.ndarray
+    radius: np.ndarray
+    joint_names: list
+
+    def queries(self) -> list[tuple[int, int, np.ndarray]]:
+        """(joint, query frame, (x, y)) of every joint labelled on two frames or more."""
+        out = []
+        for j in range(self.gt.shape[1]):
+            ks = np.flatnonzero(self.visible[:, j])
+            if len(ks) >= 2:
+                out.append((j, int(self.frames[ks[0]]), self.gt[ks[0], j].copy()))
+        return out
+
+    def scored(self, queries) -> list[tuple[int, int, int]]:
+        """(query index, label row k, frame) of every scored label."""
+        return [(n, k, int(f)) for n, (j, f0, _) in enumerate(queries)
+                for k, f in enumerate(self.frames) if f > f0 and self.visible[k, j]]
+
+
+def available(clip: str) -> bool:
+    return (DATA / "joints" / f"{clip}.json").exists() and \
+        (DATA / "videos" / f"{clip}.mp4").exists()
+
+
+def load_clip(clip: str) -> LabelledClip:
+    d = json.loads((DATA / "joints" / f"{clip}.json").read_text())
+    frames = np.asarray(d["frames"], dtype=np.int64)
+    radius = []
+    for f in frames:
+        mask = cv2.imread(str(DATA / "masks" / clip / f"{int(f):05d}.png"),
+                          cv2.IMREAD_GRAYSCALE)
+        radius.append(0.2 * np.sqrt(float((mask > 0).sum())))
+    return LabelledClip(clip, frames, np.asarray(d["points_xy"], dtype=np.float64),
+                        np.asarray(d["visible"], dtype=bool), np.asarray(radius),
+                        list(d["joint_names"]))
+
+
+def errors(clip: LabelledClip, queries, tracks: np.ndarray) -> np.ndarray:
+    """Error over radius of every scored label, (S,), order of ``clip.scored``."""
+    return np.array([np.linalg.norm(tracks[f, n] - clip.gt[k, queries[n][0]]) / clip.radius[k]
+                     for n, k, f in clip.scored(queries)])
+
+
+def pck_t(clip: LabelledClip, queries, tracks: np.ndarray) -> float:
+    """PCK-T of tracks (T, P, 2), P = len(queries)."""
+    return float(np.mean(errors(clip, queries, tracks) <= 1.0))
+
+
+def candidate_recall(clip: LabelledClip, queries, candidates: list[np.ndarray]
+                     ) -> tuple[float, float, float]:
+    """Fractions of scored labels with a candidate within 4 px, 8 px, the PCK-T radius.
+
+    ``candidates[n]`` is (T, K, 2) for query n, NaN where a slot holds no candidate.
+    """
+    hits = np.zeros(3)
+    scored = clip.scored(queries)
+    for n, k, f in scored:
+        c = candidates[n][f]
+        c = c[np.isfinite(c[:, 0])]
+        if not len(c):
+            continue
+        d = np.min(np.linalg.norm(c - clip.gt[k, queries[n][0]], axis=1))
+        hits += [d <= 4.0, d <= 8.0, d <= clip.radius[k]]
+    return tuple(float(h) / max(len(scored), 1) for h in hits)
+
+
+def run_klt(video, clip: LabelledClip, queries, keyframes=None) -> np.ndarray:
+    """KLT (winSize 21, maxLevel 3) forward from each point's query frame; (T, P, 2).
+
+    ``keyframes`` {query index: {frame: (x, y)}}: the usual manual workaround for an edit,
+    KLT restarted from each corrected frame (forward only)."""
+    n = len(video)
+    grays = [cv2.cvtColor(np.ascontiguousarray(video.frame(t)), cv2.COLOR_RGB2GRAY)
+             for t in range(n)]
+    out = np.zeros((n, len(queries), 2))
+    for i, (_, f0, xy) in enumerate(queries):
+        keys = {f0: tuple(xy)}
+        keys.update((keyframes or {}).get(i, {}))
+        p = np.array(keys[f0], np.float32).reshape(1, 1, 2)
+        out[:f0 + 1, i] = keys[f0]
+        for t in range(f0 + 1, n):
+            if t in keys:
+                p = np.array(keys[t], np.float32).reshape(1, 1, 2)
+            else:
+                nxt, st, _ = cv2.calcOpticalFlowPyrLK(grays[t - 1], grays[t], p, None,
+                                                      winSize=(21, 21), maxLevel=3)
+                if st[0, 0] == 1:
+                    p = nxt
+            out[t, i] = p[0, 0]
+    return out
+
+
+def oracle(clip: LabelledClip, queries, solve, max_rounds: int = 12):
+    """The oracle user: each round drags every point that is off on its worst frame.
+
+    ``solve(keyframes)`` takes {query index: {frame: (x, y)}} (the new drags of this round
+    added to all before) and returns tracks (T, P, 2). Returns (edits, rounds, seconds per
+    re-solve list, final PCK-T, final tracks).
+    """
+    keys: dict[int, dict] = {i: {} for i in range(len(queries))}
+    scored = clip.scored(queries)
+    tracks = solve(keys)
+    edits = rounds = 0
+    times = []
+    while rounds < max_rounds:
+        err = errors(clip, queries, tracks)
+        worst: dict[int, tuple] = {}
+        for (n, k, f), e in zip(scored, err, strict=True):
+            if e > 1.0 and (n not in worst or e > worst[n][0]):
+                worst[n] = (e, k, f)
+        if not worst:
+            break
+        for n, (_, k, f) in worst.items():
+            keys[n][f] = tuple(clip.gt[k, queries[n][0]])
+            edits += 1
+        t0 = time.perf_counter()
+        tracks = solve(keys)
+        times.append(time.perf_counter() - t0)
+        rounds += 1
+    return edits, rounds, times, pck_t(clip, queries, tracks), tracks
+
+
+def per_100(edits: int, n_points: int, n_frames: int) -> float:
+    return edits / max(n_points, 1) / n_frames * 100.0
