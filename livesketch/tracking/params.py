@@ -169,7 +169,7 @@ class TrackerParams:
     cache_bytes : int
         Memory budget of the per-frame cache (gray frames, pyramids, blurred frames).
     flow_cache_bytes : int
-        Memory budget of the dense flow fields.
+        Memory budget of the dense flow fields (used only with ``flow_chains``).
     """
 
     lambda_d: float = 4.0
@@ -209,8 +209,7 @@ class TrackerParams:
     fill_hidden: bool = True
     drift_correction: bool = False
     flow_chains: bool = False
-    # The two budgets share the 512 MB the frame cache alone had before the flow came.
-    cache_bytes: int = 320 * 1024 * 1024
+    cache_bytes: int = 512 * 1024 * 1024
     flow_cache_bytes: int = 192 * 1024 * 1024
 
     def __post_init__(self) -> None:
