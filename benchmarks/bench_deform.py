@@ -17,13 +17,23 @@ inside of the heart, which the mesh then fills) drive:
   an exact low-rank update; the preparation when the stroke is picked, a first event
   without it, the optional idle refactor and frames during the drag are printed below
   the table);
-- ``layers``: strokes split into two layers at the drawing's middle, auto joints.
+- ``layers``: strokes split into two layers at the drawing's middle, auto joints;
+- ``one-joint layer``: the same two layers tied by one joint only (the first automatic
+  one), the control points all on the left layer, so the right one is held by its joint
+  alone; motions ``turn`` (the handles turned 30 degrees about their centre and moved,
+  a rigid motion), ``wave`` and ``flap``. Since issue 16 every layer is solved in one
+  system with its joints (before, this layer was solved after the other with the joint
+  fixed: translation only).
 
 Columns: precompute and per-frame solve time (ms) and libigl's time over ours; handle
 error (max over frames and handles, sketch units); stroke residual = similarity-
 Procrustes RMS / stroke length (mean over strokes and frames, max over them, and the
 max for the rigidity stroke); MIPS of the mesh triangles (mean, max over frames); joint
-gap (max over frames) for layers.
+gap (max over frames) for layers; follow err for the one-joint layer: the max distance
+of its mesh vertices from where the left layer's rigid motion takes them (the best rigid
+fit, per frame, of the left layer's vertices in the joint's overlap region), over frames, in sketch
+units (openmoji 72 wide, Quick, Draw! 256), beside it in brackets the same for a layer
+that only translates with its joint (the solve before issue 16).
 """
 
 from __future__ import annotations
@@ -100,6 +110,67 @@ def flap(H, size, T=FRAMES):
     return out
 
 
+def turn(H, size, T=FRAMES):
+    """A rigid motion: the handles turned up to 30 degrees about their centre, and moved."""
+    c = H.mean(0)
+    out = np.empty((T, *H.shape))
+    for f in range(T):
+        a = np.radians(30.0) * f / (T - 1)
+        R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        out[f] = (H - c) @ R.T + c + [0.1 * size * f / (T - 1), 0.0]
+    return out
+
+
+def rigid_fit(P, Q):
+    """Best rotation and translation taking points P (n, 2) onto Q (n, 2)."""
+    pc, qc = P.mean(0), Q.mean(0)
+    u, _, vt = np.linalg.svd((P - pc).T @ (Q - qc))
+    R = (u @ vt).T
+    if np.linalg.det(R) < 0:
+        vt[-1] *= -1
+        R = (u @ vt).T
+    return R, qc - pc @ R.T
+
+
+def one_joint_rows(short, strokes, closed, widths, layer, size):
+    """Table rows of the one-joint layer (see the module notes), and its joint gaps."""
+    from livesketch.deform.locate import locate
+
+    probe, info = build_rig(strokes, np.zeros((0, 2)), layers=layer, closed=closed,
+                            widths=widths, vertex_budget=BUDGET)
+    if len(info["joints"]) == 0 or len(probe.layers) < 2:
+        return [], []
+    (a, b, joint) = info["joints"][0]
+    La, Lb = probe.layers[a], probe.layers[b]
+    pool = np.vstack([p for s, p in enumerate(strokes) if layer[s] == info["layer_ids"][a]])
+    pool = pool[locate(Lb.V, Lb.F, pool)[0] < 0]  # on the left layer only
+    H = pool[farthest_points(pool, N_HANDLES)]
+    t0 = time.perf_counter()
+    rig, _ = build_rig(strokes, H, layers=layer, closed=closed, widths=widths,
+                       joints=joint[None], vertex_budget=BUDGET)
+    pre = time.perf_counter() - t0
+    # the left layer's vertices under the joint's overlap links: where the right layer is held
+    overlap = np.unique(rig.couplings[0][1])
+    rows, gaps = [], []
+    for motion_name, motion in (("turn", turn), ("wave", wave), ("flap", flap)):
+        targets = motion(H, size)
+        frame, Us = run_ours(rig, targets)
+        err = base = gap = herr = 0.0
+        for U, bc in zip(Us, targets, strict=True):
+            R, t = rigid_fit(La.V[overlap], U[a][: La.n_mesh][overlap])
+            want = Lb.V @ R.T + t
+            err = max(err, float(np.linalg.norm(U[b][: Lb.n_mesh] - want, axis=1).max()))
+            moved = Lb.V + (rig.joints[0][0].position(U[a]) - joint)  # translation only
+            base = max(base, float(np.linalg.norm(moved - want, axis=1).max()))
+            gap = max(gap, float(rig.joint_gaps(U).max()))
+            herr = max(herr, float(np.abs(rig.handle_positions(U) - bc).max()))
+        gaps.append(gap)
+        rows.append([short, motion_name, "one-joint layer", str(La.n_mesh + Lb.n_mesh),
+                     f"{1000 * pre:.1f}", f"{1000 * frame:.3f}", "-", "-", f"{herr:.1e}",
+                     "-", "-", "-", "-", "-", f"{gap:.1e}", f"{err:.2e} ({base:.2f})"])
+    return rows, gaps
+
+
 def bary_map(V, F, pts):
     from livesketch.deform.locate import nearest_in_mesh
 
@@ -152,7 +223,7 @@ def main() -> int:
     load_start = os.getloadavg()[0]
     header = ["sketch", "motion", "method", "verts", "pre ms", "frame ms", "igl/ours pre",
               "igl/ours frame", "handle err", "res mean", "res max", "rigid-stroke res max",
-              "MIPS mean", "MIPS max", "joint gap"]
+              "MIPS mean", "MIPS max", "joint gap", "follow err (translate only)"]
     lines = [row(header), row(["---"] * len(header))]
     bars = {"speedup": [], "frame_ms_2500": [], "reweight_ms": [], "rigid_ratio": [],
             "handle_err": [], "joint_gap": []}
@@ -251,7 +322,7 @@ def main() -> int:
                                   f"{1000 * frame:.3f}", ratio_pre, ratio_frame, f"{herr:.1e}",
                                   f"{res.mean():.2e}", f"{res.max():.2e}",
                                   f"{rig_res[method]:.2e}", f"{finite.mean():.4f}", mips_max,
-                                  "-"]))
+                                  "-", "-"]))
                 if method != "libigl":
                     bars["speedup"].append((method, igl_frame / frame))
                     bars["handle_err"].append(herr)
@@ -275,8 +346,11 @@ def main() -> int:
             lines.append(row([short, motion_name, f"layers ({len(rig_l.joints)} joints)",
                               str(nverts), f"{1000 * pre:.1f}", f"{1000 * frame:.3f}", "-", "-",
                               f"{herr:.1e}", f"{res.mean():.2e}", f"{res.max():.2e}", "-", "-",
-                              "-", f"{gap:.1e}"]))
+                              "-", f"{gap:.1e}", "-"]))
             bars["joint_gap"].append(gap)
+        rows, gaps = one_joint_rows(short, strokes, closed, widths, layer, size)
+        lines += [row(r) for r in rows]
+        bars["joint_gap"] += gaps
     print("\n".join(lines))
     print()
     sp = [s for _, s in bars["speedup"]]

@@ -57,8 +57,20 @@ def test_handle_inside_a_closed_ring_build_rig_and_precompute():
     assert np.abs(rig.handle_positions(rig.solve(HANDLES)) - HANDLES).max() < 1e-9
 
 
-def test_without_fill_points_the_ring_stays_a_hole_and_precompute_says_why():
+def test_a_ring_with_points_on_its_rim_only_is_meshed_filled():
+    # Control point transfer puts points on the outline: the inside must still be mesh
+    # (it was a hole: any enclosed area over (6r)^2 holding no point stayed open).
+    rim = RING[[0, 12, 24]]
+    rig, _ = build_rig([RING], rim, closed=[True])
+    V, F = rig.layers[0].V, rig.layers[0].F
+    assert euler(V, F) == 1  # a disc, not a ring
+    assert locate(V, F, np.array([[100.0, 100.0], [80.0, 115.0]]))[0].min() >= 0
     V, F = build_mesh([RING, INNER], closed=[True, False])
+    assert euler(V, F) == 1  # no fill points needed
+
+
+def test_holes_on_request_and_precompute_says_why():
+    V, F = build_mesh([RING, INNER], closed=[True, False], max_fill_area=(6 * 5.0) ** 2)
     assert euler(V, F) == 0  # a large enclosed area without a handle stays a hole
     with pytest.raises(DeformError, match=r"control point 1 at \(99\.1, 107\.4\) lies in an "
                                           r"enclosed area .* fill points"):

@@ -54,14 +54,46 @@ def test_joints_keep_layers_attached_on_every_frame(handles):
     assert np.abs(U[1] - rig._X[1]).max() > 10.0
 
 
-def test_layer_held_only_by_a_joint_translates_with_it():
+def rotation(deg):
+    c, s_ = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+    return np.array([[c, -s_], [s_, c]])
+
+
+def test_layer_held_only_by_a_joint_turns_with_its_parent():
+    # The leg has no control point: only its joint to the body. Before, it was solved
+    # after the body with the joint fixed and could only translate.
     H = np.array([[0.0, 50.0], [100.0, 50 + 5 * np.sin(3)]])
     rig, _ = build_rig([BODY, LEG], H, layers=[0, 1], vertex_budget=600)
-    assert rig.tiers[-1].system is None  # solved by translation
-    U = rig.solve(H + [[0, 0], [0, 20.0]])
+    R, shift = rotation(25.0), np.array([12.0, -7.0])
+    U = rig.solve(H @ R.T + shift)
     assert rig.joint_gaps(U).max() < 1e-9
-    shift = U[1] - rig._X[1]
-    assert np.allclose(shift, shift[0], atol=1e-12)
+    for layer in (0, 1):  # the whole drawing turns, the leg with the body
+        np.testing.assert_allclose(U[layer], rig._X[layer] @ R.T + shift, atol=1e-8)
+    assert len(rig.tiers) == 1  # both layers in one system
+
+
+def test_a_one_handle_layer_pulls_on_its_parent():
+    # The leg's foot has a control point: the leg swings about the joint and, solved in
+    # one system with the body, pulls the body there (before, the body was solved first
+    # and the leg could not push back).
+    H = np.array([[0.0, 50.0], [100.0, 50 + 5 * np.sin(3)], [60.0, 120.0]])
+    T = H.copy()
+    T[2] += [40.0, -10.0]
+    rig, _ = build_rig([BODY, LEG], H, layers=[0, 1], vertex_budget=600)
+    alone, _ = build_rig([BODY, LEG], H, layers=[0, 1], joints=None, vertex_budget=600)
+    U, U_alone = rig.solve(T), alone.solve(T)
+    assert rig.joint_gaps(U).max() < 1e-9
+    assert np.abs(rig.handle_positions(U) - T).max() < 1e-8
+    # the body bends toward the swinging leg: its points near the joint move right
+    (_, _, joint), = rig_joints(rig)
+    near = np.linalg.norm(rig._X[0] - joint, axis=1) < 10.0
+    pulled = (U[0] - U_alone[0])[near]
+    assert pulled[:, 0].mean() > 0.5
+
+
+def rig_joints(rig):
+    return [(ja.layer, jb.layer, p) for (ja, jb), p in zip(rig.joints, rig.joint_points,
+                                                           strict=True)]
 
 
 def test_without_joints_layers_move_independently():

@@ -129,7 +129,8 @@ def test_move_onto_another_handle_raises_and_changes_nothing(built):
 def test_move_into_a_hole_gives_the_precompute_message():
     t = np.linspace(0, 2 * np.pi, 80, endpoint=False)
     ring = np.column_stack([50 + 40 * np.cos(t), 50 + 40 * np.sin(t)])
-    V, F = build_mesh([ring], [2.0], 300, closed=[True])
+    # holes only on request now (by default the ring's inside is meshed)
+    V, F = build_mesh([ring], [2.0], 300, closed=[True], max_fill_area=300.0)
     handles = np.array([[90.0, 50.0], [10.0, 50.0]])
     rig = precompute(V, F, handles)
     centre = np.array([50.0, 50.0])
@@ -157,17 +158,15 @@ def test_bad_index_and_position():
     np.testing.assert_allclose(rig.solve(D)[0], ref.solve(D)[0], rtol=1e-10, atol=1e-10)
 
 
-# the joint as a row shared by both layers, as a row following the body, or the leg
-# translated with it (no row)
+# the joint is a row shared by both layers in one system, whether the leg has two control
+# points, one, or none (it is then held by the joint and the overlap links alone)
 @pytest.mark.parametrize("pick", [[0, 1, 2, 3], [0, 1, 3], [0, 1]])
 def test_moved_joint_matches_a_rebuild(built, pick):
     rig0, info = built
     joints = [(a, b, np.asarray(p, dtype=np.float64)) for a, b, p in info["joints"]]
     handles, targets = H[pick], T[pick]
     rig = LayeredRig(rig0.layers, handles, joints=joints)
-    kinds = {row[0] for tier in rig.tiers for row in tier.rows if isinstance(row, tuple)}
-    assert "pair" in kinds if len(pick) == 4 else "fixed" in kinds
-    assert (rig.tiers[-1].system is None) == (len(pick) == 2)
+    assert len(rig.tiers) == 1 and ("pair", 0) in rig.tiers[0].rows
     (a, b, p0), = joints
     for step in ([1.5, -1.0], [-1.0, 2.0], [0.5, 0.5]):
         p = p0 + np.array(step)

@@ -147,7 +147,8 @@ def test_slider_stays_exact_with_the_coarse_groups():
     ring = np.column_stack([60 + 25 * np.cos(t), 40 + 18 * np.sin(t)])
     tick = np.array([[100.0, 40.0], [104.0, 44.0], [108.0, 40.0]])
     strokes, closed = [wave, ring, tick], [False, True, False]
-    V, F = build_mesh(strokes, np.full(3, 2.0), vertex_budget=500, closed=closed)
+    # 700 vertices: the ring's inside is meshed too, and the tick keeps three samples
+    V, F = build_mesh(strokes, np.full(3, 2.0), vertex_budget=700, closed=closed)
     H = np.array([wave[0], wave[-1], ring[15], wave[20], ring[40]])
     T = H + np.array([[0, 0], [10, -30], [-15, 20], [5, 5.0], [3, -8]])
     rig = precompute(V, F, H, strokes=strokes, closed=closed)

@@ -31,18 +31,21 @@ so the default is exactly the paper's Eq. 3, and the triangles are built for eve
 stroke from the start, so the matrix pattern never changes with the slider and a drag
 stays an exact low-rank update on that stroke's samples.
 
-Solve order. Step 1 is singular for a layer held by fewer than two points, so layers are
-solved in tiers, decided once at precompute:
-
-1. every layer held by at least two of its own control points is solved in one coupled
-   system, in which a joint between two of them is one shared constraint (the two
-   layers' barycentric points must coincide);
-2. then, repeatedly, the layers held by at least two points counting joints to layers
-   already solved (a joint's position is then known and acts as a control point) are
-   solved together the same way, so they stay attached exactly;
-3. when no layer qualifies, the one held by the most points (one at most) is moved by
-   translation with that point (its control point or joint), or stays at rest if it has
-   none, and the tiers continue from there.
+Solve order (the paper's "all layers can be deformed together"). Layers tied by joints
+form groups; every group is solved in one system, in which a joint is one shared
+constraint (the two layers' barycentric points must coincide), so a layer pulls on its
+neighbours as they pull on it. A joint alone fixes a point, not a turn: a layer held by
+one joint and nothing else would be free to spin about it (step 1 singular). So each
+joint also ties the overlap region it sits in: every vertex of the upper layer's mesh in
+that region (the overlap's connected part holding the joint) is linked to the lower
+layer's triangle under it by three link triangles, as a stroke sample is linked to the
+mesh (Fig. 8), at gamma_l. A rigid motion costs them nothing, so a layer held by one
+joint takes its neighbour's rigid motion exactly, and at gamma_l they barely resist a
+layer that its own control points swing about the joint. A group held by fewer than two
+control points in all is moved by translation with its one point (or stays at rest).
+Before, layers held by two points of their own were solved first and the others after,
+with their joints fixed: they could not push back, and a one-joint layer only
+translated (a goat-to-horse leg layer kicked out flat).
 """
 
 from __future__ import annotations
@@ -120,7 +123,7 @@ class _Tier:
     layers: list[int]
     system: ArapSystem | None
     offsets: dict[int, int]
-    rows: list[tuple]  # ("handle", h) | ("fixed", anchor) | ("pair",) | ("none",)
+    rows: list[tuple]  # ("handle", h) | ("pair", j) | ("none",)
 
 
 class LayeredRig:
@@ -177,6 +180,7 @@ class LayeredRig:
         self._snap_offsets()
         self.joints = [self._anchor_joint(j, a, b, p) for j, (a, b, p) in enumerate(joints)]
         self.joint_points = [np.asarray(p, dtype=np.float64) for _, _, p in joints]
+        self.couplings = [self._coupling(ja, jb) for ja, jb in self.joints]
         self._schedule()
         for stroke in slider_strokes or ():
             self.prepare_rigidity([stroke])
@@ -192,11 +196,12 @@ class LayeredRig:
         return r
 
     def _weights(self) -> np.ndarray:
-        # groups: mesh, links, one per stroke, the contact triangles of every layer, then
-        # the coarse sketch triangles of each stroke (weight 0 at rigidity 1: the paper)
+        # groups: mesh, links, one per stroke, the contact triangles of every layer, the
+        # coarse sketch triangles of each stroke (weight 0 at rigidity 1: the paper), then
+        # the joints' overlap links (links, so gamma_l)
         return np.concatenate([[1.0, self.gamma_link], self.gamma_sketch * self.rigidity,
                                [self.gamma_sketch * CONTACT_WEIGHT],
-                               self.gamma_sketch * (self.rigidity - 1.0)])
+                               self.gamma_sketch * (self.rigidity - 1.0), [self.gamma_link]])
 
     def _stroke_groups(self, strokes) -> list[int]:
         """The weight groups a stroke's rigidity sets: its sketch and coarse triangles."""
@@ -299,40 +304,64 @@ class LayeredRig:
             out.append(_Anchor(layer, L.F[t[0]], w[0]))
         return tuple(out)
 
+    def _coupling(self, ja: _Anchor, jb: _Anchor) -> tuple[np.ndarray, np.ndarray]:
+        """The overlap links of a joint: upper-layer vertices and the lower-layer
+        triangles under them, ``(verts (k,), tri_verts (k, 3))`` in layer-local indices.
+
+        The vertices are those of the upper layer's mesh inside the lower layer's, in the
+        connected part of that overlap holding the joint: two layers that overlap in two
+        places with a joint in one only stay free in the other. Where the overlap holds
+        no vertex of the upper mesh (a sliver), the corners of the joint's own triangle
+        are linked to the lower mesh's nearest triangles.
+        """
+        from scipy.sparse.csgraph import connected_components
+
+        lower, upper = self.layers[ja.layer], self.layers[jb.layer]
+        t, _ = locate(lower.V, lower.F, upper.V)
+        inside = t >= 0
+        E = np.concatenate([upper.F[:, [0, 1]], upper.F[:, [1, 2]], upper.F[:, [2, 0]]])
+        E = E[inside[E[:, 0]] & inside[E[:, 1]]]
+        n = upper.n_mesh
+        graph = sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n))
+        _, label = connected_components(graph, directed=False)
+        seeds = jb.verts[inside[jb.verts]]
+        if seeds.size:
+            verts = np.nonzero(inside & np.isin(label, label[seeds]))[0]
+        else:
+            verts = np.zeros(0, dtype=np.int64)
+        if verts.size < 3:
+            verts = np.unique(np.concatenate([verts, jb.verts]))
+            t = t.copy()
+            t[verts] = nearest_in_mesh(lower.V, lower.F, upper.V[verts])[0]
+        return verts, lower.F[t[verts]]
+
     def _schedule(self) -> None:
+        """One tier per group of layers tied by joints (see the module notes)."""
         n = len(self.layers)
-        own = np.zeros(n, dtype=np.int64)
-        for a in self.anchors:
-            own[a.layer] += 1
-        solved: set[int] = set()
+        own = np.bincount([a.layer for a in self.anchors], minlength=n)
+        ties = sp.coo_matrix((np.ones(len(self.joints)),
+                              ([ja.layer for ja, _ in self.joints],
+                               [jb.layer for _, jb in self.joints])), shape=(n, n))
+        from scipy.sparse.csgraph import connected_components
+
+        _, group = connected_components(ties, directed=False)
         self.tiers: list[_Tier] = []
-        while len(solved) < n:
-            todo = [layer for layer in range(n) if layer not in solved]
-
-            def count(layer):
-                fixed = sum(1 for ja, jb in self.joints
-                            if (ja.layer == layer and jb.layer in solved)
-                            or (jb.layer == layer and ja.layer in solved))
-                return own[layer] + fixed
-
-            ready = [layer for layer in todo if count(layer) >= 2]
-            if ready:
-                self.tiers.append(self._arap_tier(ready, solved))
+        for g in dict.fromkeys(group.tolist()):  # groups in order of their first layer
+            layers = [layer for layer in range(n) if group[layer] == g]
+            if own[layers].sum() >= 2:
+                self.tiers.append(self._arap_tier(layers))
             else:
-                best = max(todo, key=lambda layer: (count(layer), -layer))
-                self.tiers.append(self._translate_tier(best, solved))
-                ready = [best]
-            solved.update(ready)
+                self.tiers.append(self._translate_tier(layers))
 
-    def _arap_tier(self, ready: list[int], solved: set[int]) -> _Tier:
+    def _arap_tier(self, layers: list[int]) -> _Tier:
         offsets, start = {}, 0
-        for layer in ready:
+        for layer in layers:
             offsets[layer] = start
             start += len(self._X[layer])
-        X = np.vstack([self._X[layer] for layer in ready])
-        tris = np.vstack([self._tris[layer] + offsets[layer] for layer in ready])
-        groups = np.concatenate([self._groups[layer] for layer in ready])
-        scale = np.concatenate([self._scale[layer] for layer in ready])
+        X = np.vstack([self._X[layer] for layer in layers])
+        tris = [self._tris[layer] + offsets[layer] for layer in layers]
+        groups = [self._groups[layer] for layer in layers]
+        scale = [self._scale[layer] for layer in layers]
         rows, cr, cc, cv, names = [], [], [], [], []
 
         def add(r, anchor, sign=1.0):
@@ -345,35 +374,31 @@ class LayeredRig:
                 add(len(rows), a)
                 rows.append(("handle", h))
                 names.append(f"control point {self.names[h]}")
+        coupling_group = len(self._weights()) - 1
         for j, (ja, jb) in enumerate(self.joints):
-            inside_a, inside_b = ja.layer in offsets, jb.layer in offsets
-            if inside_a and inside_b:
-                add(len(rows), ja)
-                add(len(rows), jb, -1.0)
-                rows.append(("pair",))
-            elif inside_a and jb.layer in solved:
-                add(len(rows), ja)
-                rows.append(("fixed", jb))
-            elif inside_b and ja.layer in solved:
-                add(len(rows), jb)
-                rows.append(("fixed", ja))
-            else:
+            if ja.layer not in offsets:
                 continue
+            add(len(rows), ja)
+            add(len(rows), jb, -1.0)
+            rows.append(("pair", j))
             names.append(f"joint {j}")
+            verts, under = self.couplings[j]
+            link = link_triangles(np.arange(len(verts)), under + offsets[ja.layer], 0)
+            link[:, 0] = verts[np.tile(np.arange(len(verts)), 3)] + offsets[jb.layer]
+            tris.append(link)
+            groups.append(np.full(len(link), coupling_group, dtype=np.int64))
+            scale.append(np.ones(len(link)))
         C = sp.csr_matrix((cv, (cr, cc)), shape=(len(rows), len(X)))
-        system = ArapSystem(X, tris, groups, self._weights(), C, names, tri_scale=scale)
-        return _Tier(ready, system, offsets, rows)
+        system = ArapSystem(X, np.vstack(tris), np.concatenate(groups), self._weights(), C,
+                            names, tri_scale=np.concatenate(scale))
+        return _Tier(layers, system, offsets, rows)
 
-    def _translate_tier(self, layer: int, solved: set[int]) -> _Tier:
+    def _translate_tier(self, layers: list[int]) -> _Tier:
+        """Layers held by one control point in all (translated with it) or by none."""
         for h, a in enumerate(self.anchors):
-            if a.layer == layer:
-                return _Tier([layer], None, {layer: 0}, [("handle", h)])
-        for ja, jb in self.joints:
-            if ja.layer == layer and jb.layer in solved:
-                return _Tier([layer], None, {layer: 0}, [("fixed", jb), ja])
-            if jb.layer == layer and ja.layer in solved:
-                return _Tier([layer], None, {layer: 0}, [("fixed", ja), jb])
-        return _Tier([layer], None, {layer: 0}, [("none",)])
+            if a.layer in layers:
+                return _Tier(layers, None, {}, [("handle", h)])
+        return _Tier(layers, None, {}, [("none",)])
 
     # -- moving a handle ------------------------------------------------------------
     def move_handle(self, index: int, new_rest_xy) -> None:
@@ -413,31 +438,35 @@ class LayeredRig:
     def move_joint(self, index: int, new_xy) -> None:
         """Move joint ``index`` to a new point of the same two layers, without a rebuild.
 
-        The joint's constraint row (the two layers' barycentric points coincide, or the
-        later layer's point follows the earlier one's) changes as in :meth:`move_handle`;
-        the result is that of a rig built with the joint there on the same meshes.
+        The joint's constraint row (the two layers' barycentric points coincide) changes
+        as in :meth:`move_handle`; the result is that of a rig built with the joint there
+        on the same meshes.
 
         Raises
         ------
         DeformError
             The point is outside one of the joint's two layers (the message precompute
-            gives), or it over-constrains the mesh; the rig is then unchanged.
+            gives), it over-constrains the mesh, or it lies in another part of the two
+            layers' overlap (its overlap links would change: rebuild the rig); the rig is
+            then unchanged.
         """
         j, p = _checked_move(index, len(self.joints), new_xy, "joint", "joint positions")
         ja, jb = self.joints[j]
         na, nb = self._anchor_joint(j, ja.layer, jb.layer, p)
+        verts, under = self._coupling(na, nb)
+        old_verts, old_under = self.couplings[j]
+        if not (np.array_equal(verts, old_verts) and np.array_equal(under, old_under)):
+            raise DeformError(
+                f"joint {j} moved to another part of its layers' overlap; the rig must be "
+                "rebuilt for that"
+            )
         name = f"joint {j}"
         for tier in self.tiers:
             if tier.system is None or name not in tier.system.names:
                 continue
             r = tier.system.names.index(name)
-            # a "pair" row ties both layers (a - b = 0); a "fixed" row holds only this
-            # tier's side, its target being the other, already solved side
-            pair = tier.rows[r][0] == "pair"
-            mine = [(a, s if pair else 1.0) for a, s in ((na, 1.0), (nb, -1.0))
-                    if a.layer in tier.offsets]
-            _move_row(tier, r, np.concatenate([a.verts + tier.offsets[a.layer] for a, _ in mine]),
-                      np.concatenate([s * a.bary for a, s in mine]))
+            _move_row(tier, r, np.concatenate([a.verts + tier.offsets[a.layer] for a in (na, nb)]),
+                      np.concatenate([na.bary, -nb.bary]))
         self.joint_points[j] = p
         ja.verts, ja.bary = na.verts, na.bary  # in place: tiers hold these anchors
         jb.verts, jb.bary = nb.verts, nb.bary
@@ -509,25 +538,17 @@ class LayeredRig:
         out: list[np.ndarray | None] = [None] * len(self.layers)
         for tier in self.tiers:
             if tier.system is None:
-                layer = tier.layers[0]
-                X = self._X[layer]
-                kind = tier.rows[0][0]
-                if kind == "handle":
+                shift = np.zeros(2)
+                if tier.rows[0][0] == "handle":
                     h = tier.rows[0][1]
-                    shift = T[h] - self.anchors[h].position(self.layers[layer].V)
-                elif kind == "fixed":
-                    src, mine = tier.rows[0][1], tier.rows[1]
-                    shift = src.position(out[src.layer]) - mine.position(X)
-                else:
-                    shift = np.zeros(2)
-                out[layer] = X + shift
+                    shift = T[h] - self.anchors[h].position(self.layers[self.anchors[h].layer].V)
+                for layer in tier.layers:
+                    out[layer] = self._X[layer] + shift
                 continue
-            D = np.zeros((len(tier.rows), 2))
+            D = np.zeros((len(tier.rows), 2))  # a joint's row asks for 0: both sides meet
             for r, row in enumerate(tier.rows):
                 if row[0] == "handle":
                     D[r] = T[row[1]]
-                elif row[0] == "fixed":
-                    D[r] = row[1].position(out[row[1].layer])
             U = tier.system.step1(D) if step1_only else tier.system.solve(D)
             for layer in tier.layers:
                 a = tier.offsets[layer]

@@ -1,11 +1,13 @@
 """A quality triangle mesh of the expanded region around a drawing's strokes.
 
 The region is the union of the strokes dilated by a radius, rasterised on a grid fine
-enough to resolve it (at least three pixels per radius). Enclosed areas smaller than a
-threshold are filled (gaps between nearby strokes, the inside of small loops); larger
-enclosed areas are kept as holes unless a point that must be in the mesh (a control
-point, pin or joint) lies in them, in which case they are filled too so that point has
-a triangle to ride on.
+enough to resolve it (at least three pixels per radius), with every area the strokes
+enclose filled: the drawing's inside is meshed, as one piece with its outline. A closed
+outline meshed as a ring (its inside a hole) had nothing to keep its shape but the ring
+itself: with control points on the rim only, as the control point transfer places them,
+it folded and crumpled. A caller can still ask for holes (``max_fill_area``): then
+larger enclosed areas are kept as holes unless a point that must be in the mesh lies in
+them (``fill_points``).
 
 Disconnected parts (a separate eye, a dot, a detached whisker) are **joined** into one
 mesh by thin bridges along a minimum spanning tree of the parts: a part without its own
@@ -52,19 +54,18 @@ def build_mesh(
         Dilation radius in sketch units. Default ``max(max(widths), 2.5% of the drawing's
         diagonal)``: wide enough to enclose every stroke with room for the motion.
     max_fill_area : float, optional
-        Enclosed areas up to this size (sketch units squared) are filled. Default
-        ``(6 * radius) ** 2``.
+        Enclosed areas up to this size (sketch units squared) are filled, larger ones
+        kept as holes. Default: every enclosed area is filled.
     fill_points : ndarray, shape (p, 2), optional
         Points that must be inside the mesh: an enclosed area holding one is filled
-        whatever its size.
+        whatever its size (matters only with ``max_fill_area``).
     raster_size : int
         Long side of the raster grid in pixels (raised if needed so the radius spans at
         least three pixels).
     closed : list of bool, optional
         Per stroke: whether it returns to its start. A closed stroke's closing segment
         (last point to first) is part of the region, so the area it encloses is an
-        enclosed area (filled when small or when a ``fill_points`` point is in it), not
-        open to the outside through the gap between its ends.
+        enclosed area (filled), not open to the outside through the gap between its ends.
 
     Returns
     -------
@@ -94,7 +95,7 @@ def build_mesh(
     diag = max(float(np.hypot(*(hi - lo))), 1e-6)
     wmax = float(np.max(widths)) if widths is not None and len(widths) else 0.0
     r = float(radius) if radius is not None else max(wmax, 0.025 * diag, 1e-3)
-    fill_area = (6.0 * r) ** 2 if max_fill_area is None else float(max_fill_area)
+    fill_area = np.inf if max_fill_area is None else float(max_fill_area)
 
     region, origin, px = _rasterise(pts, lo, hi, r, raster_size)
     must = _to_pixels(np.zeros((0, 2)) if fill_points is None else fill_points, origin, px)
