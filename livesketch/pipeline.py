@@ -38,6 +38,7 @@ import numpy as np
 from livesketch.core.animation import AnimationGeometry, fit_canvas
 from livesketch.core.errors import Cancelled, TransferError
 from livesketch.core.model import ROLE_DECORATION, Binding, Motion, Project, Track
+from livesketch.core.stroke_chains import stroke_continues
 from livesketch.transfer.folds import fold_report
 from livesketch.transfer.mapping import PointTransfer, transfer_points
 from livesketch.transfer.retarget import retarget
@@ -517,7 +518,8 @@ def deform_project(
         layers=[s.layer_id for s in sketch.strokes],
         layer_z={layer.id: layer.z for layer in sketch.layers},
         widths=[s.width for s in sketch.strokes], colors=[s.color for s in sketch.strokes],
-        closed=[s.closed for s in sketch.strokes], pins=pins, joints=project_joints(project),
+        closed=[s.closed for s in sketch.strokes], continues=stroke_continues(sketch),
+        pins=pins, joints=project_joints(project),
         handle_names=names, fps=fps, width=sketch.width, height=sketch.height,
         progress=progress, cancelled=cancel,
     )

@@ -19,6 +19,7 @@ from test_ui_sketch_support import drag_path, example_window, isolated_strokes, 
 from test_ui_support import wait_idle
 
 from livesketch.core.model import ROLE_DECORATION
+from livesketch.core.stroke_chains import chains, stroke_continues
 from livesketch.io.sketch_file import load_sketch
 from livesketch.render.frame import image_to_array
 from livesketch.ui.preview_engine import PreviewEngine
@@ -123,8 +124,12 @@ def _session(qtbot, tmp_path, svg_path):
     (rigid_id, at), (deco_id, deco_at) = candidates[0], candidates[1]
     area.set_tool(RIGID)
     area.rigidity_slider.setValue(5)
+    n_strokes = len(sketch.strokes)
     drag_path(pane, [at, at + 0.2])
+    # the span under the brush: the stroke itself, or the piece cut from it there
+    (rigid_id,) = pane.tools.last_painted
     assert [s.id for s in sketch.strokes if s.rigidity != 1.0] == [rigid_id]
+    assert len(sketch.strokes) - n_strokes in (0, 1, 2)  # cut in up to three pieces
     assert sketch.stroke(rigid_id).rigidity == 5.0 and _steps(window) == steps + 1
     flow.refresh()
     assert flow.engine.ready, flow.engine.message
@@ -146,8 +151,8 @@ def _session(qtbot, tmp_path, svg_path):
     # -- mark a decoration stroke: it stays still on every frame of the preview
     area.set_tool(DECORATION)
     drag_path(pane, [deco_at, deco_at + 0.2])
-    assert sketch.stroke(deco_id).role == ROLE_DECORATION and _steps(window) == steps + 1
-    assert [s.id for s in sketch.strokes if s.role == ROLE_DECORATION] == [deco_id]
+    (deco_id,) = [s.id for s in sketch.strokes if s.role == ROLE_DECORATION]
+    assert _steps(window) == steps + 1
     flow.refresh()
     steps = _steps(window)
 
@@ -158,7 +163,12 @@ def _session(qtbot, tmp_path, svg_path):
     lo = np.min([s.points.min(0) for s in sketch.strokes], axis=0)
     hi = np.max([s.points.max(0) for s in sketch.strokes], axis=0)
     x_cut = lo[0] + 0.3 * (hi[0] - lo[0])
-    brush = [(x_cut, y) for y in np.linspace(lo[1], hi[1], 12)]
+    # the brush paints the span under it: scrub over the whole left part, in passes
+    # closer than the brush's width
+    step = 1.5 * BRUSH_PX / pane.zoom
+    ys = np.arange(lo[1] - step, hi[1] + 2 * step, step)
+    brush = [(x, y) for k, y in enumerate(ys)
+             for x in ((lo[0] - step, x_cut) if k % 2 == 0 else (x_cut, lo[0] - step))]
     drag_path(pane, brush)
     new_layer = area.layer_id
     in_new = {s.id for s in sketch.strokes if s.layer_id == new_layer}
@@ -181,9 +191,9 @@ def _session(qtbot, tmp_path, svg_path):
     t = flow.animation_frame(window.cursor.frame)
     geometry = flow.engine.geometry
     deco = sketch.strokes.index(sketch.stroke(deco_id))
-    k = flow.engine._order.index(deco)
-    a, b = flow.engine._offsets[k], flow.engine._offsets[k + 1]
-    assert np.array_equal(geometry.frames[t, a:b], geometry.rest_points[a:b])
+    # its rows in the output (it may be one piece of a line: the brush paints a span)
+    a, b, _lo, _hi = flow.engine._stroke_layout.slots[deco]
+    assert b > a and np.array_equal(geometry.frames[t, a:b], geometry.rest_points[a:b])
     # The view holds the whole canvas the export will have (the drawing may swim out).
     r = pane.scene_rect()
     every = geometry.frames.reshape(-1, 2)
@@ -219,7 +229,8 @@ def _session(qtbot, tmp_path, svg_path):
     _export(qtbot, window, tmp_path / "out" / "fish.svg")
     root = ET.parse(tmp_path / "out" / "fish.svg").getroot()
     paths = [e for e in root.iter() if e.tag.endswith("path")]
-    assert len(paths) == len(sketch.strokes)
+    # one path per line: the pieces the brushes cut a stroke into export as one
+    assert len(paths) == len(chains(stroke_continues(sketch)))
     assert any(e.tag.endswith("animate") for e in root.iter())
 
     # -- undo the whole session: the project is the example as it was opened

@@ -301,6 +301,60 @@ class EraseStrokes(Command):
 
 
 @dataclass
+class SplitStroke(Command):
+    """Cut a stroke at arc-length positions into pieces that still make one line.
+
+    The first piece keeps the stroke's id, the others get ``new_ids`` (chosen on the
+    first ``do`` when not given, and kept for redo); each piece continues the one before
+    (:mod:`livesketch.core.stroke_chains`), a closed stroke's pieces round a cycle. The
+    pieces take the stroke's place in the drawing order and its style and role; a
+    stroke that continued it now continues its last piece. Undo puts the stroke back.
+    """
+
+    stroke_id: int
+    at: tuple[float, ...]
+    new_ids: tuple[int, ...] | None = None
+    _saved: tuple | None = field(default=None, repr=False)
+    text = "Split stroke"
+
+    def do(self, doc: Document) -> None:
+        from livesketch.core.stroke_chains import cut_polyline
+
+        strokes = doc.project.sketch.strokes
+        index = _index_of(strokes, self.stroke_id, "stroke")
+        old = strokes[index]
+        pieces = cut_polyline(old.points, old.closed, self.at)
+        if self.new_ids is None:
+            first = doc.project.sketch.next_stroke_id()
+            self.new_ids = tuple(range(first, first + len(pieces) - 1))
+        if len(self.new_ids) != len(pieces) - 1:
+            raise ValueError(f"a split into {len(pieces)} pieces needs {len(pieces) - 1} new ids")
+        taken = {s.id for s in strokes} & set(self.new_ids)
+        if taken:
+            raise ValueError(f"stroke id {sorted(taken)[0]} is already used")
+        ids = (old.id, *self.new_ids)
+        made = [replace(old, id=ids[k], points=pts, closed=False,
+                        continues=ids[k - 1] if k else (ids[-1] if old.closed else old.continues))
+                for k, pts in enumerate(pieces)]
+        followers = [st for st in strokes if st.continues == old.id and st.id != old.id]
+        self._saved = (index, old, [(st.id, st.continues) for st in followers])
+        for st in followers:
+            st.continues = ids[-1]
+        strokes[index:index + 1] = made
+        doc.events.emit("strokes", ids)
+
+    def undo(self, doc: Document) -> None:
+        index, old, followers = self._saved
+        strokes = doc.project.sketch.strokes
+        ids = {old.id, *self.new_ids}
+        strokes[:] = [st for st in strokes if st.id not in ids]
+        strokes.insert(index, old)
+        for sid, prev in followers:
+            doc.project.sketch.stroke(sid).continues = prev
+        doc.events.emit("strokes", (old.id, *self.new_ids))
+
+
+@dataclass
 class _SetStrokeAttribute(Command):
     """Set one attribute on several strokes; keeps each stroke's old value for undo."""
 

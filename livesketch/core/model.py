@@ -168,6 +168,11 @@ class Stroke:
         The layer the stroke belongs to.
     closed : bool
         Whether the last point joins the first.
+    continues : int or None
+        The stroke whose last point this one's first point continues: a brush that
+        painted part of a stroke split it there (:mod:`livesketch.core.stroke_chains`),
+        and the pieces still draw and export as one line. Strokes linked round in a
+        cycle make one closed line.
     """
 
     id: int
@@ -178,6 +183,7 @@ class Stroke:
     rigidity: float = 1.0
     layer_id: int = 0
     closed: bool = False
+    continues: int | None = None
 
     def __post_init__(self) -> None:
         self.points = np.asarray(self.points, dtype=np.float64).reshape(-1, 2)
@@ -188,8 +194,10 @@ class Stroke:
         return (
             self.id == other.id
             and _arrays_equal(self.points, other.points)
-            and (self.color, self.width, self.role, self.rigidity, self.layer_id, self.closed)
-            == (other.color, other.width, other.role, other.rigidity, other.layer_id, other.closed)
+            and (self.color, self.width, self.role, self.rigidity, self.layer_id, self.closed,
+                 self.continues)
+            == (other.color, other.width, other.role, other.rigidity, other.layer_id,
+                other.closed, other.continues)
         )
 
 

@@ -37,12 +37,24 @@ from livesketch.core.model import (
 )
 
 FORMAT = "livesketch.project"
-VERSION = 1
+#: Version 2 (issue 16): a stroke may continue another (``continues``: the pieces of a
+#: stroke a brush painted in part). Version 1 files are read as they are: none of their
+#: strokes continues another, which is what they meant.
+VERSION = 2
 #: Project files larger than this are refused before parsing (a real one is a few MB).
 MAX_BYTES = 256 * 2**20
 
 
 # --------------------------------------------------------------------- writing
+
+
+def _stroke_dict(st: Stroke) -> dict:
+    out = {"id": st.id, "points": _round(st.points), "color": st.color, "width": st.width,
+           "role": st.role, "rigidity": st.rigidity, "layer_id": st.layer_id,
+           "closed": st.closed}
+    if st.continues is not None:
+        out["continues"] = st.continues
+    return out
 
 
 def _round(values: np.ndarray, digits: int = 4) -> list:
@@ -98,9 +110,7 @@ def project_to_dict(project: Project, project_path: Path | None = None) -> dict[
             "width": s.width, "height": s.height, "source": s.source,
             "layers": [{"id": la.id, "name": la.name, "color": la.color, "z": la.z,
                         "motion_id": la.motion_id} for la in s.layers],
-            "strokes": [{"id": st.id, "points": _round(st.points), "color": st.color,
-                         "width": st.width, "role": st.role, "rigidity": st.rigidity,
-                         "layer_id": st.layer_id, "closed": st.closed} for st in s.strokes],
+            "strokes": [_stroke_dict(st) for st in s.strokes],
         },
         "bindings": [{"motion_id": b.motion_id, "point_id": b.point_id, "x": b.x, "y": b.y,
                       "user_set": b.user_set} for b in project.bindings],
@@ -275,6 +285,13 @@ def _unique(ids: list[int], r: _Reader, what: str) -> None:
         seen.add(x)
 
 
+def _continues(st: _Reader, version: int) -> int | None:
+    """A stroke's ``continues`` (version 2 on; version 1 strokes continue nothing)."""
+    if version < 2 or not isinstance(st.value, dict) or st.value.get("continues") is None:
+        return None
+    return st["continues"].int(0)
+
+
 def project_from_dict(data: Any, project_path: Path | None = None) -> Project:
     """Validate ``data`` and build a Project; raises ProjectError naming the bad field."""
     root = _Reader(data, "")
@@ -329,8 +346,14 @@ def project_from_dict(data: Any, project_path: Path | None = None) -> Project:
             st["id"].int(0), st["points"].points(min_count=1), _color(st.get("color", "#000000")),
             st.get("width", 2.0).float(positive=True), role,
             st.get("rigidity", 1.0).float(minimum=1.0), layer_id, st.get("closed", False).bool(),
+            continues=_continues(st, version),
         ))
     _unique([s.id for s in strokes], strokes_r, "stroke")
+    stroke_ids = {s.id for s in strokes}
+    for st, stroke in zip(strokes_r.items(), strokes, strict=True):
+        if stroke.continues is not None and (stroke.continues not in stroke_ids
+                                             or stroke.continues == stroke.id):
+            raise st["continues"].fail(f"there is no other stroke {stroke.continues}")
     sketch = Sketch(sr.get("width", 512.0).float(positive=True),
                     sr.get("height", 512.0).float(positive=True), strokes, layers,
                     sr.get("source", "").str())

@@ -17,6 +17,7 @@ import numpy as np
 
 from livesketch.core.animation import AnimationGeometry
 from livesketch.core.errors import Cancelled, DeformError
+from livesketch.core.stroke_chains import chains
 from livesketch.deform.joints import auto_joints
 from livesketch.deform.layers import GAMMA_LINK, GAMMA_SKETCH, LayeredRig, LayerMesh
 from livesketch.deform.locate import nearest_in_mesh
@@ -106,8 +107,14 @@ def build_rig(
         members = [s for s in deform if layer_of[s] == lid]
         share = total_len[lid] / sum(total_len.values())
         budget = max(60, int(vertex_budget * share))
+        # the rest of the drawing, so a layer that holds only part of an outline still
+        # gets its share of the inside (decoration strokes close it but take none)
+        others = [s for s in range(n) if s not in members]
         V, F = build_mesh([pts[s] for s in members], wid[members], budget, radius=radius,
-                          fill_points=fill, closed=[bool(cl[s]) for s in members])
+                          fill_points=fill, closed=[bool(cl[s]) for s in members],
+                          others=[pts[s] for s in others],
+                          others_closed=[bool(cl[s]) for s in others],
+                          others_meshed=[roles[s] == "normal" for s in others])
         h = SAMPLE_SPACING_EDGES * mean_edge_length(V, F)
         samples = []
         first = len(V)  # a layer's unknowns: its mesh vertices, then its strokes' samples
@@ -162,6 +169,77 @@ def _user_joints(joints, meshes):
     return out
 
 
+class StrokeLayout:
+    """Where each stroke's points go in the output: strokes in z-order, pieces joined.
+
+    The pieces of a split stroke (``continues``, see :mod:`livesketch.core.stroke_chains`)
+    are laid out one after the other as one output stroke: a piece's first point, where
+    it meets the piece before at rest, is left out (that point is the previous piece's
+    last), and so is a closed chain's last point; the line is then continuous on every
+    frame, with one end at each end, whatever the pieces' roles.
+
+    Parameters
+    ----------
+    pts : list of ndarray, each shape (n_s, 2)
+        Each stroke's drawn points at rest.
+    layer_of : sequence of int
+    z : dict of layer id -> z
+        A chain is drawn at its first piece's layer's z.
+    continues : sequence of int, optional
+        Index of the stroke each one continues, or -1.
+    closed : sequence of bool, optional
+
+    Attributes
+    ----------
+    chains : list of list of int
+        Stroke indices of each output stroke, in drawing order.
+    offsets : ndarray of int, shape (C + 1,)
+        Output stroke ``c`` is ``rest[offsets[c]:offsets[c + 1]]``.
+    rest : ndarray, shape (N, 2)
+    slots : dict of int -> (int, int, int, int)
+        Stroke ``s``'s points ``[lo:hi]`` go to output rows ``[a:b]``: ``(a, b, lo, hi)``.
+    closed : ndarray of bool, shape (C,)
+    """
+
+    def __init__(self, pts, layer_of, z, continues=None, closed=None) -> None:
+        n = len(pts)
+        cont = [-1] * n if continues is None else [int(c) for c in continues]
+        cl = [False] * n if closed is None else [bool(c) for c in closed]
+        found = chains(cont)
+        found.sort(key=lambda c: (z.get(int(layer_of[c[0][0]]), int(layer_of[c[0][0]])),
+                                  c[0][0]))
+        self.chains = [c for c, _ in found]
+        self.slots: dict[int, tuple[int, int, int, int]] = {}
+        rows, offsets, closed_out = 0, [0], []
+        for order, ring in found:
+            for k, s in enumerate(order):
+                p = pts[s]
+                lo = 1 if k and len(p) > 1 and np.allclose(p[0], pts[order[k - 1]][-1],
+                                                           rtol=0, atol=1e-9) else 0
+                hi = len(p)
+                if (ring and k == len(order) - 1 and len(order) > 1 and hi - lo > 1
+                        and np.allclose(p[-1], pts[order[0]][0], rtol=0, atol=1e-9)):
+                    hi -= 1
+                self.slots[s] = (rows, rows + hi - lo, lo, hi)
+                rows += hi - lo
+            offsets.append(rows)
+            closed_out.append(ring or (len(order) == 1 and cl[order[0]]))
+        self.offsets = np.asarray(offsets, dtype=np.int64)
+        self.closed = np.asarray(closed_out, dtype=bool)
+        self.rest = np.zeros((rows, 2))
+        for s, (a, b, lo, hi) in self.slots.items():
+            self.rest[a:b] = pts[s][lo:hi]
+
+    def place(self, frame: np.ndarray, s: int, points: np.ndarray) -> None:
+        """Write stroke ``s``'s points (n_s, 2) into one frame's rows (N, 2)."""
+        a, b, lo, hi = self.slots[s]
+        frame[a:b] = points[lo:hi]
+
+    def first(self, values) -> list:
+        """A per-stroke value for each output stroke: its first piece's."""
+        return [values[c[0]] for c in self.chains]
+
+
 def stroke_points(rig: LayeredRig, info: dict, U: list[np.ndarray], s: int) -> np.ndarray:
     """Deformed points (n, 2) of deformable stroke ``s`` from a solve result ``U``."""
     kind, li, data, _drawn = info["mapping"][s]
@@ -183,6 +261,7 @@ def deform_animation(
     widths: Sequence[float] | None = None,
     colors: Sequence[str] | None = None,
     closed: Sequence[bool] | None = None,
+    continues: Sequence[int] | None = None,
     pins: np.ndarray | None = None,
     joints: str | np.ndarray | None = "auto",
     handle_names: Sequence[str] | None = None,
@@ -214,6 +293,9 @@ def deform_animation(
         Layer id -> z (higher drawn later); default the layer id itself.
     widths, colors, closed : optional
         Stroke styles, carried to the output.
+    continues : list of int, optional
+        Per stroke, the index of the stroke it continues (a piece of a split stroke,
+        see :class:`StrokeLayout`), or -1; the pieces come out as one stroke.
     pins : ndarray, shape (P, 2), optional
         Stationary control points (targets equal to their rest on every frame).
     joints : "auto", None or ndarray (J, 2)
@@ -234,7 +316,8 @@ def deform_animation(
     Returns
     -------
     AnimationGeometry
-        Strokes in z-order (by layer z, then input order). A deformable stroke's points
+        Strokes in z-order (by layer z, then input order), the pieces of a split stroke
+        joined into one (its first piece's style). A deformable stroke's points
         are its own points with its solver samples inserted along it (the same polyline
         at rest), so it is drawn through its deformed samples; decoration strokes keep
         exactly their points. ``handle_vertices`` and
@@ -267,10 +350,10 @@ def deform_animation(
     for s, entry in info["mapping"].items():
         pts[s] = entry[3]
     layer_of = np.zeros(n, dtype=np.int64) if layers is None else np.asarray(layers, np.int64)
-    z = layer_z or {}
-    order = sorted(range(n), key=lambda s: (z.get(int(layer_of[s]), int(layer_of[s])), s))
-    offsets = np.concatenate([[0], np.cumsum([len(pts[s]) for s in order])]).astype(np.int64)
-    rest_points = np.concatenate([pts[s] for s in order])
+    if continues is not None and len(continues) != n:
+        raise DeformError(f"continues has {len(continues)} entries for {n} strokes")
+    layout = StrokeLayout(pts, layer_of, layer_z or {}, continues, closed)
+    rest_points = layout.rest
     frames = np.broadcast_to(rest_points, (T, *rest_points.shape)).copy()
 
     if rig is not None:
@@ -284,7 +367,6 @@ def deform_animation(
         mesh_V, mesh_F = np.zeros((0, 2)), np.zeros((0, 3), dtype=np.int64)
         handle_vertices = np.full(len(all_rest), -1, dtype=np.int64)
     mesh_frames = np.broadcast_to(mesh_V, (T, *mesh_V.shape)).copy()
-    pos = {s: k for k, s in enumerate(order)}
     for t in range(T):
         if cancelled is not None and cancelled():
             raise Cancelled("deformation cancelled")
@@ -292,8 +374,7 @@ def deform_animation(
             U = rig.solve(all_targets[t])
             mesh_frames[t] = np.vstack([U[i][: L.n_mesh] for i, L in enumerate(rig.layers)])
             for s in info["deform"]:
-                k = pos[s]
-                frames[t, offsets[k] : offsets[k + 1]] = stroke_points(rig, info, U, s)
+                layout.place(frames[t], s, stroke_points(rig, info, U, s))
         if progress is not None:
             progress(t + 1, T)
 
@@ -301,15 +382,14 @@ def deform_animation(
     hi = rest_points.max(axis=0)
     return AnimationGeometry(
         rest_points=rest_points,
-        stroke_offsets=offsets,
+        stroke_offsets=layout.offsets,
         frames=frames,
         fps=float(fps),
         width=float(width) if width is not None else float(hi[0] + max(lo[0], 0.0)),
         height=float(height) if height is not None else float(hi[1] + max(lo[1], 0.0)),
-        colors=[colors[s] for s in order] if colors is not None else [],
-        widths=np.asarray([widths[s] for s in order]) if widths is not None else np.zeros(0),
-        closed=np.asarray([closed[s] for s in order], bool) if closed is not None
-        else np.zeros(0, bool),
+        colors=layout.first(colors) if colors is not None else [],
+        widths=np.asarray(layout.first(widths)) if widths is not None else np.zeros(0),
+        closed=layout.closed if closed is not None else np.zeros(0, bool),
         mesh_vertices=mesh_V,
         mesh_triangles=mesh_F,
         mesh_frames=mesh_frames,

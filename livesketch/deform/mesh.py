@@ -39,8 +39,11 @@ def build_mesh(
     fill_points: np.ndarray | None = None,
     raster_size: int = 640,
     closed: list[bool] | np.ndarray | None = None,
+    others: list[np.ndarray] | None = None,
+    others_closed: list[bool] | np.ndarray | None = None,
+    others_meshed: list[bool] | np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Triangulate the dilated union of ``strokes``.
+    """Triangulate the dilated union of ``strokes``, with the inside they bound.
 
     Parameters
     ----------
@@ -66,6 +69,18 @@ def build_mesh(
         Per stroke: whether it returns to its start. A closed stroke's closing segment
         (last point to first) is part of the region, so the area it encloses is an
         enclosed area (filled), not open to the outside through the gap between its ends.
+    others : list of ndarray, each shape (n_j, 2), optional
+        The rest of the drawing (other layers' strokes, decoration strokes), when
+        ``strokes`` are one layer of it. A layer's strokes may be only part of an
+        outline (the layer brush painted a span of it), so they enclose nothing on their
+        own: the drawing's inside, as all strokes together enclose it, is shared out
+        instead, each part of it to the layer whose strokes are nearest (a decoration
+        stroke closes the inside but takes no part of it). With the default
+        ``max_fill_area`` only.
+    others_closed : list of bool, optional
+    others_meshed : list of bool, optional
+        Per other stroke, whether it belongs to another layer's mesh (True) or to none
+        (a decoration stroke, False). Default all True.
 
     Returns
     -------
@@ -97,7 +112,14 @@ def build_mesh(
     r = float(radius) if radius is not None else max(wmax, 0.025 * diag, 1e-3)
     fill_area = np.inf if max_fill_area is None else float(max_fill_area)
 
-    region, origin, px = _rasterise(pts, lo, hi, r, raster_size)
+    rest = _closed_strokes(others or [], others_closed)
+    if rest and max_fill_area is None:
+        every = np.concatenate([allp, *rest])
+        region, origin, px, near_own = _rasterise(pts, every.min(axis=0), every.max(axis=0),
+                                                  r, raster_size)
+        region |= _inside_share(rest, others_meshed, origin, px, region.shape, r, near_own)
+    else:
+        region, origin, px, _ = _rasterise(pts, lo, hi, r, raster_size)
     must = _to_pixels(np.zeros((0, 2)) if fill_points is None else fill_points, origin, px)
     region, holes = _fill_holes(region, fill_area / px**2, must)
     region = _join_parts(region, max(1.5, 0.5 * r / px))
@@ -120,21 +142,49 @@ def build_mesh(
 
 
 def _rasterise(pts, lo, hi, r, raster_size):
-    """Boolean region of points within ``r`` of a stroke, its origin and pixel size."""
+    """Boolean region of points within ``r`` of a stroke, its origin and pixel size, and
+    every pixel's distance to the strokes."""
     pad = 2.0 * r
     span = float(max(hi[0] - lo[0], hi[1] - lo[1])) + 2 * pad
     px = min(span / raster_size, r / 3.0)
     origin = lo - pad
     shape = (int(np.ceil((hi[1] - lo[1] + 2 * pad) / px)) + 1,
              int(np.ceil((hi[0] - lo[0] + 2 * pad) / px)) + 1)
+    dist = _distance(pts, origin, px, shape)
+    return dist <= r, origin, px, dist
+
+
+def _distance(pts, origin, px, shape) -> np.ndarray:
+    """Distance (sketch units) of every pixel of the grid to the nearest stroke."""
     seed = np.zeros(shape, dtype=bool)
     for p in pts:
         dense = resample_stroke(p, 0.5 * px)
         c = np.rint((dense - origin) / px).astype(np.int64)
         c = np.clip(c, 0, [shape[1] - 1, shape[0] - 1])
         seed[c[:, 1], c[:, 0]] = True
-    dist = ndimage.distance_transform_edt(~seed) * px
-    return dist <= r, origin, px
+    if not seed.any():
+        return np.full(shape, np.inf)
+    return ndimage.distance_transform_edt(~seed) * px
+
+
+def _closed_strokes(strokes, closed) -> list[np.ndarray]:
+    pts = [np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes]
+    if closed is not None:
+        pts = [np.vstack([p, p[:1]]) if c and len(p) > 2 else p
+               for p, c in zip(pts, closed, strict=True)]
+    return [p for p in pts if len(p) and np.isfinite(p).all()]
+
+
+def _inside_share(rest, meshed, origin, px, shape, r, near_own) -> np.ndarray:
+    """The part of the whole drawing's inside nearer to this layer's strokes (distance
+    ``near_own``) than to any other layer's: pixels of the grid, boolean."""
+    meshed = [True] * len(rest) if meshed is None else [bool(m) for m in meshed]
+    near_rest = _distance(rest, origin, px, shape)
+    drawing = np.minimum(near_own, near_rest) <= r
+    inside = ndimage.binary_fill_holes(drawing) & ~drawing
+    rivals = [p for p, m in zip(rest, meshed, strict=True) if m]
+    near_rival = _distance(rivals, origin, px, shape) if rivals else np.full(shape, np.inf)
+    return inside & (near_own <= near_rival)
 
 
 def _to_pixels(points, origin, px) -> np.ndarray:

@@ -28,6 +28,7 @@ import numpy as np
 from livesketch.core.animation import AnimationGeometry
 from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Project
+from livesketch.core.stroke_chains import stroke_continues
 from livesketch.pipeline import MotionTransfer, project_joints, project_targets
 
 
@@ -80,8 +81,8 @@ class PreviewEngine:
         self.solved = np.zeros(0, dtype=bool)
         self.message = "Press Map Points to place the video's points on the drawing."
         self._rigidity = np.zeros(0)
-        self._order: list[int] = []
-        self._position: dict[int, int] = {}  # stroke index -> its place in ``_order``
+        self._order: list[list[int]] = []  # stroke indices of each output stroke
+        self._stroke_layout = None  # where each stroke's points go (StrokeLayout)
         self._offsets = np.zeros(1, dtype=np.int64)
         self._n_pins = 0
         self._built_from: tuple | None = None  # what the rig was built from, but handles
@@ -191,7 +192,8 @@ class PreviewEngine:
         joints = project_joints(project)
         return (
             tuple(np.asarray(s.points, dtype=np.float64).tobytes() for s in strokes),
-            tuple((s.role, s.layer_id, float(s.width), bool(s.closed)) for s in strokes),
+            tuple((s.role, s.layer_id, float(s.width), bool(s.closed), s.continues)
+                  for s in strokes),
             joints if joints is None or isinstance(joints, str) else ("points", len(joints)),
             tuple(names), self.vertex_budget,
         )
@@ -252,19 +254,21 @@ class PreviewEngine:
         self._joint_points[j] = p
 
     def _layout(self, project: Project) -> None:
-        """Strokes in z-order with their drawn points (samples inserted), as the export."""
+        """Strokes in z-order with their drawn points (samples inserted), the pieces of
+        a split stroke joined: as the export (:class:`~livesketch.deform.animate.StrokeLayout`)."""
+        from livesketch.deform.animate import StrokeLayout
+
         sketch = project.sketch
-        n = len(sketch.strokes)
         pts = [s.points for s in sketch.strokes]
         for s, entry in self.info.get("mapping", {}).items():
             pts[s] = entry[3]
         z = {layer.id: layer.z for layer in sketch.layers}
-        layer_of = [s.layer_id for s in sketch.strokes]
-        self._order = sorted(range(n), key=lambda s: (z.get(layer_of[s], layer_of[s]), s))
-        self._position = {s: k for k, s in enumerate(self._order)}
-        self._offsets = np.concatenate(
-            [[0], np.cumsum([len(pts[s]) for s in self._order])]).astype(np.int64)
-        self._rest = np.concatenate([pts[s] for s in self._order])
+        layout = StrokeLayout(pts, [s.layer_id for s in sketch.strokes], z,
+                              stroke_continues(sketch), [s.closed for s in sketch.strokes])
+        self._stroke_layout = layout
+        self._order = layout.chains
+        self._offsets = layout.offsets
+        self._rest = layout.rest
         if self.rig is not None:
             V = np.vstack([L.V for L in self.rig.layers])
             v_off = np.concatenate([[0], np.cumsum([L.n_mesh for L in self.rig.layers])])
@@ -272,9 +276,9 @@ class PreviewEngine:
         else:
             V, F = np.zeros((0, 2)), np.zeros((0, 3), dtype=np.int64)
         self._mesh = (V, F)
-        strokes = [sketch.strokes[s] for s in self._order]
+        strokes = layout.first(sketch.strokes)
         self._styles = ([s.color for s in strokes], np.array([s.width for s in strokes]),
-                        np.array([s.closed for s in strokes], dtype=bool))
+                        layout.closed)
 
     def retarget(self, project: Project, adjust: dict | None = None) -> None:
         """Recompute the per-frame targets (the adjustment changed); frames re-solve lazily.
@@ -330,10 +334,8 @@ class PreviewEngine:
             return t
         U = self.rig.solve(self.targets[t])
         g.mesh_frames[t] = np.vstack([U[i][: L.n_mesh] for i, L in enumerate(self.rig.layers)])
-        off = self._offsets
         for s in self.info["deform"]:
-            k = self._position[s]
-            g.frames[t, off[k]: off[k + 1]] = stroke_points(self.rig, self.info, U, s)
+            self._stroke_layout.place(g.frames[t], s, stroke_points(self.rig, self.info, U, s))
         self.solved[t] = True
         return t
 

@@ -25,6 +25,7 @@ from livesketch.ui.canvas import Canvas, draw_hint
 from livesketch.ui.point_display import label_color
 from livesketch.ui.pointer import PointerEvent
 from livesketch.ui.sketch_tools import (
+    BRUSHES,
     DECORATION,
     DRAW,
     ERASE,
@@ -54,11 +55,12 @@ HINTS = {
     ERASE: "Erase: drag over strokes to delete them.",
     SELECT: "Select: drag over strokes to select them (the rigidity slider acts on them).",
     POINTS: "Points: drag a numbered point to where it belongs on the drawing.",
-    RIGID: "Rigidity brush: paint over strokes that should keep their shape (green); "
-           "the slider sets how stiff.",
-    DECORATION: "Decoration brush: paint over strokes that should stay still (grey); "
-                "paint again to undo it.",
-    LAYER: "Layer brush: paint strokes into the chosen layer (each layer its own colour).",
+    RIGID: "Rigidity brush: paint over the parts that should keep their shape (green); "
+           "the slider sets how stiff. [ and ] size the brush.",
+    DECORATION: "Decoration brush: paint over the parts that should stay still (grey); "
+                "paint again to undo it. [ and ] size the brush.",
+    LAYER: "Layer brush: paint parts of the drawing into the chosen layer (each layer its "
+           "own colour). [ and ] size the brush.",
     PIN: "Pin: tap to add a point that stays put; drag to move; double tap removes it.",
     JOINT: "Joints (blue) tie layers together: drag to move, tap where two layers overlap "
            "to add, double tap removes.",
@@ -365,7 +367,39 @@ class SketchPane(Canvas):
         painter.setPen(pen)
         painter.drawPolyline(_polygon(np.array(drag.path)))
 
+    def keyPressEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        # [ and ] size the brush, as in most paint programs
+        step = {Qt.Key.Key_BracketLeft: 1 / 1.25, Qt.Key.Key_BracketRight: 1.25}.get(
+            Qt.Key(event.key()))
+        if step is not None and self.tools.tool in BRUSHES:
+            self.tools.set_brush_px(self.tools.brush_px * step)
+            return
+        super().keyPressEvent(event)
+
+    def leaveEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        self.tools.hover = None  # no brush circle where the pointer is not
+        self.update()
+        super().leaveEvent(event)
+
+    def _paint_brush_circle(self, painter: QPainter) -> None:
+        """The brush's reach, in screen pixels: what a dab here would paint."""
+        tools = self.tools
+        if self.preview or tools.tool not in BRUSHES:
+            return
+        drag = tools.drag
+        if drag is not None:
+            at, r = self.to_widget(*drag.path[-1]), drag.radius_px
+        elif tools.hover is not None:
+            at, r = tools.hover, tools.brush_px
+        else:
+            return
+        painter.setBrush(Qt.BrushStyle.NoBrush)
+        for color, width in ((QColor(255, 255, 255, 200), 3.5), (QColor(0, 0, 0, 220), 1.5)):
+            painter.setPen(QPen(color, width))
+            painter.drawEllipse(QPointF(at), r, r)
+
     def paint_overlay(self, painter: QPainter) -> None:
+        self._paint_brush_circle(painter)
         project = self.document.project
         if not project.sketch.strokes:
             # On the dark background, or on the paper the Draw tool shows.

@@ -8,10 +8,11 @@ model and becomes *one* command on release, so one drag is one undo step:
 * erase: strokes under the path -> EraseStrokes
 * select: strokes under the path become the selection (view state, no command)
 * points: drag a mapped control point -> SetBinding
-* rigid: strokes under the path get the slider's rigidity -> SetStrokeRigidity
-* decoration: strokes under the path stay still (painting decoration strokes again
-  makes them normal) -> SetStrokeRole
-* layer: strokes under the path move to the current layer -> SetStrokeLayer
+* rigid: the spans of strokes under the brush get the slider's rigidity -> SplitStroke
+  where a stroke is covered in part, then SetStrokeRigidity on the covered pieces
+* decoration: the spans under the brush stay still (painting decoration spans again
+  makes them normal) -> SplitStroke, SetStrokeRole
+* layer: the spans under the brush move to the current layer -> SplitStroke, SetStrokeLayer
 * pin: tap adds a pin, drag moves one, double tap or right click removes it
 * joint: drag moves a joint, tap where two layers overlap adds one, double tap or right
   click removes it (automatic joints become the user's list on the first edit)
@@ -37,18 +38,23 @@ from livesketch.core.commands import (
     SetStrokeLayer,
     SetStrokeRigidity,
     SetStrokeRole,
+    SplitStroke,
 )
 from livesketch.core.model import ROLE_DECORATION, ROLE_NORMAL
 from livesketch.ui.pointer import CANCEL, MOVE, PRESS, RELEASE, PointerEvent
-from livesketch.ui.stroke_geometry import MIN_STEP_PX, finished_stroke, strokes_hit
+from livesketch.ui.stroke_geometry import MIN_STEP_PX, brush_cuts, finished_stroke, strokes_hit
 
 DRAW, ERASE, SELECT, POINTS = "draw", "erase", "select", "points"
 RIGID, DECORATION, LAYER, PIN, JOINT = "rigid", "decoration", "layer", "pin", "joint"
 BRUSHES = (ERASE, SELECT, RIGID, DECORATION, LAYER)
+#: Brushes that give their role to the span under them, not the whole stroke.
+SPAN_BRUSHES = (RIGID, DECORATION, LAYER)
 TOOLS = (DRAW, ERASE, SELECT, POINTS, RIGID, DECORATION, LAYER, PIN, JOINT)
 
-#: Brush radius in screen pixels (a finger's width for touch comes from the pointer).
+#: Default brush radius in screen pixels (the pane shows it as a circle at the cursor;
+#: [ and ] change it), and its range.
 BRUSH_PX = 10.0
+BRUSH_PX_RANGE = (2.0, 80.0)
 
 
 @dataclass
@@ -82,6 +88,8 @@ class SketchTools:
         self.drag: Drag | None = None
         self.selection: set[int] = set()
         self.last_painted: list[int] = []
+        self.brush_px = BRUSH_PX
+        self.hover = None  # where the pointer is, widget coordinates (the brush circle)
 
     @property
     def project(self):
@@ -98,12 +106,29 @@ class SketchTools:
         self.drag = None
         self.pane.update()
 
+    def set_brush_px(self, px: float) -> None:
+        """The brush radius in screen pixels (clamped to ``BRUSH_PX_RANGE``)."""
+        lo, hi = BRUSH_PX_RANGE
+        self.brush_px = float(min(max(px, lo), hi))
+        self.pane.update()
+
+    def brush_radius_px(self, event: PointerEvent) -> float:
+        """The radius a brush press uses: the set one; a finger at least 0.6 of its hit
+        radius (the circle is shown while it paints, since a finger has no hover)."""
+        if event.kind == "touch":
+            return max(self.brush_px, event.hit_radius * 0.6)
+        return self.brush_px
+
     # -------------------------------------------------------------- input
     def handle(self, event: PointerEvent) -> None:
         if event.phase == CANCEL:
             self.cancel()
             return
         x, y = self.pane.to_scene(event.pos)
+        if self.tool in BRUSHES and event.phase in (PRESS, MOVE):
+            self.hover = event.pos
+            if self.drag is None:
+                self.pane.update()  # the brush circle follows the pointer
         if event.phase == PRESS:
             if event.secondary or event.double:
                 self._remove_at(x, y, event)
@@ -122,8 +147,7 @@ class SketchTools:
         if not self.project.sketch.strokes and tool not in (DRAW,):
             self.panel.status("There is no drawing yet: pick Draw, or import one.")
             return
-        drag = Drag(tool, [(x, y)], [event.pressure],
-                    radius_px=max(BRUSH_PX, event.hit_radius * 0.6))
+        drag = Drag(tool, [(x, y)], [event.pressure], radius_px=self.brush_radius_px(event))
         if tool == POINTS:
             drag.target = self.pane.binding_at(event.pos, event.hit_radius)
             if drag.target is None:
@@ -169,6 +193,13 @@ class SketchTools:
                                             p.width, self.pane.zoom)
             p.push(AddStroke(points, color=p.color, width=width, layer_id=p.layer_id))
             return
+        if tool in SPAN_BRUSHES:
+            splits, painted = self.brushed_spans(drag)
+            if not painted:
+                p.status("The brush touched no stroke: paint over the lines of the drawing.")
+                return
+            self._span_brush(tool, splits, painted)
+            return
         if tool in BRUSHES:
             ids = self.brushed(drag)
             if not ids:
@@ -194,31 +225,65 @@ class SketchTools:
         if tool == JOINT:
             self._joint_release(drag, end)
 
-    def _brush(self, tool: str, ids: list[int]) -> None:
+    def brushed_spans(self, drag: Drag) -> tuple[list[SplitStroke], dict[int, list[int]]]:
+        """What the brush covers, span by span: the splits that give each covered span
+        its own piece (new ids chosen here, so the pieces can be named before the split
+        runs), and per stroke touched the ids of its covered pieces."""
+        sketch = self.project.sketch
+        radius = drag.radius_px / max(self.pane.zoom, 1e-9)
+        path = np.array(drag.path)
+        next_id = sketch.next_stroke_id()
+        splits, painted = [], {}
+        for stroke in sketch.strokes:
+            found = brush_cuts(stroke.points, stroke.width, path, radius, stroke.closed)
+            if found is None:
+                continue
+            at, covered = found
+            if not at:
+                painted[stroke.id] = [stroke.id]
+                continue
+            ids = (stroke.id, *range(next_id, next_id + len(covered) - 1))
+            next_id += len(covered) - 1
+            splits.append(SplitStroke(stroke.id, tuple(float(a) for a in at), ids[1:]))
+            painted[stroke.id] = [i for i, c in zip(ids, covered, strict=True) if c]
+        return splits, painted
+
+    def _span_brush(self, tool: str, splits: list, painted: dict[int, list[int]]) -> None:
+        """One undo step: split the strokes covered in part, then set the role on the
+        covered pieces (a piece keeps the role of the stroke it was cut from)."""
         p = self.panel
         sketch = self.project.sketch
+        ids = tuple(i for pieces in painted.values() for i in pieces)
+        n = len(painted)
+        if tool == RIGID:
+            command = SetStrokeRigidity(ids, float(p.rigidity))
+            text = f"Rigidity {p.rigidity:g} on {n} stroke(s)"
+        elif tool == DECORATION:
+            all_decoration = all(sketch.stroke(i).role == ROLE_DECORATION for i in painted)
+            role = ROLE_NORMAL if all_decoration else ROLE_DECORATION
+            command = SetStrokeRole(ids, role)
+            text = f"Mark {n} stroke(s) {role}"
+        else:
+            keep = [i for i in painted if sketch.stroke(i).layer_id != p.layer_id]
+            if not keep:
+                return
+            splits = [c for c in splits if c.stroke_id in keep]
+            ids = tuple(i for s in keep for i in painted[s])
+            command = SetStrokeLayer(ids, p.layer_id)
+            text = f"Move {len(keep)} stroke(s) to {sketch.layer(p.layer_id).name}"
+        if p.push(Macro([*splits, command], text=text), text=text) and tool == RIGID:
+            self.last_painted = list(ids)
+            p.selection_changed(list(ids))
+
+    def _brush(self, tool: str, ids: list[int]) -> None:
+        """The whole-stroke brushes: erase and select."""
+        p = self.panel
         if tool == ERASE:
             p.push(EraseStrokes(tuple(ids)), text=f"Erase {len(ids)} stroke(s)")
             self.selection -= set(ids)
         elif tool == SELECT:
             self.selection = set(ids)
             p.selection_changed(sorted(self.selection))
-        elif tool == RIGID:
-            self.last_painted = ids
-            p.push(SetStrokeRigidity(tuple(ids), float(p.rigidity)),
-                   text=f"Rigidity {p.rigidity:g} on {len(ids)} stroke(s)")
-            p.selection_changed(ids)
-        elif tool == DECORATION:
-            all_decoration = all(sketch.stroke(i).role == ROLE_DECORATION for i in ids)
-            role = ROLE_NORMAL if all_decoration else ROLE_DECORATION
-            p.push(SetStrokeRole(tuple(ids), role),
-                   text=f"Mark {len(ids)} stroke(s) {role}")
-        elif tool == LAYER:
-            ids = [i for i in ids if sketch.stroke(i).layer_id != p.layer_id]
-            if ids:
-                name = sketch.layer(p.layer_id).name
-                p.push(SetStrokeLayer(tuple(ids), p.layer_id),
-                       text=f"Move {len(ids)} stroke(s) to {name}")
 
     def onto_drawing(self, motion_id: int, at) -> tuple[float, float, bool]:
         """``at`` moved onto the nearest part of the strokes the motion drives, if off them.

@@ -151,3 +151,93 @@ def strokes_hit(stroke_points: list[np.ndarray], widths: list[float], path: np.n
         if near:
             hit.append(s)
     return hit
+
+
+def brush_cuts(points: np.ndarray, width: float, path: np.ndarray, radius: float,
+               closed: bool = False) -> tuple[list[float], list[bool]] | None:
+    """Where a brush covers a stroke: the cuts that give the covered span its own piece.
+
+    The brush covers what lies within ``radius`` of its path (the circle swept along
+    it); a stroke's line counts with half its width. The stroke is probed every eighth
+    of the radius along its length, so a span's ends are found to a sixteenth of it;
+    spans or gaps shorter than half the radius are absorbed (no sliver pieces, no cut
+    within half a radius of an open stroke's end).
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 2)
+    width : float
+    path : ndarray, shape (m, 2)
+        The brush's positions, sketch units (one for a dab).
+    radius : float
+        Brush radius in sketch units.
+    closed : bool
+
+    Returns
+    -------
+    (at, painted) or None
+        None when the brush misses the stroke. Otherwise the arc-length cut positions
+        for :func:`~livesketch.core.stroke_chains.cut_polyline` (empty when the whole
+        stroke is covered) and, per resulting piece in its order, whether it is under
+        the brush.
+    """
+    from livesketch.core.stroke_chains import arc_lengths
+
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    path = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    closed = bool(closed) and len(p) > 2
+    ring = np.vstack([p, p[:1]]) if closed else p
+    s = arc_lengths(p, closed)
+    length = float(s[-1])
+    reach = float(radius) + 0.5 * float(width)
+    if len(p) < 2 or length <= 1e-12:
+        hit = np.linalg.norm(path - p[0], axis=1).min() <= reach
+        return ([], [True]) if hit else None
+    n = max(2, int(np.ceil(length / (0.125 * radius))) + 1)
+    t = np.linspace(0.0, length, n)
+    q = np.column_stack([np.interp(t, s, ring[:, 0]), np.interp(t, s, ring[:, 1])])
+    if len(path) == 1:
+        d = np.linalg.norm(q - path[0], axis=1)
+    else:
+        d = segment_distances(q, path[:-1], path[1:]).min(axis=1)
+    inside = d <= reach
+    if not inside.any():
+        return None
+    edges = np.flatnonzero(np.diff(inside.astype(np.int8)))  # between probe i and i + 1
+    cuts = list(0.5 * (t[edges] + t[edges + 1]))  # half-way between the probes
+    if not cuts:
+        return [], [True]
+    if closed:
+        # runs between cuts, round from the first cut; the last one closes the loop
+        bounds, states = cuts + [cuts[0] + length], [bool(inside[e + 1]) for e in edges]
+    else:
+        bounds = [0.0, *cuts, length]
+        states = [bool(inside[0])] + [bool(inside[e + 1]) for e in edges]
+    bounds, states = _absorb_short(bounds, states, 0.5 * radius)
+    if len(states) == 1:
+        return ([], [True]) if states[0] else None
+    if not closed:
+        return bounds[1:-1], states
+    if states[0] == states[-1]:  # the first and last runs meet across the loop's seam
+        bounds, states = bounds[1:], states[1:]
+    at = [b % length for b in bounds[:-1]]
+    k = int(np.argmin(at))  # the pieces go round from the smallest position
+    return at[k:] + at[:k], states[k:] + states[:k]
+
+
+def _absorb_short(bounds: list, states: list, shortest: float) -> tuple[list, list]:
+    """Runs (``bounds[k]`` to ``bounds[k + 1]``, covered or not) shorter than
+    ``shortest`` are merged into their neighbours, shortest first."""
+    while len(states) > 1:
+        lengths = np.diff(bounds)
+        k = int(np.argmin(lengths))
+        if lengths[k] >= shortest:
+            break
+        states[k] = not states[k]
+        merged_b, merged_s = [bounds[0]], [states[0]]
+        for b, st in zip(bounds[1:-1], states[1:], strict=False):
+            if st != merged_s[-1]:
+                merged_b.append(b)
+                merged_s.append(st)
+        bounds, states = merged_b + [bounds[-1]], merged_s
+    return bounds, states
