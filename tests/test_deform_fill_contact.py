@@ -168,3 +168,28 @@ def test_precompute_ties_touching_strokes_unless_told_not_to():
     assert np.count_nonzero(tied.groups == contact_group) >= 2
     untied = precompute(V, F, H, strokes=strokes, contact_radius=0.0).tiers[0].system
     assert np.count_nonzero(untied.groups == contact_group) == 0
+
+
+def test_a_layer_holding_part_of_an_outline_gets_its_share_of_the_inside():
+    # The layer brush painted the left half of a one-path ring into layer 1: each half
+    # alone encloses nothing, yet the handles inside the ring must ride on a mesh (it was
+    # "outside every mesh"), each on the layer whose half is nearer.
+    half = np.linspace(0.5 * np.pi, 1.5 * np.pi, 19)  # the pieces share their ends
+    left = np.column_stack([100 + 60 * np.cos(half), 100 + 60 * np.sin(half)])
+    right = np.column_stack([100 - 60 * np.cos(half), 100 - 60 * np.sin(half)])
+    inside = np.array([[75.0, 100.0], [125.0, 100.0], [90.0, 60.0], [110.0, 140.0]])
+    rig, info = build_rig([left, right], inside, layers=[1, 0])
+    left_layer, right_layer = info["layer_ids"].index(1), info["layer_ids"].index(0)
+    assert [a.layer for a in rig.anchors] == [left_layer, right_layer, left_layer,
+                                              right_layer]
+    for L in rig.layers:
+        assert euler(L.V, L.F) == 1  # each half is a filled half disc, not an arc
+    assert len(info["joints"]) >= 1  # the halves overlap where the ring was cut
+    T = inside @ np.array([[0.0, -1.0], [1.0, 0.0]]).T + [200.0, 0.0]  # a quarter turn
+    U = rig.solve(T)
+    assert np.abs(rig.handle_positions(U) - T).max() < 1e-9
+    assert rig.joint_gaps(U).max() < 1e-9
+    # a decoration span of the outline closes the inside too, and takes no part of it
+    g = build_rig([left, right], inside[1:2], roles=["decoration", "normal"])[0]
+    assert euler(g.layers[0].V, g.layers[0].F) == 1
+    assert locate(g.layers[0].V, g.layers[0].F, np.array([[110.0, 100.0]]))[0][0] >= 0
