@@ -294,3 +294,20 @@ def test_cut_polyline_and_chains():
     assert chains([-1, 7, 0, 0]) == [([0, 2], False), ([1], False), ([3], False)]
     with pytest.raises(ValueError):
         cut_polyline(line, False, [0.0])
+
+
+def test_erasing_a_piece_unlinks_the_next_and_undo_links_it_again(tmp_path):
+    from livesketch.core.commands import EraseStrokes
+
+    project = Project(sketch=load_svg(horse_svg(tmp_path)))
+    doc = Document(project)
+    split = SplitStroke(project.sketch.strokes[0].id, (30.0, 90.0))
+    split.do(doc)
+    before = [s.continues for s in project.sketch.strokes]
+    first, second = [s.id for s in project.sketch.strokes]
+    erase = EraseStrokes((second,))
+    erase.do(doc)
+    assert project.sketch.stroke(first).continues is None  # it continued the erased piece
+    assert project_from_dict(project_to_dict(project)).sketch.strokes[0].continues is None
+    erase.undo(doc)
+    assert [s.continues for s in project.sketch.strokes] == before

@@ -281,6 +281,7 @@ class EraseStrokes(Command):
 
     stroke_ids: tuple[int, ...]
     _saved: list = field(default_factory=list, repr=False)
+    _unlinked: list = field(default_factory=list, repr=False)
     text = "Erase stroke"
 
     def do(self, doc: Document) -> None:
@@ -291,10 +292,16 @@ class EraseStrokes(Command):
             raise KeyError(f"no stroke {sorted(missing)[0]}")
         self._saved = [(i, s) for i, s in enumerate(strokes) if s.id in wanted]
         strokes[:] = [s for s in strokes if s.id not in wanted]
+        # a piece whose predecessor is erased starts a line of its own
+        self._unlinked = [(s, s.continues) for s in strokes if s.continues in wanted]
+        for s, _ in self._unlinked:
+            s.continues = None
         doc.events.emit("strokes", tuple(self.stroke_ids))
 
     def undo(self, doc: Document) -> None:
         strokes = doc.project.sketch.strokes
+        for stroke, prev in self._unlinked:
+            stroke.continues = prev
         for index, stroke in self._saved:
             strokes.insert(index, stroke)
         doc.events.emit("strokes", tuple(self.stroke_ids))

@@ -48,12 +48,12 @@ MAX_BYTES = 256 * 2**20
 # --------------------------------------------------------------------- writing
 
 
-def _stroke_dict(st: Stroke) -> dict:
+def _stroke_dict(st: Stroke, ids: set[int]) -> dict:
     out = {"id": st.id, "points": _round(st.points), "color": st.color, "width": st.width,
            "role": st.role, "rigidity": st.rigidity, "layer_id": st.layer_id,
            "closed": st.closed}
-    if st.continues is not None:
-        out["continues"] = st.continues
+    if st.continues is not None and st.continues in ids and st.continues != st.id:
+        out["continues"] = st.continues  # (a link to a stroke that is gone is no link)
     return out
 
 
@@ -110,7 +110,7 @@ def project_to_dict(project: Project, project_path: Path | None = None) -> dict[
             "width": s.width, "height": s.height, "source": s.source,
             "layers": [{"id": la.id, "name": la.name, "color": la.color, "z": la.z,
                         "motion_id": la.motion_id} for la in s.layers],
-            "strokes": [_stroke_dict(st) for st in s.strokes],
+            "strokes": [_stroke_dict(st, {x.id for x in s.strokes}) for st in s.strokes],
         },
         "bindings": [{"motion_id": b.motion_id, "point_id": b.point_id, "x": b.x, "y": b.y,
                       "user_set": b.user_set} for b in project.bindings],
