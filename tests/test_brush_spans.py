@@ -198,6 +198,7 @@ def deform(sketch):
     s = sketch.strokes
     return deform_animation(
         [x.points for x in s], HANDLES, bend(HANDLES), rigidity=[x.rigidity for x in s],
+        roles=[x.role for x in s],
         widths=[x.width for x in s], colors=[x.color for x in s],
         closed=[x.closed for x in s], continues=stroke_continues(sketch),
         width=sketch.width, height=sketch.height, vertex_budget=1200)
@@ -311,3 +312,52 @@ def test_erasing_a_piece_unlinks_the_next_and_undo_links_it_again(tmp_path):
     assert project_from_dict(project_to_dict(project)).sketch.strokes[0].continues is None
     erase.undo(doc)
     assert [s.continues for s in project.sketch.strokes] == before
+
+
+def test_decoration_on_the_head_keeps_only_the_head_still(horse_pane):
+    pane, _, project = horse_pane
+    pane.tools.set_tool(DECORATION)
+    pane.tools.set_brush_px(6.0)
+    drag_path(pane, head_brush_path())
+    sk = project.sketch
+    deco = [s for s in sk.strokes if s.role == "decoration"]
+    assert deco and all(in_head(s.points).all() for s in deco)
+    g = deform(sk)
+    assert g.n_strokes == 1
+    last = g.n_frames - 1
+    for piece in deco:  # its points inside the span (its ends are the cuts): at rest
+        rows = [np.flatnonzero(np.all(g.stroke(0) == p, axis=1))[0] for p in piece.points[1:-1]]
+        assert np.array_equal(g.stroke(0, last)[rows], piece.points[1:-1])
+    assert np.abs(g.stroke(0, last) - g.stroke(0)).max() > 5.0  # the body moves
+
+
+def test_the_layer_brush_moves_only_the_leg_and_the_leg_turns_with_the_body(horse_pane):
+    from livesketch.core.commands import AddLayer
+    from livesketch.ui.sketch_tools import LAYER
+
+    pane, panel, project = horse_pane
+    AddLayer(name="front leg").do(pane.document)
+    panel.layer_id = project.sketch.layers[-1].id
+    pane.tools.set_tool(LAYER)
+    pane.tools.set_brush_px(10.0)
+    scrub = [(x, y) for k, y in enumerate(np.arange(80, 114, 3.0))
+             for x in ((116, 136) if k % 2 == 0 else (136, 116))]
+    drag_path(pane, scrub)
+    sk = project.sketch
+    leg = [s for s in sk.strokes if s.layer_id == panel.layer_id]
+    assert leg and all((s.points[:, 0] > 110).all() and (s.points[:, 1] > 60).all()
+                       for s in leg)
+    assert sum(len(s.points) for s in leg) < sum(len(s.points) for s in sk.strokes) / 2
+    # no control point on the leg: its joints hold it, and a rigid turn of the body's
+    # points turns it exactly with the body
+    H = np.array([[20.0, 60.0], [40.0, 100.0], [90.0, 45.0], [150.0, 20.0]])
+    a = 0.4
+    R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    c = np.array([80.0, 60.0])
+    T = np.stack([H, (H - c) @ R.T + c])
+    s = sk.strokes
+    g = deform_animation([x.points for x in s], H, T, layers=[x.layer_id for x in s],
+                         widths=[x.width for x in s], closed=[x.closed for x in s],
+                         continues=stroke_continues(sk), vertex_budget=1500)
+    assert g.n_strokes == 1
+    np.testing.assert_allclose(g.frames[1], (g.rest_points - c) @ R.T + c, atol=1e-8)
