@@ -163,6 +163,12 @@ def test_the_brush_circle_shows_the_radius_and_a_dab_picks_only_what_is_under_it
         assert darkest(dx, dy, (11, 12, 13)) < 150  # the circle's dark line at 12 px
         assert darkest(dx, dy, (0, 4, 8)) > 200  # its inside is left clear
         assert darkest(dx, dy, (16, 18)) > 200  # and nothing beyond it
+    # ] and [ size the brush in screen pixels, whatever the zoom
+    pane.setFocus()
+    QTest.keyClick(pane, "]")
+    assert pane.tools.brush_px == pytest.approx(15.0)
+    QTest.keyClick(pane, "[")
+    assert pane.tools.brush_px == pytest.approx(12.0)
     # a dab there is 12 px from nothing: 15 units at this zoom is more than 12 px
     assert 15 * pane.zoom > 12 + 2
     drag_path(pane, [(80, 60)])

@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
 
 from livesketch.core.errors import DeformError
 from livesketch.deform.arap import ArapSystem
@@ -314,8 +315,6 @@ class LayeredRig:
         no vertex of the upper mesh (a sliver), the corners of the joint's own triangle
         are linked to the lower mesh's nearest triangles.
         """
-        from scipy.sparse.csgraph import connected_components
-
         lower, upper = self.layers[ja.layer], self.layers[jb.layer]
         t, _ = locate(lower.V, lower.F, upper.V)
         inside = t >= 0
@@ -342,8 +341,6 @@ class LayeredRig:
         ties = sp.coo_matrix((np.ones(len(self.joints)),
                               ([ja.layer for ja, _ in self.joints],
                                [jb.layer for _, jb in self.joints])), shape=(n, n))
-        from scipy.sparse.csgraph import connected_components
-
         _, group = connected_components(ties, directed=False)
         self.tiers: list[_Tier] = []
         for g in dict.fromkeys(group.tolist()):  # groups in order of their first layer
