@@ -76,7 +76,11 @@ def _best_score(region: np.ndarray, templates: list[np.ndarray]) -> np.ndarray:
     for tmpl in templates:
         s = cv2.matchTemplate(region, tmpl, cv2.TM_CCOEFF_NORMED)
         score = s if score is None else np.maximum(score, s)
-    return np.nan_to_num(score, nan=-1.0, posinf=-1.0, neginf=-1.0)
+    # OpenCV's normalised correlation is finite on finite images (flat windows give 0);
+    # a NaN could only come from the frame itself. patchNaNs works in place, at a tenth
+    # of np.nan_to_num's cost on these small arrays (tens of thousands per pass).
+    cv2.patchNaNs(score, -1.0)
+    return score
 
 
 def _peaks(score: np.ndarray, n: int, size: int) -> np.ndarray:
