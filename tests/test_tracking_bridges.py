@@ -4,6 +4,7 @@
 import numpy as np
 
 import livesketch.tracking.session as session_module
+import livesketch.tracking.session_verify as verify_module
 from livesketch.io.video import ArrayVideo
 from livesketch.tracking import TrackerParams, TrackerSession
 from livesketch.tracking.synthetic import translation_clip
@@ -18,13 +19,13 @@ def _gray(frames):
 
 def _record_checks(monkeypatch, record):
     """Call ``record(index, positions, visible)`` on every neighbour test of the session."""
-    real_check = session_module.neighbour_check
+    real_check = verify_module.neighbour_check
 
     def check(index, positions, visible, radius, **kwargs):
         record(index, positions, visible)
         return real_check(index, positions, visible, radius, **kwargs)
 
-    monkeypatch.setattr(session_module, "neighbour_check", check)
+    monkeypatch.setattr(verify_module, "neighbour_check", check)
 
 
 def _jump(monkeypatch, jumps):

@@ -5,7 +5,7 @@ import numpy as np
 
 from livesketch.tracking import cv_threads
 from livesketch.tracking.candidates import lk_flow, lk_flow_one
-from livesketch.tracking.session import _step_medians
+from livesketch.tracking.session_solve import _step_medians
 from livesketch.tracking.shortest_path import _forward_tables
 from livesketch.tracking.synthetic import translation_clip
 from livesketch.tracking.visibility import _column_median

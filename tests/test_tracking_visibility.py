@@ -303,9 +303,10 @@ def test_the_session_scales_the_flow_tests_with_the_frame(monkeypatch):
     diagonal, 2 px at 160x120); the re-lock's neighbour test does not grow with the
     gap and fails with nobody to vote."""
     import livesketch.tracking.session as session_module
+    import livesketch.tracking.session_verify as verify_module
 
     tolerances, checks = [], []
-    real_steps, real_check = session_module.steps_agree, session_module.neighbour_check
+    real_steps, real_check = verify_module.steps_agree, verify_module.neighbour_check
 
     def steps(*args, **kwargs):
         tolerances.append(kwargs["tolerance"])
@@ -315,8 +316,8 @@ def test_the_session_scales_the_flow_tests_with_the_frame(monkeypatch):
         checks.append((radius, kwargs))
         return real_check(index, positions, visible, radius, **kwargs)
 
-    monkeypatch.setattr(session_module, "steps_agree", steps)
-    monkeypatch.setattr(session_module, "neighbour_check", check)
+    monkeypatch.setattr(verify_module, "steps_agree", steps)
+    monkeypatch.setattr(verify_module, "neighbour_check", check)
     frames, shift = translation_clip(n_frames=12, velocity=(1.0, 0.5))
     params = TrackerParams(flow_tolerance=0.3, relock_radius=0.6, coherence_radius=1.5)
     s = TrackerSession(ArrayVideo(frames), params)

@@ -1,0 +1,282 @@
+"""The solve stage of a tracker session: Eq. 1 and Eq. 2.
+
+The common motion the velocity term is measured against, the ambiguity groups, the
+shortest path of each point (one batched dynamic programme), the alternative paths and
+joint selection of a group (Eq. 2), and the crossing check after it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from livesketch.tracking.ambiguity import (
+    alternative_paths,
+    appearance_groups,
+    crossing_swaps,
+    follow_path,
+    joint_selection,
+)
+from livesketch.tracking.descriptors import (
+    DESCRIPTOR_SIZE,
+    descriptors_at,
+    squared_distances,
+)
+from livesketch.tracking.session_state import TrackResult, _Chain
+from livesketch.tracking.shortest_path import interpolate_hidden, path_energy, shortest_paths
+
+
+class SolveStage:
+    """Eq. 1-2 for :class:`~livesketch.tracking.session.TrackerSession` (a mixin)."""
+
+    def _chain_motion(self, pids: list[int]) -> np.ndarray:
+        """Cumulative median motion of the points' Lucas-Kanade chains, (T, 2).
+
+        An addition to the paper (its velocity term is ``||x_t - x_{t+1}||^2``, which
+        charges every pixel of motion): the points a user clicks on one object move
+        together, so the velocity term is measured relative to their common motion. Per
+        frame step t -> t+1 we take the median, over every chain step of every point,
+        of the local tracker's displacement (0 where no chain covers the step, which is
+        the paper's term), and accumulate it into a reference path ``R`` with
+        ``R[0] = 0``. An edge's velocity term is then the smaller of the paper's and the
+        one relative to ``R`` (:func:`livesketch.tracking.shortest_path.shortest_paths`):
+        a candidate moving with the points pays nothing for that motion, and one standing
+        still pays nothing either (chains can all drift onto a panning background, as on
+        DAVIS libby, so the reference alone is not trusted). With ``coherent_motion`` off
+        the paper's term is used alone. (Each point's own chains as a second reference
+        made every bench row worse: following a chain became free wherever Lucas-Kanade
+        stalled or jumped; synthetic delta_avg 0.900 -> 0.840.)
+        """
+        n = self.n_frames
+        p = self.params
+        ref = np.zeros((n, 2))
+        if not p.coherent_motion or n < 2:
+            return ref
+        starts, steps, wheres = [], [], []
+        for pid in pids:
+            for chain in self._points[pid].chains.values():
+                if chain.motion is None:
+                    chain.motion = self._steady_steps(chain, self._points[pid].kf_desc)
+                starts.append(chain.motion[0])
+                steps.append(chain.motion[1])
+                wheres.append(chain.motion[2])
+        if not starts:
+            return ref
+        first = np.concatenate(starts)
+        step = np.concatenate(steps)
+        where = np.concatenate(wheres)
+        order = np.argsort(first, kind="stable")
+        first, step, where = first[order], step[order], where[order]
+        bounds = np.searchsorted(first, np.arange(n))
+        bounds = np.append(bounds, len(first))
+        tolerance = p.flow_tolerance * self.motion_scale
+        med = _step_medians(first, step, bounds, n)
+        # A common motion is one that two places share: chains within half a Lucas-Kanade
+        # window of each other follow one patch (two look-alikes' chains once one has
+        # jumped onto the other), which is no more than a chain of its own; and the
+        # median of two chains that disagree is a motion neither has.
+        share = np.sum((step - med[first]) ** 2, axis=1) <= (0.5 * tolerance) ** 2
+        hi = np.full((n - 1, 2), -np.inf)
+        lo = np.full((n - 1, 2), np.inf)
+        np.maximum.at(hi, first[share], where[share])
+        np.minimum.at(lo, first[share], where[share])
+        med[~((hi - lo).max(axis=1) >= 0.5 * p.lk_window)] = 0.0
+        ref[1:] = np.cumsum(med, axis=0)
+        return ref
+
+    def _steady_steps(self, chain: _Chain, kf_desc: dict[int, np.ndarray]) -> tuple:
+        """A chain's steps whose patch stays steady: first frames (S,), steps (S, 2) from
+        frame t to t + 1, positions on frame t (S, 2)."""
+        direction, kf, xy = chain.key[:3]
+        frames = np.concatenate([[kf], chain.frames])
+        pos = np.concatenate([np.asarray(xy, dtype=np.float64)[None], chain.pos])
+        desc = np.concatenate([kf_desc[kf][None], chain.desc])
+        step = np.diff(pos, axis=0)
+        # A step whose patch changes a lot (the point covered, the flow jumping to an
+        # occluder's edge) says nothing about the object's motion.
+        steady = np.sum((desc[1:] - desc[:-1]) ** 2, axis=1) <= self.params.steady_update
+        first, where = frames[:-1], pos[:-1]
+        if direction == "b":  # frames descend: the step t+1 -> t, reversed
+            first, step, where = frames[1:], -step, pos[1:]
+        return first[steady], step[steady], where[steady]
+
+    def _groups(self, snapshot: dict[int, dict]) -> list[list[int]]:
+        pids = sorted(snapshot)
+        if not pids:
+            return []
+        desc = np.stack([self._points[p].kf_desc[min(snapshot[p])] for p in pids])
+        return [[pids[i] for i in g]
+                for g in appearance_groups(desc, self.params.group_threshold)]
+
+    def _group_of(self, point_id: int) -> list[int]:
+        pids = [p for p, pt in self._points.items() if pt.kf_desc]
+        if point_id not in pids:
+            return [point_id]
+        snap = {p: {min(self._points[p].kf_desc): None} for p in pids}
+        for g in self._groups(snap):
+            if point_id in g:
+                return g
+        return [point_id]
+
+    def _dp_args(self) -> dict:
+        """Weights of Eq. 1 for the solvers, with the common-motion reference (1, T, 2)
+        (the same for every point; the solvers broadcast it over a batch)."""
+        p = self.params
+        ref = self._reference[None] if p.coherent_motion else None
+        return dict(lambda_d=p.lambda_d, lambda_u=p.lambda_u, lambda_o=p.lambda_o,
+                    skip=p.skip, motion_scale=self.motion_scale, reference=ref)
+
+    def _solve_group(self, group: list[int], snapshot: dict[int, dict],
+                     versions: dict[int, int]) -> dict[int, TrackResult]:
+        p = self.params
+        graphs: dict[int, tuple] = {}
+
+        def graph(pid: int) -> tuple:
+            # Built on first use: a point whose best path is current and that meets no
+            # other member needs none.
+            if pid not in graphs:
+                graphs[pid] = self._graph(pid, snapshot[pid])
+            return graphs[pid]
+
+        need = [pid for pid in group if self._points[pid].best is None
+                or self._points[pid].best_version != versions[pid]]
+        if need:
+            kmax = max(graph(pid)[2].shape[1] for pid in need)
+            stacked = [_pad_graph(graph(pid), kmax) for pid in need]
+            res = shortest_paths(np.stack([s[0] for s in stacked]),
+                                 np.stack([s[1] for s in stacked]),
+                                 np.stack([s[2] for s in stacked]),
+                                 np.stack([s[3] for s in stacked]), **self._dp_args())
+            for b, pid in enumerate(need):
+                pt = self._points[pid]
+                pt.best = TrackResult(res.positions[b], res.visible[b], float(res.cost[b]))
+                pt.best_version = versions[pid]
+        if len(group) == 1:
+            pt = self._points[group[0]]
+            return {group[0]: pt.best}
+        options = []
+        for pid in group:
+            pt = self._points[pid]
+            others = [self._points[q].best for q in group if q != pid]
+            start = _first_encounter(pt.best, others, p.ambiguity_radius)
+            if start is None:
+                options.append([(pt.best.cost, pt.best.positions, pt.best.visible)])
+                continue
+            pos, desc, node_w, kf = graph(pid)
+            options.append(alternative_paths(
+                pos, desc, node_w, kf, pt.best.positions, pt.best.visible, pt.best.cost,
+                n_paths=p.n_paths,
+                max_overlap=p.max_overlap_fraction * (self.n_frames - start),
+                max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
+                start=start, **self._dp_args()))
+        unit = max(p.lambda_o, 1e-9) * self.n_frames / p.skip
+        choice = joint_selection(options, self.n_frames, p.beta, p.overlap_radius, unit)
+        out = {}
+        for pid, opts, c in zip(group, options, choice, strict=True):
+            cost, positions, visible = opts[c]
+            out[pid] = TrackResult(positions, visible, cost)
+        if p.untangle_crossings:
+            self._untangle(group, out, snapshot)
+        return out
+
+    def _untangle(self, group: list[int], out: dict[int, TrackResult],
+                  snapshot: dict[int, dict]) -> None:
+        """Exchange the tails of two tracks that met and turned back (see
+        :func:`livesketch.tracking.ambiguity.crossing_swaps`, an addition to the paper),
+        when the exchanged pair's E_tr stays within ``max_cost_ratio`` of the kept one;
+        failing that, each point's cheapest path along its new tail, on the same test."""
+        p = self.params
+        tracks = [(out[pid].positions, out[pid].visible) for pid in group]
+        for i, j, frame in crossing_swaps(tracks, p.ambiguity_radius):
+            if max(snapshot[group[i]]) >= frame or max(snapshot[group[j]]) >= frame:
+                continue  # a keyframe after the meeting already decides the tails
+            a, b = out[group[i]], out[group[j]]
+            new_a = _exchange(a, b, frame)
+            new_b = _exchange(b, a, frame)
+            new_a.cost = self._energy(group[i], new_a, snapshot[group[i]])
+            new_b.cost = self._energy(group[j], new_b, snapshot[group[j]])
+            if not new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
+                # Each point's own path along its new tail (where joining the two hidden
+                # stretches makes one longer than a skip, or costlier than its own path).
+                new_a = self._follow(group[i], new_a, snapshot[group[i]])
+                new_b = self._follow(group[j], new_b, snapshot[group[j]])
+            if new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
+                out[group[i]], out[group[j]] = new_a, new_b
+
+    def _follow(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> TrackResult:
+        """The point's cheapest path along ``track`` (see
+        :func:`livesketch.tracking.ambiguity.follow_path`)."""
+        cost, positions, visible = follow_path(
+            *self._graph(pid, keyframes), track.positions, track.visible,
+            self.params.ambiguity_radius, **self._dp_args())
+        return TrackResult(positions, visible, cost)
+
+    def _energy(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> float:
+        """E_tr of a given track of a point (descriptors read at its visible positions)."""
+        pt = self._points[pid]
+        frames = np.flatnonzero(track.visible)
+        desc = np.zeros((self.n_frames, DESCRIPTOR_SIZE), np.float32)
+        desc[frames] = descriptors_at([self.cache.get(int(f)).blurred for f in frames],
+                                      (self.height, self.width), track.positions[frames])
+        q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
+        node_w = np.zeros(self.n_frames)
+        node_w[frames] = squared_distances(desc[frames], q).min(axis=1)
+        return path_energy(track.positions, track.visible, desc, node_w,
+                           **self._dp_args())
+
+
+def _step_medians(first: np.ndarray, step: np.ndarray, bounds: np.ndarray,
+                  n: int) -> np.ndarray:
+    """Per frame step t -> t + 1, the median over the chain steps starting on frame t,
+    (n - 1, 2), 0 where there are none: ``np.median(step[bounds[t]:bounds[t + 1]],
+    axis=0)`` for every t at once (the middle value or half the sum of the two middle
+    ones, the same figures). ``first`` (S,) is sorted and ``bounds`` (n + 1,) holds where
+    each frame's steps begin in it. A median call per frame took 2-3 ms per re-solve."""
+    med = np.zeros((n - 1, 2))
+    start = bounds[:n - 1]
+    count = bounds[1:n] - start
+    have = count > 0
+    if not np.isfinite(step).all():
+        for t in np.flatnonzero(have):  # NaN propagates as np.median has it
+            med[t] = np.median(step[bounds[t]:bounds[t + 1]], axis=0)
+        return med
+    lo = (start + (count - 1) // 2)[have]
+    hi = (start + count // 2)[have]
+    for c in range(2):
+        # Sorted by frame, then by value: each frame's steps keep their place in order.
+        ordered = step[np.lexsort((step[:, c], first)), c]
+        med[have, c] = 0.5 * (ordered[lo] + ordered[hi])
+    return med
+
+
+def _exchange(head: TrackResult, tail: TrackResult, frame: int) -> TrackResult:
+    """``head`` up to ``frame - 1`` followed by ``tail`` from ``frame`` on (cost unset)."""
+    positions = np.concatenate([head.positions[:frame], tail.positions[frame:]])
+    visible = np.concatenate([head.visible[:frame], tail.visible[frame:]])
+    # Hidden frames around the exchange lie between a seen frame of each track.
+    positions = interpolate_hidden(positions[None], visible[None])[0]
+    return TrackResult(positions, visible, float("nan"))
+
+
+def _first_encounter(track: TrackResult, others: list[TrackResult],
+                     radius: float) -> int | None:
+    """First frame where ``track`` comes within ``radius`` px of another track (hidden
+    stretches included: a look-alike passing behind another is the typical encounter)."""
+    first = None
+    for other in others:
+        near = np.sum((track.positions - other.positions) ** 2, axis=1) < radius * radius
+        hits = np.flatnonzero(near)
+        if len(hits) and (first is None or hits[0] < first):
+            first = int(hits[0])
+    return first
+
+
+def _pad_graph(graph, kmax: int):
+    pos, desc, node_w, kf = graph
+    extra = kmax - node_w.shape[1]
+    if extra <= 0:
+        return graph
+    pos = np.concatenate([pos, np.zeros((pos.shape[0], extra, 2))], axis=1)
+    desc = np.concatenate([desc, np.zeros((desc.shape[0], extra, desc.shape[2]),
+                                          np.float32)], axis=1)
+    node_w = np.concatenate([node_w, np.full((node_w.shape[0], extra), np.inf)], axis=1)
+    return pos, desc, node_w, kf
