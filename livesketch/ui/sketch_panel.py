@@ -6,7 +6,7 @@ brushes, pins, joints), Map Points, Preview and Mesh above the
 drawing's colour and width, the rigidity slider, the layers, the canvas and the motion
 adjustment. It is also the tools' settings and command sink (see
 :class:`~livesketch.ui.sketch_tools.SketchTools`). Every button is large enough for a
-finger and has a tooltip; nothing needs a keyboard.
+finger and has a tooltip; nothing needs a keyboard, and every field takes typed values.
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ from livesketch.core.commands import AddLayer, SetAdjustment, SetStrokeRigidity
 from livesketch.core.model import MotionAdjust
 from livesketch.core.project_commands import SetCanvas, SetLayerMotion
 from livesketch.ui.outline_tool import OutlineTool
+from livesketch.ui.panel_input import typed_fields
 from livesketch.ui.point_display import label_color
 from livesketch.ui.sketch_pane import SketchPane
 from livesketch.ui.sketch_tools import (
@@ -100,11 +101,13 @@ class SketchArea(QWidget):
         body.setSpacing(2)
         body.addLayout(self._tool_column())
         body.addWidget(self.pane, 1)
-        scroll = QScrollArea()
+        scroll = self.panel_scroll = QScrollArea()
         scroll.setWidgetResizable(True)
-        scroll.setWidget(self._side_panel())
+        panel = self._side_panel()
+        scroll.setWidget(panel)
         scroll.setMinimumWidth(215)
         scroll.setMaximumWidth(290)
+        self._wheel_filter = typed_fields(panel, scroll)
         body.addWidget(scroll)
         column.addLayout(body, 1)
         self._adjust_timer = QTimer(self)

@@ -18,6 +18,7 @@ from PySide6.QtWidgets import (
     QLabel,
     QSlider,
     QStyle,
+    QStyleOptionSlider,
     QToolButton,
     QWidget,
 )
@@ -136,6 +137,32 @@ def _tool_button(icon: QStyle.StandardPixmap, tip: str) -> QToolButton:
     return b
 
 
+class FrameSlider(QSlider):
+    """The timeline's slider: a press (or a tap) on the groove goes to the frame under it.
+
+    A plain QSlider pages by ten frames toward the press, so a touch user could not
+    reach a frame by tapping it; the handle still drags as usual.
+    """
+
+    def mousePressEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        if event.button() == Qt.MouseButton.LeftButton and self.maximum() > self.minimum():
+            option = QStyleOptionSlider()
+            self.initStyleOption(option)
+            style = self.style()
+            cc = QStyle.ComplexControl.CC_Slider
+            handle = style.subControlRect(cc, option, QStyle.SubControl.SC_SliderHandle, self)
+            if not handle.contains(event.position().toPoint()):
+                groove = style.subControlRect(cc, option, QStyle.SubControl.SC_SliderGroove,
+                                              self)
+                # The handle's centre travels from half a handle in to half a handle short.
+                x = event.position().x() - groove.x() - handle.width() / 2
+                span = max(1, groove.width() - handle.width())
+                self.setValue(QStyle.sliderValueFromPosition(
+                    self.minimum(), self.maximum(), round(x), span, option.upsideDown))
+        # The handle is under the pointer now: the press goes on as a drag of it.
+        super().mousePressEvent(event)
+
+
 class Timeline(QWidget):
     """Slider, frame number and time, play / pause, step, loop and speed."""
 
@@ -150,7 +177,7 @@ class Timeline(QWidget):
         self.play_button = _tool_button(sp.SP_MediaPlay, "Play / pause (Space)")
         self.forward_button = _tool_button(sp.SP_MediaSeekForward, "Next frame (Right)")
         self.last_button = _tool_button(sp.SP_MediaSkipForward, "Last frame (End)")
-        self.slider = QSlider(Qt.Orientation.Horizontal)
+        self.slider = FrameSlider(Qt.Orientation.Horizontal)
         self.slider.setFocusPolicy(Qt.FocusPolicy.NoFocus)
         self.slider.setMinimumHeight(32)
         self.label = QLabel()

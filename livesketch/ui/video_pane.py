@@ -33,6 +33,9 @@ from livesketch.ui.trails import draw_trail
 
 #: Radius of a drawn point in screen pixels (big enough to see under a finger's edge).
 POINT_RADIUS = 9.0
+#: The selected point's ring: a bright yellow on a dark edge reads on any footage (the
+#: white halo it replaces vanished on pale fur and sky).
+SELECTED_RING = QColor("#ffd400")
 
 
 def frame_to_qimage(frame: np.ndarray) -> QImage:
@@ -271,11 +274,16 @@ class VideoPane(Canvas):
                     state: str) -> None:
         color = QColor(point.color)
         r = POINT_RADIUS
-        if point.id in (self.selected, self.hovered):
+        painter.setBrush(Qt.BrushStyle.NoBrush)
+        if point.id == self.selected:
+            painter.setPen(QPen(QColor("#000000"), 6.0))
+            painter.drawEllipse(at, r + 6, r + 6)
+            painter.setPen(QPen(SELECTED_RING, 4.0))
+            painter.drawEllipse(at, r + 6, r + 6)
+        elif point.id == self.hovered:
             halo = QColor("#ffffff")
-            halo.setAlphaF(0.85 if point.id == self.selected else 0.45)
+            halo.setAlphaF(0.45)
             painter.setPen(QPen(halo, 3.0))
-            painter.setBrush(Qt.BrushStyle.NoBrush)
             painter.drawEllipse(at, r + 5, r + 5)
         outline = QPen(QColor("#000000"), 1.5)
         if state in (OCCLUDED, UNTRACKED):

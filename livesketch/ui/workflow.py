@@ -100,6 +100,20 @@ class PointWorkflow(QObject):
             self.window.status(f"Added point {label} on frame {frame + 1}. "
                                + (hint or "Add more, then Track."), 12000 if hint else 8000)
 
+    def point_tapped(self, point_id: int, distance_px: float) -> None:
+        """A tap that hit point ``point_id`` without dragging it: it is selected."""
+        motion = self.motion()
+        if motion is None:
+            return
+        label = motion.point(point_id).label
+        if distance_px < 4:
+            where = "tapped"
+        else:
+            where = (f"the tap was {distance_px:.0f} px from it; tap farther away to add a "
+                     "new point")
+        self.window.status(f"Point {label} selected ({where}). Drag it to move it, Delete "
+                           "removes it.", 12000)
+
     def _crossing_note(self) -> str:
         """Where the tracks cross over each other ("" when they do not, or when a point is
         untracked): the pipeline's note, so the user knows which frames to correct
