@@ -298,12 +298,14 @@ def test_each_layer_chooses_its_motion_when_there_are_several_videos(ex):
     from livesketch.core.model import Motion
 
     area, project = ex.sketch_area, ex.document.project
-    assert not area.layer_motion_combo.isVisibleTo(area)  # one video: nothing to choose
+    # Within the side panel (which folds away in a window as narrow as the test's).
+    panel = area.panel_scroll.widget()
+    assert not area.layer_motion_combo.isVisibleTo(panel)  # one video: nothing to choose
     first = project.motions[0]
     project.motions.append(Motion(1, copy.copy(first.video), []))
     ex.document.events.emit("motions")
     area.new_layer_button.click()
-    assert area.layer_motion_combo.isVisibleTo(area)
+    assert area.layer_motion_combo.isVisibleTo(panel)
     assert area.layer_motion_combo.count() == 2
     layer = project.sketch.layer(area.layer_id)
     assert layer.motion_id == 0
@@ -318,7 +320,6 @@ def test_the_rig_is_rebuilt_in_the_background_and_the_newest_edit_wins(mapped, q
     flow, area, pane = mapped.sketch_flow, mapped.sketch_area, mapped.sketch_pane
     sketch = mapped.document.project.sketch
     old = flow.engine
-    n_points = len(old.geometry.rest_points)
     old_strokes = old.geometry.n_strokes
     rebuilds = flow.rebuilds
     area.set_tool(DRAW)
@@ -329,10 +330,11 @@ def test_the_rig_is_rebuilt_in_the_background_and_the_newest_edit_wins(mapped, q
                     and flow.rebuilds > rebuilds, timeout=20_000)
     new = flow.engine
     assert new is not old and new.ready
-    drawn = sum(len(s.points) for s in sketch.strokes[-2:])
-    # Both new strokes are in (with the solver's samples inserted along them).
+    # Both new strokes are in (with the solver's samples inserted along them). Counted
+    # per stroke: the old strokes' samples follow the new mesh, so the total may shrink.
     assert new.geometry.n_strokes == old_strokes + 2 == len(sketch.strokes)
-    assert len(new.geometry.rest_points) >= n_points + drawn
+    samples = np.diff(new.geometry.stroke_offsets)[-2:]
+    assert all(samples >= [len(s.points) for s in sketch.strokes[-2:]])
 
 
 def test_mesh_edges_lists_each_edge_once():

@@ -19,8 +19,8 @@ import copy
 import threading
 from pathlib import Path
 
-from PySide6.QtCore import QObject, Qt, Signal
-from PySide6.QtGui import QColor, QPixmap
+from PySide6.QtCore import QObject, QRectF, Qt, Signal
+from PySide6.QtGui import QColor, QPainter, QPen, QPixmap
 from PySide6.QtWidgets import (
     QCheckBox,
     QColorDialog,
@@ -51,14 +51,26 @@ FORMATS = (
     (".npz", "Geometry arrays for programs (.npz)"),
 )
 PREVIEW_PX = 260
+#: The long side of the output when the project has no width of its own: an OpenMoji
+#: drawing is 72 units, and exported "as drawn" it made a GIF the size of an icon.
+DEFAULT_LONG_SIDE_PX = 512
 
 
 def compute_geometry(project, transfers):
-    """The export's animation (worker thread): deform every frame, fit the canvas."""
+    """The export's animation (worker thread): deform every frame.
+
+    Returns ``(drawn, fitted, offset)``: the animation on the drawing's own canvas, on
+    one grown to hold every frame, and where the drawing's canvas starts in the grown one.
+    """
     from livesketch.pipeline import deform_project
 
-    geometry = deform_project(project, transfers)
-    return fit_canvas(geometry)[0]
+    drawn = deform_project(project, transfers)
+    return (drawn, *fit_canvas(drawn))
+
+
+def default_width(width: float, height: float, long_side: int = DEFAULT_LONG_SIDE_PX) -> int:
+    """The output width that gives ``long_side`` pixels on the canvas's longer side."""
+    return max(1, round(long_side * width / max(width, height)))
 
 
 class _Relay(QObject):
@@ -81,7 +93,8 @@ class ExportDialog(QDialog):
         self.window = window
         self.setWindowTitle("Export Animation")
         self.setMinimumWidth(780)
-        self.geometry_ = None
+        self.geometry_ = None  # what is exported: ``drawn`` or ``fitted``
+        self.drawn = self.fitted = None
         self.written: Path | None = None
         self.error_message = ""
         self._cancel = threading.Event()
@@ -112,16 +125,32 @@ class ExportDialog(QDialog):
         self.width_spin.setSpecialValueText("as drawn")
         self.width_spin.setToolTip("Output width in pixels (the height follows)")
         self.width_spin.setValue(int(settings.width))
+        self.size_label = QLabel("")
+        self.size_label.setToolTip("The size of the file's frames")
+        width_row = QHBoxLayout()
+        width_row.addWidget(self.width_spin)
+        width_row.addWidget(self.size_label, 1)
         self.fps_spin = QDoubleSpinBox()
         self.fps_spin.setRange(0, 120)
         self.fps_spin.setSpecialValueText("the video's")
         self.fps_spin.setToolTip("Frames per second of the output")
         self.fps_spin.setValue(float(settings.fps))
-        self.speed_spin = QDoubleSpinBox()
-        self.speed_spin.setRange(0.1, 8.0)
-        self.speed_spin.setSingleStep(0.25)
-        self.speed_spin.setValue(1.0)
-        self.speed_spin.setToolTip("Play faster (2) or slower (0.5)")
+        # One speed: the Motion panel's, which the preview plays too (a second one here
+        # multiplied it, and the user could not tell which did what).
+        adjust = window.document.project.motions[0].id if window.document.project.motions \
+            else None
+        speed = (window.document.project.adjustment(adjust).speed if adjust is not None
+                 else 1.0)
+        self.speed_label = QLabel(f"{speed:g}× (the Motion panel's Speed, as the preview "
+                                  "plays it)")
+        self.speed_label.setWordWrap(True)
+        self.speed_label.setToolTip("Change the speed in the Motion panel beside the "
+                                    "drawing; the export follows it")
+        self.grow_box = QCheckBox("Grow the canvas to keep the whole drawing in view")
+        self.grow_box.setChecked(True)
+        self.grow_box.setToolTip("Off: the drawing's own canvas; what moves beyond it is "
+                                 "cut off")
+        self.grow_box.hide()
         self.loop_spin = QSpinBox()
         self.loop_spin.setRange(0, 1000)
         self.loop_spin.setSpecialValueText("forever")
@@ -146,9 +175,10 @@ class ExportDialog(QDialog):
         form = QFormLayout()
         form.addRow("Format", self.format_combo)
         form.addRow("File", path_row)
-        form.addRow("Width", self.width_spin)
+        form.addRow("Width", width_row)
         form.addRow("Frame rate", self.fps_spin)
-        form.addRow("Speed", self.speed_spin)
+        form.addRow("Speed", self.speed_label)
+        form.addRow("Canvas", self.grow_box)
         form.addRow("Repeat", self.loop_spin)
         form.addRow("Background", bg_row)
         form.addRow("Precision", self.precision_spin)
@@ -205,6 +235,7 @@ class ExportDialog(QDialog):
         self._select_format_for(start)
         self.format_combo.currentIndexChanged.connect(self._format_changed)
         self.width_spin.valueChanged.connect(self._show_preview)
+        self.grow_box.toggled.connect(self._canvas_chosen)
         self.transparent_box.toggled.connect(self._show_preview)
         self._format_changed()
         self._prepare()
@@ -231,12 +262,47 @@ class ExportDialog(QDialog):
         self.preview_label.setText("No preview")
         self.message.setText(f"The animation could not be computed: {message}")
 
-    def _geometry_ready(self, geometry) -> None:
-        self.geometry_ = geometry
+    def _geometry_ready(self, geometries) -> None:
+        self.drawn, self.fitted, self._canvas_offset = geometries
+        grown = self.fitted is not self.drawn
+        self.grow_box.setVisible(grown)
+        self.geometry_ = self.fitted if self.grow_box.isChecked() else self.drawn
         self.export_button.setEnabled(True)
-        self.message.setText(f"{geometry.n_frames} frames at {geometry.fps:g} fps, "
-                             f"{geometry.width:.0f} x {geometry.height:.0f} units.")
+        if self.width_spin.value() == 0 and not self.window.document.project.export.width:
+            self.width_spin.setValue(default_width(self.geometry_.width, self.geometry_.height))
+        self._show_message()
         self._show_preview()
+
+    def _canvas_chosen(self, grow: bool) -> None:
+        if self.drawn is None:
+            return
+        self.geometry_ = self.fitted if grow else self.drawn
+        self._show_message()
+        self._show_preview()
+
+    def _show_message(self) -> None:
+        g, d, f = self.geometry_, self.drawn, self.fitted
+        text = (f"{g.n_frames} frames at {g.fps:g} fps, {g.width:.0f} x {g.height:.0f} "
+                "units.")
+        if f is not d:
+            # The motion (a Scale of 1.5, a leap) takes the drawing past its canvas: say
+            # so, rather than showing a canvas of another shape without a word.
+            text += (f" The drawing moves beyond its {d.width:.4g} x {d.height:.4g} canvas "
+                     f"(dashed in the preview): the export's canvas grows to "
+                     f"{f.width:.4g} x {f.height:.4g} to keep it in view. To keep the "
+                     "drawing's own canvas, untick Grow (what moves beyond it is cut off), "
+                     "or lower the Motion panel's Scale, or enlarge the Canvas.")
+        self.message.setText(text)
+
+    def output_size(self) -> tuple[int, int] | None:
+        """The frames' size in pixels, as the writers will make it (None before the
+        animation is ready)."""
+        g = self.geometry_
+        if g is None:
+            return None
+        width = self.width_spin.value()
+        scale = width / g.width if width else 1.0
+        return max(1, round(g.width * scale)), max(1, round(g.height * scale))
 
     def _show_preview(self, *_args) -> None:
         from livesketch.render.frame import render_frame
@@ -244,8 +310,18 @@ class ExportDialog(QDialog):
         g = self.geometry_
         if g is None:
             return
+        w, h = self.output_size()
+        self.size_label.setText(f"→ {w} x {h} px")
         scale = min(PREVIEW_PX / g.width, PREVIEW_PX / g.height)
         image = render_frame(g, 0, scale=scale, background=self.background_value())
+        if g is self.fitted and self.fitted is not self.drawn:
+            # Where the drawing's own canvas sits in the grown one.
+            offset = self._canvas_offset
+            painter = QPainter(image)
+            painter.setPen(QPen(QColor(0, 0, 0, 150), 1, Qt.PenStyle.DashLine))
+            painter.drawRect(QRectF(offset[0] * scale, offset[1] * scale,
+                                    self.drawn.width * scale, self.drawn.height * scale))
+            painter.end()
         self.preview_label.setPixmap(QPixmap.fromImage(image))
 
     # -------------------------------------------------------------- options
@@ -302,7 +378,7 @@ class ExportDialog(QDialog):
 
         return ExportOptions(
             width=self.width_spin.value() or None, fps=self.fps_spin.value() or None,
-            speed=float(self.speed_spin.value()), background=self.background_value(),
+            background=self.background_value(),
             loop=int(self.loop_spin.value()), precision=float(self.precision_spin.value()))
 
     # -------------------------------------------------------------- export

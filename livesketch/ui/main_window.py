@@ -191,6 +191,7 @@ class MainWindow(WindowActions, QMainWindow):
         """Show ``document`` (with its opened ``video`` or None) in place of the current one."""
         self.workflow.forget_jobs()
         self.playback.pause()
+        self.close_export_dialog()
         if self.document is not document:
             autosave.remove_autosave(self.autosave_file())
         self.document = document
@@ -325,11 +326,18 @@ class MainWindow(WindowActions, QMainWindow):
         from livesketch.ui.export_dialog import ExportDialog
 
         self.playback.pause()
-        if self.export_dialog is not None:
-            self.export_dialog.deleteLater()
+        self.close_export_dialog()
         self.export_dialog = ExportDialog(self)
         self.export_dialog.show()
         return self.export_dialog
+
+    def close_export_dialog(self) -> None:
+        """Close the export dialog: it shows the project it was opened on (left open, it
+        exported the old drawing after New Project)."""
+        dialog, self.export_dialog = self.export_dialog, None
+        if dialog is not None:
+            dialog.reject()  # a write in progress is cancelled, its file not left behind
+            dialog.deleteLater()
 
     def escape(self) -> None:
         """Escape: cancel the drag in progress, else stop tracking, else deselect."""

@@ -14,6 +14,8 @@ from __future__ import annotations
 import dataclasses
 import time
 
+import numpy as np
+
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QColor
 from PySide6.QtWidgets import (
@@ -69,6 +71,9 @@ TOOL_BUTTONS = (
 )
 MAX_RIGIDITY = 40
 ADJUST_DELAY_MS = 450
+#: Below this width the side panel folds away by itself (at 1024 x 640 it left the
+#: drawing 160 px); the Panel button brings it back.
+NARROW_AREA_PX = 600
 
 
 def _finger(widget, tip: str):
@@ -108,6 +113,7 @@ class SketchArea(QWidget):
         scroll.setMinimumWidth(215)
         scroll.setMaximumWidth(290)
         self._wheel_filter = typed_fields(panel, scroll)
+        self._narrow: bool | None = None  # the width class last seen (see resizeEvent)
         body.addWidget(scroll)
         column.addLayout(body, 1)
         self._adjust_timer = QTimer(self)
@@ -115,6 +121,7 @@ class SketchArea(QWidget):
         self._adjust_timer.setInterval(ADJUST_DELAY_MS)
         self._adjust_timer.timeout.connect(self.commit_adjust)
         self._unsubscribe = None
+        self._beyond_canvas: set[int] = set()  # strokes reaching past the canvas
         sketch_flow.mapping_started.connect(lambda: self.map_button.setEnabled(False))
         sketch_flow.mapping_done.connect(self._mapping_done)
         sketch_flow.transfers_changed.connect(self._show_video_outline)
@@ -162,12 +169,35 @@ class SketchArea(QWidget):
         self.export_button = _finger(QPushButton("Export…"),
                                      "Save the animation as GIF, SVG, MP4, Lottie, PNG frames")
         self.export_button.clicked.connect(lambda: self.window.open_export_dialog())
+        self.panel_button = _finger(QToolButton(), "Show or hide the panel of settings "
+                                                    "(pen, rigidity, layers, motion, canvas)")
+        self.panel_button.setText("Panel")
+        self.panel_button.setCheckable(True)
+        self.panel_button.setChecked(True)
+        self.panel_button.toggled.connect(self.show_panel)
         for w in (self.import_button, self.map_button, self.outline_button, self.preview_box,
                   self.mesh_box):
             row.addWidget(w)
         row.addStretch(1)
         row.addWidget(self.export_button)
+        row.addWidget(self.panel_button)
         return row
+
+    def show_panel(self, on: bool) -> None:
+        """Show or fold away the side panel (the drawing gets its width)."""
+        if self.panel_button.isChecked() != on:
+            self.panel_button.setChecked(on)  # comes back here through toggled
+            return
+        self.panel_scroll.setVisible(on)
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        # On a small screen the panel gives way to the drawing, as docked panels do in
+        # drawing apps; crossing back opens it again. The button overrides either way.
+        narrow = event.size().width() < NARROW_AREA_PX
+        if narrow != self._narrow:
+            self._narrow = narrow
+            self.show_panel(not narrow)
+        super().resizeEvent(event)
 
     def _side_panel(self) -> QWidget:
         panel = QWidget()
@@ -300,6 +330,7 @@ class SketchArea(QWidget):
         if self._unsubscribe is not None:
             self._unsubscribe()
         self.pane.set_document(document)
+        self._beyond_canvas = set()
         self._unsubscribe = document.events.subscribe(
             self._model_changed, ("project", "layers", "adjust", "motions", "strokes"))
         self._model_changed(None)
@@ -309,11 +340,24 @@ class SketchArea(QWidget):
         self._fill_layers()
         self._show_adjust()
         sketch = project.sketch
+        self._say_if_beyond_canvas(event)
         for w, v in ((self.canvas_w, sketch.width), (self.canvas_h, sketch.height),
                      (self.canvas_dx, 0), (self.canvas_dy, 0)):
             w.blockSignals(True)
             w.setValue(v)
             w.blockSignals(False)
+
+    def _say_if_beyond_canvas(self, event) -> None:
+        """A stroke just drawn past the canvas is said (it was drawn off it silently)."""
+        sketch = self.window.document.project.sketch
+        size = np.array([sketch.width, sketch.height])
+        beyond = {s.id for s in sketch.strokes if len(s.points)
+                  and (np.any(s.points < 0) or np.any(s.points > size))}
+        new, self._beyond_canvas = beyond - self._beyond_canvas, beyond
+        if event is not None and event.kind == "strokes" and new & set(event.ids or ()):
+            self.status(f"The stroke reaches past the canvas ({sketch.width:g} x "
+                        f"{sketch.height:g}, the white area): the export grows its canvas to "
+                        "hold it. The Canvas box (Width, Height, Move) sets the canvas.")
 
     def _fill_layers(self) -> None:
         project = self.window.document.project
