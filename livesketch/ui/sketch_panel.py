@@ -15,7 +15,6 @@ import dataclasses
 import time
 
 import numpy as np
-
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QColor
 from PySide6.QtWidgets import (
