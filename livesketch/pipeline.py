@@ -101,6 +101,28 @@ class PipelineResult:
     canvas_offset: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
+@dataclass(frozen=True)
+class Note:
+    """One of the pipeline's notes, with what it is about (the app lists them and a click
+    on one selects its points and shows its frame).
+
+    Attributes
+    ----------
+    text : str
+        The note as :func:`transfer_notes` words it (``"motion <id>: ..."``).
+    motion_id : int
+    point_ids : tuple of int
+        The control points it names (none: the whole drawing or outline).
+    frame : int or None
+        The frame to look at (0-based), None when no frame is more telling than another.
+    """
+
+    text: str
+    motion_id: int
+    point_ids: tuple[int, ...] = ()
+    frame: int | None = None
+
+
 def named(point) -> str:
     """A point as the notes name it: its number, and the name the user gave it if any
     ("3 (left wing)"; a point named by default, "Point 3", is just "3")."""
@@ -186,18 +208,25 @@ def fold_note(motion: Motion, ref_frame: int = 0) -> str | None:
     textureless object, or swapped with a look-alike); naming the points and frames
     tells the user where one drag on a keyframe will fix it.
     """
+    note = fold_item(motion, ref_frame)
+    return note.text if note is not None else None
+
+
+def fold_item(motion: Motion, ref_frame: int = 0) -> Note | None:
+    """:func:`fold_note` with the points that cross and the first frame they fold on."""
     if len(motion.points) < 3:
         return None
     report = fold_report(motion_tracks(motion), ref_frame=ref_frame)
     if report.n_folded == 0:
         return None
-    labels = ", ".join(named(motion.points[i]) for i in report.points_involved())
+    involved = [motion.points[i] for i in report.points_involved()]
+    labels = ", ".join(named(p) for p in involved)
     first = int(np.argmax(report.folded))
-    return (
+    return Note(
         f"motion {motion.id}: control points {labels} cross over each other on "
         f"{report.n_folded} of {len(report.folded)} frames (from frame {first + 1}); the "
-        "drawing folds there: check those tracks and drag the points back where they drift"
-    )
+        "drawing folds there: check those tracks and drag the points back where they drift",
+        motion.id, tuple(p.id for p in involved), first)
 
 
 def driven_strokes(project: Project, motion_id: int) -> list:
@@ -336,6 +365,15 @@ def transfer_motion(
 def transfer_notes(project: Project, motion: Motion, transfer: MotionTransfer) -> list[str]:
     """What the user should check after one motion's transfer, in plain words.
 
+    The texts of :func:`transfer_note_items`.
+    """
+    return [note.text for note in transfer_note_items(project, motion, transfer)]
+
+
+def transfer_note_items(project: Project, motion: Motion,
+                        transfer: MotionTransfer) -> list[Note]:
+    """What the user should check after one motion's transfer, with what each is about.
+
     Each note starts with ``motion <id>:``: GrabCut fell back to the points' hull, the
     tracks cross over each other (:func:`fold_note`), points landed off the drawing and
     were moved onto it, the two outlines differ a lot (unless the outline match goes
@@ -351,28 +389,30 @@ def transfer_notes(project: Project, motion: Motion, transfer: MotionTransfer) -
         :func:`transfer_motion`'s result for ``motion``.
     """
     notes = []
+    ref = int(project.reference_frame)
     if transfer.video_outline.fallback:
-        notes.append(f"motion {motion.id}: {transfer.video_outline.message}")
-    folded = fold_note(motion, project.reference_frame)
+        notes.append(Note(f"motion {motion.id}: {transfer.video_outline.message}", motion.id,
+                          frame=ref))
+    folded = fold_item(motion, ref)
     if folded:
         notes.append(folded)
     if transfer.moved_onto_drawing:
         labels = ", ".join(named(motion.point(pid)) for pid in transfer.moved_onto_drawing)
-        notes.append(
+        notes.append(Note(
             f"motion {motion.id}: control point(s) {labels} landed off the drawing and "
-            "were moved onto its nearest part; check them"
-        )
+            "were moved onto its nearest part; check them", motion.id,
+            tuple(transfer.moved_onto_drawing), ref))
     # With every point placed by hand and their own similarity (3 or more points,
     # motion_targets) the outline match is not used: nothing to warn about.
     by_hand = placed_by_hand(project, motion.id, transfer.point_ids)
     match_unused = all(by_hand) and len(by_hand) >= 3
     agreement = transfer.mapping.correspondence.agreement
     if not match_unused and agreement < 0.5:
-        notes.append(
+        notes.append(Note(
             f"motion {motion.id}: the video object's outline and the drawing's outline "
             f"differ a lot (only {100 * agreement:.0f}% of the "
-            "outline matches unambiguously); check where the points landed on the drawing"
-        )
+            "outline matches unambiguously); check where the points landed on the drawing",
+            motion.id, tuple(transfer.point_ids), ref))
     return notes
 
 

@@ -26,7 +26,9 @@ def test_stick_figure_is_mapped_roughly_and_the_user_is_told_to_drag(qtbot, tmp_
     map_points(qtbot, window)
     assert len(messages) == 1
     assert messages[0].startswith("Points mapped onto the drawing.")
-    assert "no closed outline, so the points were placed inside" in messages[0]
+    assert messages[0].endswith("to check: see Notes.")  # the notes go to the Notes list
+    assert any("no closed outline, so the points were placed inside" in n.text
+               for n in window.notes_panel.notes())
     project = window.document.project
     points = project.motions[0].points
     assert all(project.binding(0, p.id) is not None for p in points)

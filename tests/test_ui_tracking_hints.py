@@ -67,10 +67,15 @@ def test_finished_tracking_names_the_points_that_cross_and_the_first_frame(qtbot
     assert message == ("Tracking finished. Control points 1, 2, 3 cross over each other on "
                        "1 of 6 frames (from frame 6); the drawing folds there: check those "
                        "tracks and drag the points back where they drift.")
+    # The Notes list keeps it, with its points and first frame (a click goes there).
+    (note,) = window.notes_panel.notes()
+    assert note.text == message.removeprefix("Tracking finished. ")
+    assert note.point_ids == (0, 1, 2) and note.frame == 5
 
     paths[2] = np.column_stack([np.full(n, 60.0), 80.0 - 4.0 * np.arange(n)])  # stays below
     message = finish(paths)
     assert message == "Tracking finished. Scrub the timeline; drag a point that drifts."
+    assert window.notes_panel.notes() == []  # tracked again without crossing
 
 
 def _clip_folder(tmp_path, n=3):

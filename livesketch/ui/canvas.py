@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import time
 
-from PySide6.QtCore import QEvent, QPointF, QRectF, Qt, QTimer
+from PySide6.QtCore import QEvent, QPointF, QRectF, Qt, QTimer, Signal
 from PySide6.QtGui import (
     QColor,
     QEventPoint,
@@ -54,10 +54,20 @@ def _distance(a: QPointF, b: QPointF) -> float:
 
 
 class Canvas(QWidget):
-    """Zoomable, pannable view of a ``scene_size`` content, with unified pointer input."""
+    """Zoomable, pannable view of a ``scene_size`` content, with unified pointer input.
+
+    Signals
+    -------
+    hint_changed(text)
+        :meth:`hint_text` says something else (shown on a strip under the pane, see
+        :mod:`livesketch.ui.hint_bar`, not over the picture).
+    """
+
+    hint_changed = Signal(str)
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
+        self._hint = None
         self.setAttribute(Qt.WidgetAttribute.WA_AcceptTouchEvents, True)
         self.setAttribute(Qt.WidgetAttribute.WA_OpaquePaintEvent, True)
         self.setMouseTracking(True)
@@ -156,6 +166,18 @@ class Canvas(QWidget):
         painter.restore()
         self.paint_overlay(painter)
         painter.end()
+        self._publish_hint()
+
+    def hint_text(self) -> str:
+        """One line telling a newcomer what to do next ("" for none)."""
+        return ""
+
+    def _publish_hint(self) -> None:
+        # Every change a hint can follow repaints the pane: checked once per paint.
+        text = self.hint_text()
+        if text != self._hint:
+            self._hint = text
+            self.hint_changed.emit(text)
 
     def paint_scene(self, painter: QPainter) -> None:
         """Draw the content; the painter maps scene coordinates to the widget."""
@@ -310,20 +332,3 @@ class Canvas(QWidget):
         if event.gestureType() == Qt.NativeGestureType.ZoomNativeGesture:
             self.zoom_about(1.0 + event.value(), event.position())
         event.accept()
-
-
-def draw_hint(painter: QPainter, widget: QWidget, text: str) -> None:
-    """The next-step hint at the bottom of a pane, wrapped onto more lines when long."""
-    if not text:
-        return
-    metrics = painter.fontMetrics()
-    avail = max(60, widget.width() - 36)
-    flags = Qt.AlignmentFlag.AlignLeft | Qt.AlignmentFlag.AlignVCenter | Qt.TextFlag.TextWordWrap
-    bound = metrics.boundingRect(0, 0, avail, 1000, int(flags), text)
-    box = QRectF(8, widget.height() - bound.height() - 18, bound.width() + 20,
-                 bound.height() + 10)
-    painter.setPen(Qt.PenStyle.NoPen)
-    painter.setBrush(QColor(0, 0, 0, 150))
-    painter.drawRoundedRect(box, 6, 6)
-    painter.setPen(QColor("#f0f0f0"))
-    painter.drawText(box.adjusted(10, 0, -10, 0), int(flags), text)

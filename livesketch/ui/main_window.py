@@ -27,6 +27,8 @@ from PySide6.QtWidgets import (
 from livesketch.core.document import Document
 from livesketch.ui import autosave
 from livesketch.ui.dialogs import Dialogs
+from livesketch.ui.hint_bar import with_hint_bar
+from livesketch.ui.notes import MAPPING, NotesPanel, notes_button
 from livesketch.ui.projects import ProjectActions
 from livesketch.ui.sketch_panel import SketchArea
 from livesketch.ui.sketch_workflow import SketchWorkflow
@@ -101,7 +103,8 @@ class MainWindow(WindowActions, QMainWindow):
         self.export_dialog = None
         self.splitter = QSplitter(Qt.Orientation.Horizontal)
         self.maximise_buttons: list[QToolButton] = []
-        self.splitter.addWidget(self._titled(self.video_pane, "Video: track the motion", 0))
+        self.splitter.addWidget(self._titled(with_hint_bar(self.video_pane),
+                                             "Video: track the motion", 0))
         self.splitter.addWidget(self._titled(self.sketch_area,
                                             "Sketch: map, tune and preview", 1))
         self.splitter.setChildrenCollapsible(True)
@@ -113,6 +116,10 @@ class MainWindow(WindowActions, QMainWindow):
         column.addWidget(self.splitter, 1)
         column.addWidget(self.timeline)
         self.setCentralWidget(central)
+        self.notes_panel = NotesPanel(self)
+        self.addDockWidget(Qt.DockWidgetArea.BottomDockWidgetArea, self.notes_panel)
+        self.notes_panel.hide()
+        self._notes_opened_for: list = []
         self.setAcceptDrops(True)
         self.setMinimumSize(720, 460)
 
@@ -168,7 +175,9 @@ class MainWindow(WindowActions, QMainWindow):
         self.cancel_button.setMinimumHeight(30)
         self.cancel_button.clicked.connect(self.workflow.cancel_tracking)
         self.busy_label = QLabel()
+        self.notes_button = notes_button(self.notes_panel)
         bar.addPermanentWidget(self.busy_label)
+        bar.addPermanentWidget(self.notes_button)
         bar.addPermanentWidget(self.progress)
         bar.addPermanentWidget(self.cancel_button)
         self.progress.hide()
@@ -185,6 +194,8 @@ class MainWindow(WindowActions, QMainWindow):
         w.tracking_started.connect(self._tracking_started)
         w.tracking_progress.connect(lambda f: self.progress.setValue(int(1000 * f)))
         w.tracking_finished.connect(self._tracking_finished)
+        self.sketch_flow.notes_changed.connect(self._mapping_notes_changed)
+        self.notes_panel.chosen.connect(self.show_note)
 
     # -------------------------------------------------------------- document
     def install(self, document: Document, video, modified: bool = False) -> None:
@@ -192,6 +203,7 @@ class MainWindow(WindowActions, QMainWindow):
         self.workflow.forget_jobs()
         self.playback.pause()
         self.close_export_dialog()
+        self.notes_panel.clear()  # they are about the project being replaced
         if self.document is not document:
             autosave.remove_autosave(self.autosave_file())
         self.document = document
@@ -253,6 +265,25 @@ class MainWindow(WindowActions, QMainWindow):
     def error(self, title: str, message: str) -> None:
         """Tell the user what went wrong, in their words; the work stays open."""
         self.dialogs.error(self, title, message)
+
+    def _mapping_notes_changed(self) -> None:
+        notes = self.sketch_flow.note_items
+        self.notes_panel.set_notes(MAPPING, notes)
+        if notes and notes != self._notes_opened_for:
+            # Fresh warnings on the placements: open the list (docked, off the drawing);
+            # the same ones back after an undo and redo leave it as the user left it.
+            self._notes_opened_for = list(notes)
+            self.notes_panel.show()
+
+    def show_note(self, note) -> None:
+        """Select the points a note is about (both panes) and go to its frame."""
+        if note.frame is not None:
+            self.cursor.set(note.frame)
+        ids = [i for i in note.point_ids]
+        self.video_pane.mark(ids)
+        self.sketch_pane.mark([(note.motion_id, i) for i in ids])
+        if ids:
+            self.status(f"{note.about()} selected.")
 
     def begin_busy(self, text: str) -> None:
         self._busy_count += 1

@@ -21,7 +21,7 @@ from PySide6.QtGui import QBrush, QColor, QFont, QPainter, QPen, QPolygonF
 from livesketch.core.document import Document
 from livesketch.core.model import ROLE_DECORATION
 from livesketch.render.colors import parse_color
-from livesketch.ui.canvas import Canvas, draw_hint
+from livesketch.ui.canvas import Canvas
 from livesketch.ui.point_display import label_color
 from livesketch.ui.pointer import PointerEvent
 from livesketch.ui.sketch_tools import (
@@ -46,6 +46,7 @@ SELECT_COLOR = QColor(255, 200, 0, 150)
 VIDEO_OUTLINE_COLOR = QColor("#ff8c00")
 SKETCH_OUTLINE_COLOR = QColor("#00a6d6")
 POINT_RADIUS = 10.0
+MARK_COLOR = QColor("#ffd400")  # the video pane's selection ring
 EMPTY_TEXT = ("No sketch yet.\nDraw here with the Draw tool (pen, finger or mouse),\n"
               "or choose Import Sketch… (SVG or Quick, Draw! .ndjson), or drop an SVG here.")
 
@@ -112,6 +113,7 @@ class SketchPane(Canvas):
         self.show_mesh = False
         self.show_outlines = True
         self.shown_frame = -1
+        self.marked: set[tuple[int, int]] = set()  # (motion, point) of a note clicked
         if cursor is not None:
             cursor.changed.connect(self._frame_changed)
         self._extent: QRectF | None = None  # the animation's canvas, while previewing
@@ -127,6 +129,7 @@ class SketchPane(Canvas):
             self._unsubscribe()
         self.document = document
         self.tools.selection = set()
+        self.marked = set()
         self.tools.drag = None
         self._unsubscribe = document.events.subscribe(
             self._model_changed, ("project", "strokes", "layers", "bindings", "points", "pins",
@@ -193,6 +196,11 @@ class SketchPane(Canvas):
         """Whether the bindings are the drawing's placements now (see
         :meth:`SketchWorkflow.placed`): not after a new drawing was imported."""
         return self.flow is None or self.flow.placed()
+
+    def mark(self, keys) -> None:
+        """Ring the mapped points ``(motion id, point id)`` (a note's points)."""
+        self.marked = set(keys)
+        self.update()
 
     def binding_at(self, pos: QPointF, radius: float):
         best, best_d = None, radius + POINT_RADIUS
@@ -404,8 +412,6 @@ class SketchPane(Canvas):
                 painter.setBrush(QColor(32, 32, 32, 120))
                 painter.drawRect(QRectF(at.x() - 7, at.y() - 7, 14, 14))
         self._paint_points(painter)
-        painter.setFont(QFont(painter.font().family(), 10))
-        self._draw_hint(painter)
 
     def _paint_points(self, painter: QPainter) -> None:
         project = self.document.project
@@ -428,6 +434,12 @@ class SketchPane(Canvas):
                 x, y = drag.path[-1]
             at = self.to_widget(x, y)
             r = POINT_RADIUS * (0.7 if self.preview else 1.0)
+            if (b.motion_id, b.point_id) in self.marked:
+                painter.setBrush(Qt.BrushStyle.NoBrush)
+                painter.setPen(QPen(QColor("#000000"), 6.0))
+                painter.drawEllipse(at, r + 5, r + 5)
+                painter.setPen(QPen(MARK_COLOR, 4.0))
+                painter.drawEllipse(at, r + 5, r + 5)
             painter.setPen(QPen(QColor("#000000"), 1.5))
             painter.setBrush(QBrush(QColor(color)))
             painter.drawEllipse(at, r, r)
@@ -448,12 +460,11 @@ class SketchPane(Canvas):
                 return blocked
             return "Press Map Points to place the video's points on the drawing."
         if self.tools.tool == POINTS and self.flow is not None and self.flow.notes:
-            # What the mapping's check found, until the drawing or the mapping changes.
-            return " ".join(self.flow.notes)
+            # The notes themselves are in the Notes list (they covered the drawing here).
+            n = len(self.flow.notes)
+            return (f"{HINTS[POINTS]} {n} note{'s' if n > 1 else ''} on this mapping: see "
+                    "Notes (View ▸ Notes, or the Notes button below).")
         return HINTS.get(self.tools.tool, "")
-
-    def _draw_hint(self, painter: QPainter) -> None:
-        draw_hint(painter, self, self.hint_text())
 
 
 def layer_color(document: Document, layer_id: int) -> str:

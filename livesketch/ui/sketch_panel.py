@@ -40,6 +40,7 @@ from PySide6.QtWidgets import (
 from livesketch.core.commands import AddLayer, SetAdjustment, SetStrokeRigidity
 from livesketch.core.model import MotionAdjust
 from livesketch.core.project_commands import SetCanvas, SetLayerMotion
+from livesketch.ui.hint_bar import with_hint_bar
 from livesketch.ui.outline_tool import OutlineTool
 from livesketch.ui.panel_input import typed_fields
 from livesketch.ui.point_display import label_color
@@ -104,7 +105,7 @@ class SketchArea(QWidget):
         body = QHBoxLayout()
         body.setSpacing(2)
         body.addLayout(self._tool_column())
-        body.addWidget(self.pane, 1)
+        body.addWidget(with_hint_bar(self.pane), 1)
         scroll = self.panel_scroll = QScrollArea()
         scroll.setWidgetResizable(True)
         panel = self._side_panel()

@@ -26,8 +26,9 @@ from livesketch.pipeline import (
     reference_frames,
     stored_transfer,
     transfer_motion,
-    transfer_notes,
+    transfer_note_items,
 )
+from livesketch.ui.notes import ShownNote, shown_notes
 from livesketch.ui.preview_engine import PreviewEngine, preview_frame_index
 from livesketch.ui.tasks import run_in_background
 
@@ -52,9 +53,9 @@ def map_points(project: Project, frames: Frames = None):
 
     Returns
     -------
-    (transfers, bindings, notes) : (list of MotionTransfer, list of Binding, list of str)
+    (transfers, bindings, notes) : (list of MotionTransfer, list of Binding, list of Note)
         The mapping, the bindings it gives (the user's own placements kept) and the
-        pipeline's notes on it (:func:`~livesketch.pipeline.transfer_notes`).
+        pipeline's notes on it (:func:`~livesketch.pipeline.transfer_note_items`).
     """
     work = copy.deepcopy(project)
     transfers, notes = [], []
@@ -65,7 +66,7 @@ def map_points(project: Project, frames: Frames = None):
         mt = transfer_motion(work, motion, frame_rgb=frame, neighbour_rgb=neighbour,
                              video_outline=motion.outline, open_drawing=True)
         transfers.append(mt)
-        notes.extend(transfer_notes(work, motion, mt))
+        notes.extend(transfer_note_items(work, motion, mt))
     return transfers, work.bindings, notes
 
 
@@ -114,6 +115,7 @@ class SketchWorkflow(QObject):
     """
 
     preview_changed = Signal()
+    notes_changed = Signal()
     mapping_started = Signal()
     mapping_done = Signal(str)
     transfers_changed = Signal()
@@ -137,7 +139,10 @@ class SketchWorkflow(QObject):
         self._restore_failed_for: tuple | None = None  # (drawing, video) a restore failed on
         self._restore_wanted = False  # an opened project's placements await their transfers
         self._restore_token: object | None = None  # the background restore running, if any
-        self.notes: list[str] = []  # the last Map Points' notes, as sentences
+        # The last Map Points' notes (ui.notes.ShownNote), while its placements stand;
+        # kept per drawing as the transfers are, so an undo and redo bring them back.
+        self.note_items: list = []
+        self._mapped_notes: dict[int, list] = {}  # id(Sketch) -> notes
         self._timer = QTimer(self)
         self._timer.setSingleShot(True)
         self._timer.setInterval(0)
@@ -153,7 +158,8 @@ class SketchWorkflow(QObject):
         self._generation += 1  # a rebuild of the last document must not land here
         self._building = None
         self.engine = PreviewEngine(self.engine.vertex_budget)
-        self._mapped, self._restore_token, self.notes = {}, None, []
+        self._mapped, self._restore_token, self._mapped_notes = {}, None, {}
+        self._set_notes([])
         self._restore_failed_for = None
         # A saved project (or an autosave) holds placements but not the outline match
         # the preview needs: it is found again, the placements kept as stored.
@@ -208,8 +214,20 @@ class SketchWorkflow(QObject):
         have = self.engine.transfers
         if have.keys() != wanted.keys() or any(have[k] is not t for k, t in wanted.items()):
             self.engine.transfers = dict(wanted)
-            self.notes = self.notes if wanted else []
             self.transfers_changed.emit()
+        sketch = self.document.project.sketch
+        placed = bool(wanted) and all_placed(self.document.project)
+        self._set_notes(self._mapped_notes.get(id(sketch), []) if placed else [])
+
+    @property
+    def notes(self) -> list[str]:
+        """The last Map Points' notes, as sentences."""
+        return [n.text for n in self.note_items]
+
+    def _set_notes(self, items: list) -> None:
+        if items != self.note_items:
+            self.note_items = list(items)
+            self.notes_changed.emit()
 
     def placed(self) -> bool:
         """Whether the points' places on the drawing are in effect (mapped for this
@@ -442,21 +460,32 @@ class SketchWorkflow(QObject):
         self._restore_wanted, self._restore_token = False, None
         sketch = self.document.project.sketch
         self._mapped[id(sketch)] = (sketch, {t.motion_id: t for t in transfers})
+        self._mapped_notes[id(sketch)] = self._map_notes(transfers, notes)
         self._sync_transfers()
         self.push(SetBindings(bindings), text="Map points")
         self._mark("rig")
         self.refresh()
-        # What the command line notes about the same mapping (folds, points moved onto
-        # the drawing, outlines that differ, GrabCut's fallback), then the open drawing.
-        self.notes = readable_notes(notes, len(self.document.project.motions))
-        self.notes += list(dict.fromkeys(t.sketch_note for t in transfers if t.sketch_note))
+        items = self.note_items
         message = ("Points mapped onto the drawing. Drag any that landed badly; press Play "
                    "to see it move.")
-        if any(t.video_outline.fallback for t in transfers):
-            self.notes.append("You can draw the outline on the video.")
-        message += "".join(f" {note}" for note in self.notes)
+        if items:
+            # The notes themselves go to the Notes list: the status bar lost them after a
+            # few seconds and cut them at the window's edge.
+            n = len(items)
+            message += f" {n} note{'s' if n > 1 else ''} to check: see Notes."
         self.window.status(message, 15000)
         self.mapping_done.emit(message)
+
+    def _map_notes(self, transfers, notes) -> list:
+        """What the command line notes about the same mapping (folds, points moved onto
+        the drawing, outlines that differ, GrabCut's fallback), then the open drawing."""
+        items = shown_notes(notes, len(self.document.project.motions))
+        for t in transfers:  # the open drawing's note, once
+            if t.sketch_note and all(t.sketch_note != i.text for i in items):
+                items.append(ShownNote(t.sketch_note, motion_id=t.motion_id))
+        if any(t.video_outline.fallback for t in transfers):
+            items.append(ShownNote("You can draw the outline on the video (Outline Pen)."))
+        return items
 
     def _map_failed(self, message: str) -> None:
         self.mapping = False

@@ -16,7 +16,7 @@ from PySide6.QtGui import QBrush, QColor, QFont, QImage, QPainter, QPen
 from livesketch.core.document import Document
 from livesketch.core.errors import VideoError
 from livesketch.core.model import ControlPoint, Motion, Track
-from livesketch.ui.canvas import Canvas, draw_hint
+from livesketch.ui.canvas import Canvas
 from livesketch.ui.outline_tool import OutlineTool
 from livesketch.ui.point_display import (
     KEYFRAME,
@@ -62,6 +62,7 @@ class VideoPane(Canvas):
         self.video = None
         self.empty_text = "No video yet.\nChoose File ▸ New Project… or drop a video here."
         self.selected: int | None = None
+        self.marked: set[int] = set()  # the points of the note the user clicked
         self.hovered: int | None = None
         self.preview_tracks: dict[int, Track] = {}
         self._image: QImage | None = None
@@ -158,7 +159,16 @@ class VideoPane(Canvas):
                 best, best_d = p.id, d
         return best
 
+    def mark(self, point_ids) -> None:
+        """Select the first of ``point_ids`` and ring them all (a note's points)."""
+        ids = [i for i in point_ids if any(p.id == i for p in self._points())]
+        self.select(ids[0] if ids else None)
+        self.marked = set(ids)
+        self.update()
+
     def select(self, point_id: int | None) -> None:
+        if point_id not in self.marked:
+            self.marked = set()
         if point_id != self.selected:
             self.selected = point_id
             self.selection_changed.emit(point_id)
@@ -242,8 +252,6 @@ class VideoPane(Canvas):
             ghost = ControlPoint(self.motion().next_point_id()) if self.motion() else None
             if ghost is not None:
                 self._draw_point(painter, ghost, self.to_widget(drag.x, drag.y), KEYFRAME)
-        painter.setFont(QFont(painter.font().family(), 10))
-        self._draw_hint(painter)
 
     def hint_text(self) -> str:
         """One line telling a newcomer what to do next, from what the project holds."""
@@ -267,15 +275,12 @@ class VideoPane(Canvas):
         return ("Trails: solid = past, faint = future, dashed = hidden. Where a point drifts, "
                 "drag it back: its whole track is re-solved.")
 
-    def _draw_hint(self, painter: QPainter) -> None:
-        draw_hint(painter, self, self.hint_text())
-
     def _draw_point(self, painter: QPainter, point: ControlPoint, at: QPointF,
                     state: str) -> None:
         color = QColor(point.color)
         r = POINT_RADIUS
         painter.setBrush(Qt.BrushStyle.NoBrush)
-        if point.id == self.selected:
+        if point.id == self.selected or point.id in self.marked:
             painter.setPen(QPen(QColor("#000000"), 6.0))
             painter.drawEllipse(at, r + 6, r + 6)
             painter.setPen(QPen(SELECTED_RING, 4.0))

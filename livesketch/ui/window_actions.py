@@ -127,6 +127,8 @@ class WindowActions:
         for a in (self.fit_action, self.max_video_action, self.max_sketch_action,
                   self.both_panes_action):
             view.addAction(a)
+        view.addSeparator()
+        view.addAction(self.notes_panel.toggleViewAction())
         tools = self.addToolBar("Main")
         tools.setObjectName("main_toolbar")
         tools.setToolButtonStyle(Qt.ToolButtonStyle.ToolButtonTextBesideIcon)

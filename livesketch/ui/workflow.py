@@ -23,11 +23,11 @@ from livesketch.core.commands import (
 )
 from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Motion
-from livesketch.pipeline import fold_note, needs_tracking
+from livesketch.pipeline import fold_item, needs_tracking
 from livesketch.tracking.frame_cache import to_gray
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
-from livesketch.ui.sketch_workflow import readable_notes
+from livesketch.ui.notes import TRACKING, shown_notes
 from livesketch.ui.tracking_jobs import Keyframes
 from livesketch.ui.tracking_runner import PREVIEW, RESOLVE, TRACK, TrackingRunner
 
@@ -121,8 +121,11 @@ class PointWorkflow(QObject):
         motion = self.motion()
         if motion is None or needs_tracking(motion):
             return ""
-        note = fold_note(motion, self.document.project.reference_frame)
-        return readable_notes([note], len(self.document.project.motions))[0] if note else ""
+        note = fold_item(motion, self.document.project.reference_frame)
+        shown = shown_notes([note] if note else [], len(self.document.project.motions))
+        # Kept in the Notes list too: the status bar drops it after a while.
+        self.window.notes_panel.set_notes(TRACKING, shown)
+        return shown[0].text if shown else ""
 
     def _smooth_hint(self, label: str, frame: int, x: float, y: float) -> str:
         """The warning for a click on a smooth patch of the frame ("" elsewhere)."""
