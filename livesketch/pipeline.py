@@ -271,6 +271,7 @@ def transfer_motion(
     sketch_outline: np.ndarray | None = None,
     open_drawing: bool = False,
     neighbour_rgb: np.ndarray | None = None,
+    mirror: bool | None = None,
 ) -> MotionTransfer:
     """Place one motion's control points on the drawing and update the bindings.
 
@@ -295,6 +296,10 @@ def transfer_motion(
         The frame next to ``frame_rgb`` (:func:`reference_frames`): GrabCut's seeds from
         the object's motion. Without it the outline is found from colour alone, which
         fails where the object and its surroundings share colours.
+    mirror : bool, optional
+        Match the drawing's mirror image (True) or the drawing itself (False) whatever
+        the match costs say; None lets them decide
+        (:func:`~livesketch.transfer.mapping.transfer_points`).
 
     Returns
     -------
@@ -343,7 +348,7 @@ def transfer_motion(
                     "The drawing has no closed outline, so the points were placed inside "
                     "its extent only roughly: drag each one where it belongs."
                 )
-    mapping = transfer_points(outline.contour, sketch_outline, pts)
+    mapping = transfer_points(outline.contour, sketch_outline, pts, mirror=mirror)
     placed, moved = keep_on_drawing(mapping.sketch_points, [s.points for s in strokes],
                                     [s.width for s in strokes], [s.closed for s in strokes])
     for k, p in enumerate(motion.points):
@@ -413,6 +418,14 @@ def transfer_note_items(project: Project, motion: Motion,
             f"differ a lot (only {100 * agreement:.0f}% of the "
             "outline matches unambiguously); check where the points landed on the drawing",
             motion.id, tuple(transfer.point_ids), ref))
+    if not match_unused and transfer.mapping.mirror_undecided:
+        used = "mirrored" if transfer.mapping.mirrored else "direct"
+        notes.append(Note(
+            f"motion {motion.id}: the drawing's outline matches the video object's about as "
+            f"well mirrored as it is (costs {transfer.mapping.costs['direct']:.3f} direct, "
+            f"{transfer.mapping.costs['mirrored']:.3f} mirrored), so which way it faces is "
+            f"a guess: the {used} match was used. If the head landed on the tail, use the "
+            "other match or flip the drawing", motion.id, tuple(transfer.point_ids), ref))
     return notes
 
 
@@ -450,13 +463,28 @@ def stored_transfer(project: Project, motion: Motion, frame_rgb: np.ndarray | No
             f"control point(s) {', '.join(missing)} of motion {motion.id} are not placed on "
             "the drawing yet; press Map Points"
         )
-    work = copy.deepcopy(project)
-    mt = transfer_motion(work, work.motion(motion.id), frame_rgb=frame_rgb,
-                         video_outline=motion.outline, open_drawing=open_drawing,
-                         neighbour_rgb=neighbour_rgb)
+    def transfer(mirror: bool | None) -> MotionTransfer:
+        work = copy.deepcopy(project)
+        return transfer_motion(work, work.motion(motion.id), frame_rgb=frame_rgb,
+                               video_outline=motion.outline, open_drawing=open_drawing,
+                               neighbour_rgb=neighbour_rgb, mirror=mirror)
+
+    mt = transfer(None)
     placed = np.array([[b.x, b.y] for b in bindings], dtype=np.float64).reshape(-1, 2)
+    if mt.mapping.mirror_undecided:
+        # The user may have taken the other match (Map Points offers both): the one whose
+        # placements are the stored ones is the one in use, mirror and all.
+        other = transfer(not mt.mapping.mirrored)
+        if _distance(other.mapping.sketch_points, placed) < _distance(mt.mapping.sketch_points,
+                                                                      placed):
+            mt = other
     # The stored places are used as they are: nothing was moved or placed roughly now.
     return replace(mt, sketch_points=placed, moved_onto_drawing=[], sketch_note="")
+
+
+def _distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Mean distance between matching rows of two (P, 2) point sets."""
+    return float(np.mean(np.hypot(*(np.asarray(a) - np.asarray(b)).T)))
 
 
 def placed_by_hand(project: Project, motion_id: int, point_ids: list[int]) -> list[bool]:

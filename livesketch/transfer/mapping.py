@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import minimize_scalar
@@ -47,6 +47,11 @@ class PointTransfer:
     similarity : Similarity
         Least-squares similarity from ``video_samples`` onto ``sketch_samples``; its
         linear part maps video displacements into the sketch frame.
+    mirrored : bool
+        Whether the drawing's mirror image was matched (it faces the other way).
+    costs : dict
+        Mean descriptor cost of each match tried, by ``"direct"`` / ``"mirrored"``, of
+        the orientation kind (upright or rotation-invariant) that was used.
     """
 
     sketch_points: np.ndarray
@@ -55,6 +60,18 @@ class PointTransfer:
     sketch_samples: np.ndarray
     correspondence: Correspondence
     similarity: Similarity
+    mirrored: bool = False
+    costs: dict = field(default_factory=dict)
+
+    @property
+    def mirror_undecided(self) -> bool:
+        """True when the direct and the mirrored match cost about the same (neither below
+        ``MIRROR_GAIN`` times the other): the outline alone cannot tell which way the
+        drawing faces, and the user should choose."""
+        a, b = self.costs.get("direct"), self.costs.get("mirrored")
+        if a is None or b is None:
+            return False
+        return MIRROR_GAIN * max(a, b) <= min(a, b)
 
 
 def transfer_points(
@@ -64,6 +81,7 @@ def transfer_points(
     n_samples: int = DEFAULT_SAMPLES,
     rotation_invariant: bool = True,
     allow_mirror: bool = True,
+    mirror: bool | None = None,
 ) -> PointTransfer:
     """Place control points on the sketch by matching the two outlines.
 
@@ -86,6 +104,10 @@ def transfer_points(
         Also match the drawing's mirror image and use it when it matches clearly better
         (mean cost below ``MIRROR_GAIN`` times the direct one): a drawing facing the other
         way than the filmed creature. The similarity then includes the mirror.
+    mirror : bool, optional
+        Take the mirrored (True) or the direct (False) match whatever the costs say (the
+        user's choice when :attr:`PointTransfer.mirror_undecided`); None decides by cost.
+        Both costs are still measured.
 
     Returns
     -------
@@ -109,11 +131,14 @@ def transfer_points(
     # Upright first: video objects and drawings are usually both upright, and angles
     # from the x axis tell a circle's top from its bottom where tangent-relative ones
     # cannot. The rotation-invariant match is used only when it fits clearly better.
-    match, matched, residual = _best_match(video, outline, flips, False, n_samples)
+    if mirror is not None and not allow_mirror:
+        raise TransferError("a mirrored match was asked for with allow_mirror=False")
+    best = _best_match(video, outline, flips, False, n_samples, mirror)
     if rotation_invariant:
-        alt = _best_match(video, outline, flips, True, n_samples)
-        if alt[2] < ROTATION_GAIN * residual:
-            match, matched, residual = alt
+        alt = _best_match(video, outline, flips, True, n_samples, mirror)
+        if alt[2] < ROTATION_GAIN * best[2]:
+            best = alt
+    match, matched, _residual, mirrored, costs = best
     weights = mean_value_coordinates(video, pts)
     return PointTransfer(
         sketch_points=weights @ matched,
@@ -122,18 +147,22 @@ def transfer_points(
         sketch_samples=matched,
         correspondence=match,
         similarity=fit_similarity(video, matched, allow_mirror=True),
+        mirrored=mirrored,
+        costs=costs,
     )
 
 
 def _best_match(
     video: np.ndarray, outline: np.ndarray, flips: list[np.ndarray], rotation_invariant: bool,
-    n: int,
+    n: int, mirror: bool | None = None,
 ) -> tuple:
-    """Match against the outline (and its mirror image); ``(match, matched, residual)``.
+    """Match against the outline (and its mirror image).
 
-    The mirror is taken when its mean descriptor cost is below ``MIRROR_GAIN`` times the
-    direct one. ``residual`` is the rms distance of the matched points from the fitted
-    similarity image of the video samples, in sketch units.
+    Returns ``(match, matched, residual, mirrored, costs)``. The mirror is taken when its
+    mean descriptor cost is below ``MIRROR_GAIN`` times the direct one (or when
+    ``mirror`` says so). ``residual`` is the rms distance of the matched points from the
+    fitted similarity image of the video samples, in sketch units; ``costs`` the mean
+    descriptor cost of each match by ``"direct"`` / ``"mirrored"``.
     """
     tries = []
     for flip in flips:
@@ -143,13 +172,14 @@ def _best_match(
         match = match_contours(video, resample_closed(flipped, n),
                                rotation_invariant=rotation_invariant)
         tries.append((match, flipped, flip))
-    match, flipped, flip = tries[0]
-    if len(tries) > 1 and tries[1][0].cost < MIRROR_GAIN * match.cost:
-        match, flipped, flip = tries[1]
+    costs = dict(zip(("direct", "mirrored"), (t[0].cost for t in tries), strict=False))
+    if mirror is None:
+        mirror = len(tries) > 1 and tries[1][0].cost < MIRROR_GAIN * tries[0][0].cost
+    match, flipped, flip = tries[1] if mirror else tries[0]
     matched = _refine_matches(video, flipped, match.index, n) * flip
     sim = fit_similarity(video, matched, allow_mirror=True)
     residual = float(np.sqrt(np.mean(np.sum((sim.apply(video) - matched) ** 2, axis=1))))
-    return match, matched, residual
+    return match, matched, residual, bool(mirror), costs
 
 
 def _refine_matches(

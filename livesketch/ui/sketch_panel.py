@@ -154,7 +154,13 @@ class SketchArea(QWidget):
         self.map_button = _finger(QPushButton("Map Points"),
                                   "Place the tracked video points onto the drawing by "
                                   "matching the object's outline with the drawing's")
-        self.map_button.clicked.connect(self.flow.map_points)
+        self.map_button.clicked.connect(lambda: self.flow.map_points())
+        self.other_match_button = _finger(
+            QPushButton("Other Match"),
+            "The drawing's outline matched the video about as well mirrored as not: map "
+            "the points again with the other of the two matches")
+        self.other_match_button.clicked.connect(lambda: self.flow.map_points(other_match=True))
+        self.other_match_button.hide()
         self.preview_box = _finger(QCheckBox("Preview"),
                                    "Show the drawing moving with the video (follows the "
                                    "timeline: press Play)")
@@ -175,8 +181,8 @@ class SketchArea(QWidget):
         self.panel_button.setCheckable(True)
         self.panel_button.setChecked(True)
         self.panel_button.toggled.connect(self.show_panel)
-        for w in (self.import_button, self.map_button, self.outline_button, self.preview_box,
-                  self.mesh_box):
+        for w in (self.import_button, self.map_button, self.other_match_button,
+                  self.outline_button, self.preview_box, self.mesh_box):
             row.addWidget(w)
         row.addStretch(1)
         row.addWidget(self.export_button)
@@ -303,11 +309,16 @@ class SketchArea(QWidget):
         self.canvas_dy = self._spin(-5000, 5000, 10, "Move the drawing down on its canvas", 0)
         apply = _finger(QPushButton("Apply"), "Resize the canvas and move the drawing on it")
         apply.clicked.connect(self.apply_canvas)
+        self.flip_button = _finger(QPushButton("Flip Drawing"),
+                                   "Mirror the drawing left to right (when it faces the other "
+                                   "way than the video); the points are mapped again")
+        self.flip_button.clicked.connect(lambda: self.flow.flip_drawing())
         form.addRow("Width", self.canvas_w)
         form.addRow("Height", self.canvas_h)
         form.addRow("Move x", self.canvas_dx)
         form.addRow("Move y", self.canvas_dy)
         form.addRow(apply)
+        form.addRow(self.flip_button)
         return box
 
     def _mapping_done(self, _message: str) -> None:
@@ -319,6 +330,8 @@ class SketchArea(QWidget):
 
     def _show_video_outline(self) -> list:
         """The first motion's matched outline on the video (none without a mapping)."""
+        # The other match is offered while the one in use was a guess between two.
+        self.other_match_button.setVisible(bool(self.flow.undecided_mirror()))
         transfers = list(self.flow.engine.transfers.values())
         self.window.video_pane.video_outline = (transfers[0].video_outline.contour
                                                 if transfers else None)

@@ -19,6 +19,7 @@ from PySide6.QtCore import QObject, QTimer, Signal
 
 from livesketch.core.commands import Command, SetBindings
 from livesketch.core.errors import LiveSketchError
+from livesketch.core.flip_commands import FlipSketch
 from livesketch.core.model import Project
 from livesketch.pipeline import (
     MotionTransfer,
@@ -40,7 +41,7 @@ def _frames_of(frames: Frames, k: int) -> tuple[np.ndarray | None, np.ndarray | 
     return frames if k == 0 and frames is not None else (None, None)
 
 
-def map_points(project: Project, frames: Frames = None):
+def map_points(project: Project, frames: Frames = None, mirror: dict | None = None):
     """Run the transfer of every motion on a copy of ``project`` (worker thread).
 
     Parameters
@@ -50,6 +51,9 @@ def map_points(project: Project, frames: Frames = None):
         From the window's video by :func:`~livesketch.pipeline.reference_frames`, so
         GrabCut gets the same motion seeds as on the command line; read from the video
         file when None.
+    mirror : dict, optional
+        ``{motion id: bool}``: match the drawing's mirror image (True) or not (False)
+        for those motions, whatever the match costs say (the user took the other match).
 
     Returns
     -------
@@ -64,7 +68,8 @@ def map_points(project: Project, frames: Frames = None):
         # A stick figure encloses nothing: the app places the points roughly inside it
         # and says so, since the user can drag them (the command line refuses instead).
         mt = transfer_motion(work, motion, frame_rgb=frame, neighbour_rgb=neighbour,
-                             video_outline=motion.outline, open_drawing=True)
+                             video_outline=motion.outline, open_drawing=True,
+                             mirror=(mirror or {}).get(motion.id))
         transfers.append(mt)
         notes.extend(transfer_note_items(work, motion, mt))
     return transfers, work.bindings, notes
@@ -436,8 +441,12 @@ class SketchWorkflow(QObject):
                 return "Track the control points first (Track All Points)."
         return ""
 
-    def map_points(self) -> None:
-        """Place the control points on the drawing (in the background); one undo step."""
+    def map_points(self, other_match: bool = False) -> None:
+        """Place the control points on the drawing (in the background); one undo step.
+
+        ``other_match``: where the last mapping could not tell whether the drawing faces
+        the video's way (:meth:`undecided_mirror`), take the other of its two matches.
+        """
         problem = self.can_map()
         if problem:
             self.window.status(problem)
@@ -445,13 +454,39 @@ class SketchWorkflow(QObject):
             return
         if self.mapping:
             return
+        mirror = {k: not m for k, m in self.undecided_mirror().items()} if other_match else None
         project = copy.deepcopy(self.document.project)
         frames = self._frames(project)
         self.mapping = True
         self.mapping_started.emit()
         self.window.begin_busy("Mapping points…")
         self._map_task = run_in_background(
-            lambda: map_points(project, frames), self._map_done, self._map_failed, "Mapping points")
+            lambda: map_points(project, frames, mirror), self._map_done, self._map_failed,
+            "Mapping points")
+
+    def undecided_mirror(self) -> dict[int, bool]:
+        """``{motion id: mirrored}`` of the mappings in use whose direct and mirrored
+        matches cost about the same (Map Points then offers the other one)."""
+        return {k: t.mapping.mirrored for k, t in self.engine.transfers.items()
+                if t.mapping.mirror_undecided}
+
+    def flip_drawing(self) -> None:
+        """Mirror the drawing left to right (one undo step) and map the points again."""
+        project = self.document.project
+        if not project.sketch.strokes:
+            self.window.status("Import or draw a drawing first.")
+            return
+        remap = bool(project.bindings) and not self.can_map() and not self.mapping
+        if not self.window.undo.push(FlipSketch(), text="Flip drawing",
+                                     awaiting_mapping=remap):
+            return
+        if remap:
+            # The placements were made for the drawing facing the other way: the match
+            # is found again, and its placements merge into the flip's undo step.
+            self.window.status("Drawing flipped left to right; mapping the points again…")
+            self.map_points()
+        else:
+            self.window.status("Drawing flipped left to right. Undo flips it back.")
 
     def _map_done(self, result) -> None:
         transfers, bindings, notes = result
@@ -463,6 +498,7 @@ class SketchWorkflow(QObject):
         self._mapped_notes[id(sketch)] = self._map_notes(transfers, notes)
         self._sync_transfers()
         self.push(SetBindings(bindings), text="Map points")
+        self.window.undo.stop_awaiting_mapping()
         self._mark("rig")
         self.refresh()
         items = self.note_items
@@ -489,6 +525,7 @@ class SketchWorkflow(QObject):
 
     def _map_failed(self, message: str) -> None:
         self.mapping = False
+        self.window.undo.stop_awaiting_mapping()
         self.window.end_busy()
         self.window.error("Map Points did not work", message)
         self.mapping_done.emit(message)

@@ -7,7 +7,8 @@ model and pushes one command on release: one drag is one step.
 
 A drag on a tracked point is followed by a background re-solve of that point's track.
 The result is *merged* into the drag's step (while it is still the newest step), so one
-undo takes back both the keyframe and the trajectory it produced.
+undo takes back both the keyframe and the trajectory it produced. Flip Drawing maps the
+points again in the background the same way: the new placements merge into the flip.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from collections.abc import Callable
 
 from PySide6.QtGui import QUndoCommand, QUndoStack
 
-from livesketch.core.commands import Command, SetTrack
+from livesketch.core.commands import Command, SetBindings, SetTrack
 from livesketch.core.document import Document
 
 #: QUndoCommand ids: a re-solve result merges into the drag step waiting for it.
@@ -49,6 +50,7 @@ class CoreUndoCommand(QUndoCommand):
         self._skip_redo = already_done
         self.awaiting_track_of = awaiting_track_of
         self.awaiting_motion_id = 0
+        self.awaiting_mapping = False  # a Map Points result may still merge into this step
 
     def redo(self) -> None:
         if self._skip_redo:
@@ -72,8 +74,16 @@ class CoreUndoCommand(QUndoCommand):
         return RESOLVE_MERGE_ID
 
     def mergeWith(self, other: QUndoCommand) -> bool:  # noqa: N802 - Qt's name
-        """Take in a re-solve result for the point this drag step is waiting on."""
-        if not isinstance(other, CoreUndoCommand) or self.awaiting_track_of is None:
+        """Take in a re-solve result for the point this drag step is waiting on, or the
+        placements of the Map Points a flip started."""
+        if not isinstance(other, CoreUndoCommand):
+            return False
+        if self.awaiting_mapping and other.commands and all(
+                isinstance(c, SetBindings) for c in other.commands):
+            self.commands.extend(other.commands)
+            self.awaiting_mapping = False
+            return True
+        if self.awaiting_track_of is None:
             return False
         if other.awaiting_track_of is not None:
             return False
@@ -107,7 +117,8 @@ class UndoController:
         self.on_error = on_error
 
     def push(self, *commands: Command, text: str = "",
-             awaiting_track_of: int | None = None, motion_id: int = 0) -> bool:
+             awaiting_track_of: int | None = None, motion_id: int = 0,
+             awaiting_mapping: bool = False) -> bool:
         """Apply ``commands`` as one undo step; False (and a message) when one refuses.
 
         The commands are applied here, before the push: an exception raised inside a Qt
@@ -128,8 +139,17 @@ class UndoController:
         step = CoreUndoCommand(self.document, list(commands), text, already_done=True,
                                awaiting_track_of=awaiting_track_of)
         step.awaiting_motion_id = motion_id
+        step.awaiting_mapping = awaiting_mapping
         self.stack.push(step)
         return True
+
+    def stop_awaiting_mapping(self) -> None:
+        """The mapping a step waited for ended (or failed): later ones are steps of their
+        own."""
+        for i in range(self.stack.count()):
+            step = self.stack.command(i)
+            if isinstance(step, CoreUndoCommand):
+                step.awaiting_mapping = False
 
     def push_applied(self, commands: list[Command], text: str) -> None:
         """Record commands that were applied as they arrived (a tracking run) as one step."""

@@ -83,6 +83,9 @@ class WindowActions:
         self.map_points_action = self._action(
             "&Map Points", lambda: self.sketch_flow.map_points(), "Ctrl+M",
             "Place the tracked points on the drawing (matches the outlines)")
+        self.flip_action = self._action(
+            "&Flip Drawing", lambda: self.sketch_flow.flip_drawing(), None,
+            "Mirror the drawing left to right; the points are mapped again")
         self.export_action = self._action("&Export Animation…", self.open_export_dialog,
                                           "Ctrl+E", "Save the animation as GIF, SVG, MP4, "
                                           "Lottie or PNG frames", sp.SP_DialogSaveButton)
@@ -122,6 +125,7 @@ class WindowActions:
         sketch = bar.addMenu("&Sketch")
         sketch.addAction(self.import_sketch_action)
         sketch.addAction(self.map_points_action)
+        sketch.addAction(self.flip_action)
         sketch.addAction(self.export_action)
         view = bar.addMenu("&View")
         for a in (self.fit_action, self.max_video_action, self.max_sketch_action,
