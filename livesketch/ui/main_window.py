@@ -41,6 +41,7 @@ from livesketch.ui.window_actions import WindowActions
 from livesketch.ui.workflow import PointWorkflow
 
 APP_NAME = "Live Sketch"
+NOTES_HEIGHT = 110  # px: the Notes list's height when it opens by itself
 AUTOSAVE_MS = 60_000
 
 
@@ -274,6 +275,8 @@ class MainWindow(WindowActions, QMainWindow):
             # the same ones back after an undo and redo leave it as the user left it.
             self._notes_opened_for = list(notes)
             self.notes_panel.show()
+            # A few lines high: the panes keep the height (the list scrolls).
+            self.resizeDocks([self.notes_panel], [NOTES_HEIGHT], Qt.Orientation.Vertical)
 
     def show_note(self, note) -> None:
         """Select the points a note is about (both panes) and go to its frame."""

@@ -18,6 +18,7 @@ import numpy as np
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QColor
 from PySide6.QtWidgets import (
+    QBoxLayout,
     QButtonGroup,
     QCheckBox,
     QColorDialog,
@@ -30,6 +31,7 @@ from PySide6.QtWidgets import (
     QLabel,
     QPushButton,
     QScrollArea,
+    QSizePolicy,
     QSlider,
     QSpinBox,
     QToolButton,
@@ -71,9 +73,9 @@ TOOL_BUTTONS = (
 )
 MAX_RIGIDITY = 40
 ADJUST_DELAY_MS = 450
-#: Below this width the side panel folds away by itself (at 1024 x 640 it left the
-#: drawing 160 px); the Panel button brings it back.
-NARROW_AREA_PX = 600
+#: The side panel folds away by itself when it would leave the drawing narrower than
+#: this (at 1024 x 640 it left 160 px); the Panel button brings it back.
+MIN_DRAWING_PX = 260
 
 
 def _finger(widget, tip: str):
@@ -101,7 +103,7 @@ class SketchArea(QWidget):
         column = QVBoxLayout(self)
         column.setContentsMargins(0, 0, 0, 0)
         column.setSpacing(2)
-        column.addLayout(self._action_row())
+        column.addWidget(self._action_bar())
         body = QHBoxLayout()
         body.setSpacing(2)
         body.addLayout(self._tool_column())
@@ -145,9 +147,23 @@ class SketchArea(QWidget):
         row.addStretch(1)
         return row
 
-    def _action_row(self) -> QHBoxLayout:
-        row = QHBoxLayout()
+    def _action_bar(self) -> QWidget:
+        """The buttons over the pane, on one row, or two where the area is narrow (one
+        row of them held the area, and the drawing, at 650 px on a 1024 px screen)."""
+        bar = QWidget()
+        self._action_rows = QBoxLayout(QBoxLayout.Direction.LeftToRight, bar)
+        self._action_rows.setContentsMargins(0, 0, 0, 0)
+        self._action_rows.setSpacing(4)
+        first, second = self._action_row()
+        self._action_rows.addLayout(first)
+        self._action_rows.addLayout(second, 1)
+        bar.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        return bar
+
+    def _action_row(self) -> tuple[QHBoxLayout, QHBoxLayout]:
+        row, rest = QHBoxLayout(), QHBoxLayout()
         row.setSpacing(4)
+        rest.setSpacing(4)
         self.import_button = _finger(QPushButton("Import Sketch…"),
                                      "Import an SVG drawing or a Quick, Draw! .ndjson file")
         self.import_button.clicked.connect(lambda: self.window.projects.import_sketch())
@@ -182,12 +198,14 @@ class SketchArea(QWidget):
         self.panel_button.setChecked(True)
         self.panel_button.toggled.connect(self.show_panel)
         for w in (self.import_button, self.map_button, self.other_match_button,
-                  self.outline_button, self.preview_box, self.mesh_box):
+                  self.outline_button):
             row.addWidget(w)
-        row.addStretch(1)
-        row.addWidget(self.export_button)
-        row.addWidget(self.panel_button)
-        return row
+        for w in (self.preview_box, self.mesh_box):
+            rest.addWidget(w)
+        rest.addStretch(1)
+        rest.addWidget(self.export_button)
+        rest.addWidget(self.panel_button)
+        return row, rest
 
     def show_panel(self, on: bool) -> None:
         """Show or fold away the side panel (the drawing gets its width)."""
@@ -199,10 +217,16 @@ class SketchArea(QWidget):
     def resizeEvent(self, event) -> None:  # noqa: N802 - Qt's name
         # On a small screen the panel gives way to the drawing, as docked panels do in
         # drawing apps; crossing back opens it again. The button overrides either way.
-        narrow = event.size().width() < NARROW_AREA_PX
+        width = event.size().width()
+        aside = self.panel_scroll.sizeHint().width() + self.tool_buttons[DRAW].sizeHint().width()
+        narrow = width - aside < MIN_DRAWING_PX
         if narrow != self._narrow:
             self._narrow = narrow
             self.show_panel(not narrow)
+        rows = self._action_rows
+        one_row = sum(rows.itemAt(i).layout().sizeHint().width() for i in range(rows.count()))
+        rows.setDirection(QBoxLayout.Direction.LeftToRight if width >= one_row + 8
+                          else QBoxLayout.Direction.TopToBottom)
         super().resizeEvent(event)
 
     def _side_panel(self) -> QWidget:
