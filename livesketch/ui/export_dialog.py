@@ -137,10 +137,8 @@ class ExportDialog(QDialog):
         self.fps_spin.setValue(float(settings.fps))
         # One speed: the Motion panel's, which the preview plays too (a second one here
         # multiplied it, and the user could not tell which did what).
-        adjust = window.document.project.motions[0].id if window.document.project.motions \
-            else None
-        speed = (window.document.project.adjustment(adjust).speed if adjust is not None
-                 else 1.0)
+        motions = window.document.project.motions
+        speed = window.document.project.adjustment(motions[0].id).speed if motions else 1.0
         self.speed_label = QLabel(f"{speed:g}× (the Motion panel's Speed, as the preview "
                                   "plays it)")
         self.speed_label.setWordWrap(True)
