@@ -31,6 +31,7 @@ def test_map_points_keeps_the_pipelines_notes_in_the_notes_list(qtbot, tmp_path)
     window, loaded = open_saved(qtbot, tmp_path, project)
     messages = []
     window.sketch_flow.mapping_done.connect(messages.append)
+    window.resize(1000, 800)  # tall enough for the list to open by itself
     map_points(qtbot, window)
 
     cli = [n for n in run_pipeline(copy.deepcopy(loaded)).notes if n.startswith("motion 0: ")]
@@ -73,6 +74,10 @@ def test_the_hint_is_under_the_drawing_not_over_it_and_can_be_closed(qtbot, tmp_
     project = swan_project(write_swan_clip(tmp_path / "c"), tracks=_crossing_tracks())
     window, _loaded = open_saved(qtbot, tmp_path, project)
     map_points(qtbot, window)
+    # In a window this short the list stays closed (the panes keep their height); the
+    # Notes button, bold, says it holds them.
+    assert not window.notes_panel.isVisible() and window.notes_panel.notes()
+    assert window.notes_button.text().startswith("Notes (") and window.notes_button.font().bold()
     window.sketch_area.set_tool(POINTS_TOOL)
     pane = window.sketch_pane
     bar = pane.hint_bar

@@ -42,6 +42,7 @@ from livesketch.ui.workflow import PointWorkflow
 
 APP_NAME = "Live Sketch"
 NOTES_HEIGHT = 110  # px: the Notes list's height when it opens by itself
+NOTES_OPEN_MIN_H = 720  # px: a shorter window keeps its height for the panes
 AUTOSAVE_MS = 60_000
 
 
@@ -270,9 +271,10 @@ class MainWindow(WindowActions, QMainWindow):
     def _mapping_notes_changed(self) -> None:
         notes = self.sketch_flow.note_items
         self.notes_panel.set_notes(MAPPING, notes)
-        if notes and notes != self._notes_opened_for:
+        if notes and notes != self._notes_opened_for and self.height() >= NOTES_OPEN_MIN_H:
             # Fresh warnings on the placements: open the list (docked, off the drawing);
-            # the same ones back after an undo and redo leave it as the user left it.
+            # the same ones back after an undo and redo leave it as the user left it. On
+            # a short screen the bold Notes (n) button says they are there instead.
             self._notes_opened_for = list(notes)
             self.notes_panel.show()
             # A few lines high: the panes keep the height (the list scrolls).

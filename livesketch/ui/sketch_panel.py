@@ -25,6 +25,7 @@ from PySide6.QtWidgets import (
     QComboBox,
     QDoubleSpinBox,
     QFormLayout,
+    QFrame,
     QGridLayout,
     QGroupBox,
     QHBoxLayout,
@@ -106,7 +107,18 @@ class SketchArea(QWidget):
         column.addWidget(self._action_bar())
         body = QHBoxLayout()
         body.setSpacing(2)
-        body.addLayout(self._tool_column())
+        # The tools scroll where the pane is shorter than their column (at 1024 x 640
+        # with the Notes list open the last one was cut off).
+        tools = QWidget()
+        tools.setLayout(self._tool_column())
+        self.tool_scroll = QScrollArea()
+        self.tool_scroll.setWidget(tools)
+        self.tool_scroll.setWidgetResizable(True)
+        self.tool_scroll.setFrameShape(QFrame.Shape.NoFrame)
+        self.tool_scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+        # As wide as the buttons: a scroll bar, when one is needed, goes over their edge.
+        self.tool_scroll.setFixedWidth(tools.sizeHint().width())
+        body.addWidget(self.tool_scroll)
         body.addWidget(with_hint_bar(self.pane), 1)
         scroll = self.panel_scroll = QScrollArea()
         scroll.setWidgetResizable(True)
@@ -131,6 +143,7 @@ class SketchArea(QWidget):
     # -------------------------------------------------------------- building
     def _tool_column(self) -> QVBoxLayout:
         row = QVBoxLayout()
+        row.setContentsMargins(0, 0, 0, 0)
         row.setSpacing(2)
         self.tool_group = QButtonGroup(self)
         self.tool_buttons: dict[str, QToolButton] = {}
@@ -218,7 +231,7 @@ class SketchArea(QWidget):
         # On a small screen the panel gives way to the drawing, as docked panels do in
         # drawing apps; crossing back opens it again. The button overrides either way.
         width = event.size().width()
-        aside = self.panel_scroll.sizeHint().width() + self.tool_buttons[DRAW].sizeHint().width()
+        aside = self.panel_scroll.sizeHint().width() + self.tool_scroll.width()
         narrow = width - aside < MIN_DRAWING_PX
         if narrow != self._narrow:
             self._narrow = narrow
