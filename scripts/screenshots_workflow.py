@@ -139,6 +139,8 @@ def inner(state_path: str) -> int:
             "notes": [n.text for n in w.notes_panel.notes()],
             "undo_text": w.undo_stack.undoText(),
             "undo_index": w.undo_stack.index(),
+            "focus": next((name for name, f in area.adjust_widgets.items()
+                           if app.focusWidget() in (f, f.lineEdit())), ""),
             "export": None if dialog is None or not dialog.isVisible() else {
                 "path": centre(dialog.path_edit), "export": centre(dialog.export_button),
                 "close": centre(dialog.close_button),
@@ -183,6 +185,19 @@ class Session:
                 pass
             time.sleep(0.25)
         raise RuntimeError(f"timed out waiting for: {what}")
+
+    def settled(self, key: str) -> dict:
+        """The state once ``key`` has kept its value for a second (a scroll has ended:
+        the positions written before it are stale)."""
+        last, since = object(), time.time()
+        for _ in range(80):
+            st = self.state()
+            if st[key] != last:
+                last, since = st[key], time.time()
+            elif time.time() - since > 1.0:
+                return st
+            time.sleep(0.25)
+        raise RuntimeError(f"{key} did not settle")
 
     def xdo(self, *args) -> None:
         run("xdotool", *[str(a) for a in args], env=self.env)
@@ -267,7 +282,8 @@ def session(s: Session, home: Path) -> list[str]:
     for _ in range(4):
         s.xdo("click", 5)
         time.sleep(0.15)
-    st = s.wait("the panel to scroll", lambda st: st["panel_scroll"] > scroll, timeout=10)
+    s.wait("the panel to scroll", lambda st: st["panel_scroll"] > scroll, timeout=10)
+    st = s.settled("panel_scroll")
     check(st["offset_field"] == offset and st["offset_x"] == offset,
           f"the wheel scrolled the panel ({scroll} -> {st['panel_scroll']}) and left "
           f"Offset x at {st['offset_field']}")
@@ -276,6 +292,7 @@ def session(s: Session, home: Path) -> list[str]:
     check(st["in_view"]["speed"], "Speed is in view")
     s.focus()
     s.click(st["buttons"]["speed"], 0.3)
+    st = s.wait("the keyboard in Speed", lambda st: st["focus"] == "speed", timeout=5)
     s.xdo("key", "ctrl+a")
     s.xdo("type", "--delay", "60", "2")
     s.xdo("key", "Return")
@@ -295,7 +312,8 @@ def session(s: Session, home: Path) -> list[str]:
     for _ in range(10):
         s.xdo("click", 5)
         time.sleep(0.1)
-    st = s.wait("Flip Drawing in view", lambda st: st["in_view"]["flip"], timeout=10)
+    s.wait("Flip Drawing in view", lambda st: st["in_view"]["flip"], timeout=10)
+    st = s.settled("panel_scroll")
     check(st["speed"] == 2.0 and st["offset_x"] == offset, "scrolled to Flip Drawing; Speed "
                                                            "and Offset x kept their values")
     before = st["first_point"]
