@@ -6,7 +6,7 @@ brushes, pins, joints), Map Points, Preview and Mesh above the
 drawing's colour and width, the rigidity slider, the layers, the canvas and the motion
 adjustment. It is also the tools' settings and command sink (see
 :class:`~livesketch.ui.sketch_tools.SketchTools`). Every button is large enough for a
-finger and has a tooltip; nothing needs a keyboard.
+finger and has a tooltip; nothing needs a keyboard, and every field takes typed values.
 """
 
 from __future__ import annotations
@@ -14,21 +14,25 @@ from __future__ import annotations
 import dataclasses
 import time
 
+import numpy as np
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QColor
 from PySide6.QtWidgets import (
+    QBoxLayout,
     QButtonGroup,
     QCheckBox,
     QColorDialog,
     QComboBox,
     QDoubleSpinBox,
     QFormLayout,
+    QFrame,
     QGridLayout,
     QGroupBox,
     QHBoxLayout,
     QLabel,
     QPushButton,
     QScrollArea,
+    QSizePolicy,
     QSlider,
     QSpinBox,
     QToolButton,
@@ -39,7 +43,9 @@ from PySide6.QtWidgets import (
 from livesketch.core.commands import AddLayer, SetAdjustment, SetStrokeRigidity
 from livesketch.core.model import MotionAdjust
 from livesketch.core.project_commands import SetCanvas, SetLayerMotion
+from livesketch.ui.hint_bar import with_hint_bar
 from livesketch.ui.outline_tool import OutlineTool
+from livesketch.ui.panel_input import typed_fields
 from livesketch.ui.point_display import label_color
 from livesketch.ui.sketch_pane import SketchPane
 from livesketch.ui.sketch_tools import (
@@ -68,6 +74,9 @@ TOOL_BUTTONS = (
 )
 MAX_RIGIDITY = 40
 ADJUST_DELAY_MS = 450
+#: The side panel folds away by itself when it would leave the drawing narrower than
+#: this (at 1024 x 640 it left 160 px); the Panel button brings it back.
+MIN_DRAWING_PX = 260
 
 
 def _finger(widget, tip: str):
@@ -95,16 +104,30 @@ class SketchArea(QWidget):
         column = QVBoxLayout(self)
         column.setContentsMargins(0, 0, 0, 0)
         column.setSpacing(2)
-        column.addLayout(self._action_row())
+        column.addWidget(self._action_bar())
         body = QHBoxLayout()
         body.setSpacing(2)
-        body.addLayout(self._tool_column())
-        body.addWidget(self.pane, 1)
-        scroll = QScrollArea()
+        # The tools scroll where the pane is shorter than their column (at 1024 x 640
+        # with the Notes list open the last one was cut off).
+        tools = QWidget()
+        tools.setLayout(self._tool_column())
+        self.tool_scroll = QScrollArea()
+        self.tool_scroll.setWidget(tools)
+        self.tool_scroll.setWidgetResizable(True)
+        self.tool_scroll.setFrameShape(QFrame.Shape.NoFrame)
+        self.tool_scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+        # As wide as the buttons: a scroll bar, when one is needed, goes over their edge.
+        self.tool_scroll.setFixedWidth(tools.sizeHint().width())
+        body.addWidget(self.tool_scroll)
+        body.addWidget(with_hint_bar(self.pane), 1)
+        scroll = self.panel_scroll = QScrollArea()
         scroll.setWidgetResizable(True)
-        scroll.setWidget(self._side_panel())
+        panel = self._side_panel()
+        scroll.setWidget(panel)
         scroll.setMinimumWidth(215)
         scroll.setMaximumWidth(290)
+        self._wheel_filter = typed_fields(panel, scroll)
+        self._narrow: bool | None = None  # the width class last seen (see resizeEvent)
         body.addWidget(scroll)
         column.addLayout(body, 1)
         self._adjust_timer = QTimer(self)
@@ -112,6 +135,7 @@ class SketchArea(QWidget):
         self._adjust_timer.setInterval(ADJUST_DELAY_MS)
         self._adjust_timer.timeout.connect(self.commit_adjust)
         self._unsubscribe = None
+        self._beyond_canvas: set[int] = set()  # strokes reaching past the canvas
         sketch_flow.mapping_started.connect(lambda: self.map_button.setEnabled(False))
         sketch_flow.mapping_done.connect(self._mapping_done)
         sketch_flow.transfers_changed.connect(self._show_video_outline)
@@ -119,6 +143,7 @@ class SketchArea(QWidget):
     # -------------------------------------------------------------- building
     def _tool_column(self) -> QVBoxLayout:
         row = QVBoxLayout()
+        row.setContentsMargins(0, 0, 0, 0)
         row.setSpacing(2)
         self.tool_group = QButtonGroup(self)
         self.tool_buttons: dict[str, QToolButton] = {}
@@ -135,16 +160,36 @@ class SketchArea(QWidget):
         row.addStretch(1)
         return row
 
-    def _action_row(self) -> QHBoxLayout:
-        row = QHBoxLayout()
+    def _action_bar(self) -> QWidget:
+        """The buttons over the pane, on one row, or two where the area is narrow (one
+        row of them held the area, and the drawing, at 650 px on a 1024 px screen)."""
+        bar = QWidget()
+        self._action_rows = QBoxLayout(QBoxLayout.Direction.LeftToRight, bar)
+        self._action_rows.setContentsMargins(0, 0, 0, 0)
+        self._action_rows.setSpacing(4)
+        first, second = self._action_row()
+        self._action_rows.addLayout(first)
+        self._action_rows.addLayout(second, 1)
+        bar.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
+        return bar
+
+    def _action_row(self) -> tuple[QHBoxLayout, QHBoxLayout]:
+        row, rest = QHBoxLayout(), QHBoxLayout()
         row.setSpacing(4)
+        rest.setSpacing(4)
         self.import_button = _finger(QPushButton("Import Sketch…"),
                                      "Import an SVG drawing or a Quick, Draw! .ndjson file")
         self.import_button.clicked.connect(lambda: self.window.projects.import_sketch())
         self.map_button = _finger(QPushButton("Map Points"),
                                   "Place the tracked video points onto the drawing by "
                                   "matching the object's outline with the drawing's")
-        self.map_button.clicked.connect(self.flow.map_points)
+        self.map_button.clicked.connect(lambda: self.flow.map_points())
+        self.other_match_button = _finger(
+            QPushButton("Other Match"),
+            "The drawing's outline matched the video about as well mirrored as not: map "
+            "the points again with the other of the two matches")
+        self.other_match_button.clicked.connect(lambda: self.flow.map_points(other_match=True))
+        self.other_match_button.hide()
         self.preview_box = _finger(QCheckBox("Preview"),
                                    "Show the drawing moving with the video (follows the "
                                    "timeline: press Play)")
@@ -159,12 +204,43 @@ class SketchArea(QWidget):
         self.export_button = _finger(QPushButton("Export…"),
                                      "Save the animation as GIF, SVG, MP4, Lottie, PNG frames")
         self.export_button.clicked.connect(lambda: self.window.open_export_dialog())
-        for w in (self.import_button, self.map_button, self.outline_button, self.preview_box,
-                  self.mesh_box):
+        self.panel_button = _finger(QToolButton(), "Show or hide the panel of settings "
+                                                    "(pen, rigidity, layers, motion, canvas)")
+        self.panel_button.setText("Panel")
+        self.panel_button.setCheckable(True)
+        self.panel_button.setChecked(True)
+        self.panel_button.toggled.connect(self.show_panel)
+        for w in (self.import_button, self.map_button, self.other_match_button,
+                  self.outline_button):
             row.addWidget(w)
-        row.addStretch(1)
-        row.addWidget(self.export_button)
-        return row
+        for w in (self.preview_box, self.mesh_box):
+            rest.addWidget(w)
+        rest.addStretch(1)
+        rest.addWidget(self.export_button)
+        rest.addWidget(self.panel_button)
+        return row, rest
+
+    def show_panel(self, on: bool) -> None:
+        """Show or fold away the side panel (the drawing gets its width)."""
+        if self.panel_button.isChecked() != on:
+            self.panel_button.setChecked(on)  # comes back here through toggled
+            return
+        self.panel_scroll.setVisible(on)
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        # On a small screen the panel gives way to the drawing, as docked panels do in
+        # drawing apps; crossing back opens it again. The button overrides either way.
+        width = event.size().width()
+        aside = self.panel_scroll.sizeHint().width() + self.tool_scroll.width()
+        narrow = width - aside < MIN_DRAWING_PX
+        if narrow != self._narrow:
+            self._narrow = narrow
+            self.show_panel(not narrow)
+        rows = self._action_rows
+        one_row = sum(rows.itemAt(i).layout().sizeHint().width() for i in range(rows.count()))
+        rows.setDirection(QBoxLayout.Direction.LeftToRight if width >= one_row + 8
+                          else QBoxLayout.Direction.TopToBottom)
+        super().resizeEvent(event)
 
     def _side_panel(self) -> QWidget:
         panel = QWidget()
@@ -270,11 +346,16 @@ class SketchArea(QWidget):
         self.canvas_dy = self._spin(-5000, 5000, 10, "Move the drawing down on its canvas", 0)
         apply = _finger(QPushButton("Apply"), "Resize the canvas and move the drawing on it")
         apply.clicked.connect(self.apply_canvas)
+        self.flip_button = _finger(QPushButton("Flip Drawing"),
+                                   "Mirror the drawing left to right (when it faces the other "
+                                   "way than the video); the points are mapped again")
+        self.flip_button.clicked.connect(lambda: self.flow.flip_drawing())
         form.addRow("Width", self.canvas_w)
         form.addRow("Height", self.canvas_h)
         form.addRow("Move x", self.canvas_dx)
         form.addRow("Move y", self.canvas_dy)
         form.addRow(apply)
+        form.addRow(self.flip_button)
         return box
 
     def _mapping_done(self, _message: str) -> None:
@@ -286,6 +367,8 @@ class SketchArea(QWidget):
 
     def _show_video_outline(self) -> list:
         """The first motion's matched outline on the video (none without a mapping)."""
+        # The other match is offered while the one in use was a guess between two.
+        self.other_match_button.setVisible(bool(self.flow.undecided_mirror()))
         transfers = list(self.flow.engine.transfers.values())
         self.window.video_pane.video_outline = (transfers[0].video_outline.contour
                                                 if transfers else None)
@@ -297,6 +380,7 @@ class SketchArea(QWidget):
         if self._unsubscribe is not None:
             self._unsubscribe()
         self.pane.set_document(document)
+        self._beyond_canvas = set()
         self._unsubscribe = document.events.subscribe(
             self._model_changed, ("project", "layers", "adjust", "motions", "strokes"))
         self._model_changed(None)
@@ -306,11 +390,24 @@ class SketchArea(QWidget):
         self._fill_layers()
         self._show_adjust()
         sketch = project.sketch
+        self._say_if_beyond_canvas(event)
         for w, v in ((self.canvas_w, sketch.width), (self.canvas_h, sketch.height),
                      (self.canvas_dx, 0), (self.canvas_dy, 0)):
             w.blockSignals(True)
             w.setValue(v)
             w.blockSignals(False)
+
+    def _say_if_beyond_canvas(self, event) -> None:
+        """A stroke just drawn past the canvas is said (it was drawn off it silently)."""
+        sketch = self.window.document.project.sketch
+        size = np.array([sketch.width, sketch.height])
+        beyond = {s.id for s in sketch.strokes if len(s.points)
+                  and (np.any(s.points < 0) or np.any(s.points > size))}
+        new, self._beyond_canvas = beyond - self._beyond_canvas, beyond
+        if event is not None and event.kind == "strokes" and new & set(event.ids or ()):
+            self.status(f"The stroke reaches past the canvas ({sketch.width:g} x "
+                        f"{sketch.height:g}, the white area): the export grows its canvas to "
+                        "hold it. The Canvas box (Width, Height, Move) sets the canvas.")
 
     def _fill_layers(self) -> None:
         project = self.window.document.project

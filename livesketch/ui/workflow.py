@@ -23,11 +23,11 @@ from livesketch.core.commands import (
 )
 from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Motion
-from livesketch.pipeline import fold_note, needs_tracking
+from livesketch.pipeline import fold_item, needs_tracking
 from livesketch.tracking.frame_cache import to_gray
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
-from livesketch.ui.sketch_workflow import readable_notes
+from livesketch.ui.notes import TRACKING, shown_notes
 from livesketch.ui.tracking_jobs import Keyframes
 from livesketch.ui.tracking_runner import PREVIEW, RESOLVE, TRACK, TrackingRunner
 
@@ -100,6 +100,20 @@ class PointWorkflow(QObject):
             self.window.status(f"Added point {label} on frame {frame + 1}. "
                                + (hint or "Add more, then Track."), 12000 if hint else 8000)
 
+    def point_tapped(self, point_id: int, distance_px: float) -> None:
+        """A tap that hit point ``point_id`` without dragging it: it is selected."""
+        motion = self.motion()
+        if motion is None:
+            return
+        label = motion.point(point_id).label
+        if distance_px < 4:
+            where = "tapped"
+        else:
+            where = (f"the tap was {distance_px:.0f} px from it; tap farther away to add a "
+                     "new point")
+        self.window.status(f"Point {label} selected ({where}). Drag it to move it, Delete "
+                           "removes it.", 12000)
+
     def _crossing_note(self) -> str:
         """Where the tracks cross over each other ("" when they do not, or when a point is
         untracked): the pipeline's note, so the user knows which frames to correct
@@ -107,8 +121,11 @@ class PointWorkflow(QObject):
         motion = self.motion()
         if motion is None or needs_tracking(motion):
             return ""
-        note = fold_note(motion, self.document.project.reference_frame)
-        return readable_notes([note], len(self.document.project.motions))[0] if note else ""
+        note = fold_item(motion, self.document.project.reference_frame)
+        shown = shown_notes([note] if note else [], len(self.document.project.motions))
+        # Kept in the Notes list too: the status bar drops it after a while.
+        self.window.notes_panel.set_notes(TRACKING, shown)
+        return shown[0].text if shown else ""
 
     def _smooth_hint(self, label: str, frame: int, x: float, y: float) -> str:
         """The warning for a click on a smooth patch of the frame ("" elsewhere)."""
