@@ -3,19 +3,21 @@
 Starts Xvfb and the app with fresh settings and drives it only with xdotool (real
 pointer and key events through the X server), as a new user would: New Project on
 ``goat.mp4`` with an OpenMoji drawing (OpenMoji has no horse: its cat, the closest
-animal outline there, six paths), chosen through the file dialogs -> seven clicks on
-the goat and a click beside one point -> Track All Points -> Map Points -> the wheel
-over the side panel (it scrolls; the fields keep their values) -> type 2 into the
-Motion panel's Speed -> click the timeline at frame 61 -> Flip Drawing -> Export a GIF ->
-the window at 1024 x 640. To know where to click, the app process writes where its
-widgets are on screen, and the model's state, into a JSON file twice a second
-(``--inner`` mode); the script checks the state after each step and takes a screenshot.
+animal outline there, six paths), chosen through the file dialogs -> the Rigid brush
+dragged along the cat's head only (its outline turns green there, nowhere else), then
+back to Draw -> seven clicks on the goat and a click beside one point -> Track All
+Points -> Map Points -> the wheel over the side panel (it scrolls; the fields keep
+their values) -> type 2 into the Motion panel's Speed -> click the timeline at frame
+61 -> Flip Drawing -> Export a GIF -> the window at 1024 x 640. To know where to click,
+the app process writes where its widgets are on screen, and the model's state, into a
+JSON file twice a second (``--inner`` mode); the script checks the state after each
+step and takes a screenshot.
 
-Screenshots (in ``--out``): ``1-new-project.png``, ``2-points-clicked.png``,
-``3-tap-beside-a-point.png``, ``4-tracked.png``, ``5-mapped.png``,
-``6-panel-scrolled.png``, ``7-speed-typed.png``, ``8-timeline-tap.png``,
-``9-flipped.png``, ``10-export-dialog.png``, ``11-exported.png``,
-``12-small-window.png``.
+Screenshots (in ``--out``): ``1-new-project.png``, ``2-rigid-head.png``,
+``3-points-clicked.png``, ``4-tap-beside-a-point.png``, ``5-tracked.png``,
+``6-mapped.png``, ``7-panel-scrolled.png``, ``8-speed-typed.png``,
+``9-timeline-tap.png``, ``10-flipped.png``, ``11-export-dialog.png``,
+``12-exported.png``, ``13-small-window.png``.
 
 Usage: ``python scripts/screenshots_workflow.py [--out FOLDER]``; needs Xvfb, xdotool and
 ImageMagick's ``import`` (``.ci/setup-xvfb.sh`` installs them) and ``../shared/data``.
@@ -32,6 +34,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 from xvfb_session import REPO, missing_tool, run, virtual_display, wait_for_window
 
 SHARED = Path(os.environ.get("LIVESKETCH_SHARED_DATA", REPO.parent / "shared" / "data"))
@@ -42,6 +45,15 @@ DRAWING = SHARED / "sketches" / "openmoji" / "1F408_cat.svg"
 GOAT_POINTS = [(515, 100), (495, 155), (520, 215), (430, 160), (385, 215), (440, 345),
                (362, 365)]
 TAPPED_FRAME = 60  # 0-based: "Frame 61" on the timeline
+#: The cat's head in the drawing's own units (its 72 x 72 viewBox; the cat faces left):
+#: x0, y0, x1, y1. Only the outline's run from the chin round the ear to the brow lies
+#: in it; the chest line, the nearest other stroke, stays 4 units off.
+HEAD_BOX = (0.0, 18.0, 15.0, 38.0)
+RIGID_RGB = (0x1A, 0x9E, 0x3A)  # how the sketch pane shows rigid strokes (sketch_pane.py)
+
+
+def in_head(x: float, y: float) -> bool:
+    return HEAD_BOX[0] <= x <= HEAD_BOX[2] and HEAD_BOX[1] <= y <= HEAD_BOX[3]
 
 
 # ---------------------------------------------------------------------- inside the app
@@ -92,6 +104,13 @@ def inner(state_path: str) -> int:
             p = video.to_widget(float(x), float(y))
             return [vo.x() + p.x(), vo.y() + p.y()]
 
+        pane = area.pane
+        po = pane.mapToGlobal(pane.rect().topLeft())
+
+        def on_sketch(x, y):
+            p = pane.to_widget(float(x), float(y))
+            return [po.x() + p.x(), po.y() + p.y()]
+
         toolbar = w.findChild(QToolBar, "main_toolbar")
         buttons = {}
         if toolbar is not None:
@@ -99,6 +118,8 @@ def inner(state_path: str) -> int:
                 buttons[name] = centre(toolbar.widgetForAction(action))
         for name, b in (("map", area.map_button), ("export", area.export_button),
                         ("flip", area.flip_button), ("other_match", area.other_match_button),
+                        ("draw", area.tool_buttons["draw"]),
+                        ("rigid", area.tool_buttons["rigid"]),
                         ("speed", area.adjust_widgets["speed"]),
                         ("offset_x", area.adjust_widgets["offset_x"])):
             buttons[name] = centre(b)
@@ -123,6 +144,19 @@ def inner(state_path: str) -> int:
             "source": project.sketch.source,
             "strokes": len(strokes),
             "first_point": strokes[0].points[0].tolist() if strokes else None,
+            # Per stroke: id, rigidity, width, number of points, bounds x0 y0 x1 y1.
+            "stroke_info": [[s.id, s.rigidity, s.width, len(s.points),
+                             *s.points.min(axis=0).tolist(), *s.points.max(axis=0).tolist()]
+                            for s in strokes],
+            # The head's outline on screen, in stroke order (where a user would paint).
+            "head_path": [on_sketch(x, y) for s in strokes for x, y in s.points.tolist()
+                          if in_head(x, y)],
+            "head_strokes": sorted({s.id for s in strokes
+                                    for x, y in s.points.tolist() if in_head(x, y)}),
+            "tool": pane.tools.tool,
+            "brush_px": pane.tools.brush_px,
+            "zoom": pane.zoom,
+            "sketch_rect": [po.x(), po.y(), pane.width(), pane.height()],
             "canvas": [project.sketch.width, project.sketch.height],
             "speed": adjust.speed if adjust else None,
             "offset_x": adjust.offset[0] if adjust else None,
@@ -231,6 +265,99 @@ class Session:
         self.xdo("key", "Return")
 
 
+def pixels(path: Path, rect) -> np.ndarray:
+    """The part of a screenshot inside ``rect`` (x, y, w, h), RGB."""
+    from PIL import Image
+
+    x, y, w, h = rect
+    with Image.open(path) as image:
+        return np.asarray(image.convert("RGB"), dtype=np.int16)[y:y + h, x:x + w]
+
+
+def rigid_head(s: Session, home: Path, check) -> dict:
+    """Select the Rigid brush, drag it along the cat's head only, and check that only the
+    head's span of its stroke became rigid, in the model and on screen; back to Draw.
+    The rigid rows of ``stroke_info``, for the check after the flip."""
+    st = s.state()
+    before, head_ids = st["stroke_info"], set(st["head_strokes"])
+    s.click(st["buttons"]["rigid"])
+    s.wait("the Rigid brush", lambda st: st["tool"] == "rigid", timeout=10)
+    st = s.settled("sketch_rect")  # the hint under the pane changed: it may have refitted
+    rect = st["sketch_rect"]
+    run("import", "-window", "root", str(home / "before.png"), env=s.env)
+    reference = pixels(home / "before.png", rect)  # no brush circle: the pointer is off it
+    path = np.array(st["head_path"], dtype=float).reshape(-1, 2)
+    if len(path) < 3 or len(head_ids) != 1:
+        raise RuntimeError(f"the head's outline: {len(path)} points of strokes "
+                           f"{sorted(head_ids)} inside {HEAD_BOX}; one stroke expected")
+    check(True, f"the head's outline: {len(path)} points of stroke {sorted(head_ids)} in "
+                f"{HEAD_BOX} (drawing units), on screen from "
+                f"{path.min(axis=0).round().tolist()} to {path.max(axis=0).round().tolist()}")
+    # One drag along it, the pointer moving at most 4 px at a time, as a hand would.
+    s.xdo("mousemove", *np.round(path[0]).astype(int))
+    time.sleep(0.15)
+    s.xdo("mousedown", 1)
+    time.sleep(0.1)
+    for a, b in zip(path, path[1:], strict=False):
+        steps = max(1, int(np.ceil(np.hypot(*(b - a)) / 4.0)))
+        for k in range(1, steps + 1):
+            s.xdo("mousemove", *np.round(a + (b - a) * k / steps).astype(int))
+            time.sleep(0.01)
+    time.sleep(0.1)
+    s.xdo("mouseup", 1)
+    st = s.wait("the rigid span", lambda st: st["undo_text"].startswith("Rigidity"),
+                timeout=10)
+    s.shot("2-rigid-head.png")
+
+    # The model: the head's stroke was cut where the brush left it; only the covered
+    # piece is rigid, and it lies in the head (give or take the brush's reach); the
+    # other pieces and every other stroke are as they were.
+    old, new = {r[0]: r for r in before}, {r[0]: r for r in st["stroke_info"]}
+    rigid = [r for r in st["stroke_info"] if r[1] > 1.0]
+    reach = st["brush_px"] / st["zoom"] + max(r[2] for r in before) / 2
+    x0, y0, x1, y1 = HEAD_BOX
+    in_box = all(r[4] >= x0 - reach and r[5] >= y0 - reach and r[6] <= x1 + reach
+                 and r[7] <= y1 + reach for r in rigid)
+    pieces = [r for i, r in new.items() if i in head_ids or i not in old]
+    rest = [r for r in pieces if r[1] == 1.0]
+
+    def bounds(rows):
+        return [min(r[4] for r in rows), min(r[5] for r in rows),
+                max(r[6] for r in rows), max(r[7] for r in rows)]
+
+    whole = np.allclose(bounds(pieces), bounds([old[i] for i in head_ids]), atol=1e-6)
+    others = [i for i in old if i not in head_ids]
+    kept = all(new.get(i) == old[i] for i in others)
+    check(len(rigid) == 1 and in_box and rest and whole and kept,
+          f"Rigid on the head: {len(rigid)} rigid span (×{rigid[0][1]:g}) of stroke "
+          f"{sorted(head_ids)}, x {rigid[0][4]:.1f}..{rigid[0][6]:.1f}, y {rigid[0][5]:.1f}"
+          f"..{rigid[0][7]:.1f}; the rest of that stroke ({len(rest)} piece(s), to x "
+          f"{bounds(rest)[2]:.1f}) and the {len(others)} other strokes unchanged; "
+          f"“{st['undo_text']}”" if rigid and rest else
+          f"Rigid on the head: {len(rigid)} rigid and {len(rest)} other piece(s)")
+
+    # The pixels: green only around the head's outline, the rest of the pane as before.
+    shot = pixels(s.out / "2-rigid-head.png", rect)
+    same_place = st["sketch_rect"] == rect and shot.shape == reference.shape
+    margin = st["brush_px"] + max(r[2] for r in before) * st["zoom"] + 4
+    lo = np.floor(path.min(axis=0) - rect[:2] - margin).astype(int)
+    hi = np.ceil(path.max(axis=0) - rect[:2] + margin).astype(int)
+    near = np.zeros(shot.shape[:2], dtype=bool)
+    near[max(lo[1], 0):hi[1] + 1, max(lo[0], 0):hi[0] + 1] = True
+    green = np.abs(shot - np.array(RIGID_RGB)).max(axis=2) <= 40
+    was_green = np.abs(reference - np.array(RIGID_RGB)).max(axis=2) <= 40
+    changed = (shot != reference).any(axis=2) if same_place else np.ones_like(near)
+    check(same_place and not was_green.any() and green[near].sum() >= 100
+          and not green[~near].any() and not changed[~near].any(),
+          f"on screen: {int(green[near].sum())} green pixels around the head, "
+          f"{int(green[~near].sum())} elsewhere; {int(changed[~near].sum())} pixels of the "
+          f"pane changed away from the head (box {lo.tolist()}..{hi.tolist()} in the pane)")
+
+    s.click(st["buttons"]["draw"])
+    s.wait("the Draw tool", lambda st: st["tool"] == "draw", timeout=10)
+    return {r[0]: r for r in rigid}
+
+
 def session(s: Session, home: Path) -> list[str]:
     problems: list[str] = []
 
@@ -248,12 +375,15 @@ def session(s: Session, home: Path) -> list[str]:
                              f"{st['strokes']} strokes on a {st['canvas']} canvas")
     s.shot("1-new-project.png")
 
+    rigid = rigid_head(s, home, check)
+    st = s.state()
+
     for k, at in enumerate(st["video_points"]):
         s.click(at, 0.5)
         s.wait(f"point {k + 1}", lambda st, k=k: st["points"] == k + 1)
     st = s.state()
     check(st["points"] == len(GOAT_POINTS), f"{st['points']} points clicked on the goat")
-    s.shot("2-points-clicked.png")
+    s.shot("3-points-clicked.png")
 
     # A click 15 px beside point 1 selects it rather than adding a point, and says so.
     x, y = st["video_points"][0]
@@ -262,18 +392,18 @@ def session(s: Session, home: Path) -> list[str]:
     check(st["points"] == len(GOAT_POINTS) and st["selected"] == 0
           and st["status"].startswith("Point 1 selected"),
           f"a click beside point 1 selected it: “{st['status']}”")
-    s.shot("3-tap-beside-a-point.png")
+    s.shot("4-tap-beside-a-point.png")
 
     s.click(st["buttons"]["track"])
     st = s.wait("tracking", lambda st: st["tracked"] and not st["tracking"], timeout=600)
     check(True, "Track All Points: every point tracked")
-    s.shot("4-tracked.png")
+    s.shot("5-tracked.png")
 
     s.click(st["buttons"]["map"])
     st = s.wait("Map Points", lambda st: st["bindings"] and not st["mapping"], timeout=120)
     check(st["bindings"] == len(GOAT_POINTS), f"Map Points placed {st['bindings']} points; "
                                               f"{len(st['notes'])} note(s): {st['notes']}")
-    s.shot("5-mapped.png")
+    s.shot("6-mapped.png")
 
     # The wheel over the panel's fields scrolls the panel; the fields keep their values.
     scroll, offset = st["panel_scroll"], st["offset_field"]
@@ -287,7 +417,7 @@ def session(s: Session, home: Path) -> list[str]:
     check(st["offset_field"] == offset and st["offset_x"] == offset,
           f"the wheel scrolled the panel ({scroll} -> {st['panel_scroll']}) and left "
           f"Offset x at {st['offset_field']}")
-    s.shot("6-panel-scrolled.png")
+    s.shot("7-panel-scrolled.png")
 
     check(st["in_view"]["speed"], "Speed is in view")
     s.focus()
@@ -299,12 +429,12 @@ def session(s: Session, home: Path) -> list[str]:
     st = s.wait("the typed speed", lambda st: st["speed"] == 2.0, timeout=10)
     check(st["points"] == len(GOAT_POINTS), "typed 2 into Speed: the motion's speed is 2 "
                                             "and no point was deleted")
-    s.shot("7-speed-typed.png")
+    s.shot("8-speed-typed.png")
 
     s.click(st["slider"][str(TAPPED_FRAME)], 0.6)
     st = s.wait("the timeline", lambda st: abs(st["frame"] - TAPPED_FRAME) <= 1, timeout=10)
     check(True, f"a click on the timeline went to frame {st['frame'] + 1}")
-    s.shot("8-timeline-tap.png")
+    s.shot("9-timeline-tap.png")
 
     # Further down for Flip Drawing (in the Canvas box), with the wheel again: over the
     # row names this time (Speed has the keyboard now, so it would take the wheel).
@@ -324,7 +454,15 @@ def session(s: Session, home: Path) -> list[str]:
     check(flipped and st["undo_text"] == "Flip drawing",
           f"Flip Drawing: first stroke starts at {st['first_point']} (was {before}); the "
           f"points mapped again into the same undo step “{st['undo_text']}”")
-    s.shot("9-flipped.png")
+    # The head's rigid span flipped with the drawing: same id and rigidity, mirrored.
+    width = st["canvas"][0]
+    now = {r[0]: r for r in st["stroke_info"] if r[1] > 1.0}
+    mirrored = now.keys() == rigid.keys() and all(
+        np.allclose(now[i][4:], [width - r[6], r[5], width - r[4], r[7]], atol=1e-6)
+        for i, r in rigid.items())
+    check(mirrored, f"the head's rigid span flipped with it: now x "
+                    f"{', '.join(f'{r[4]:.1f}..{r[6]:.1f}' for r in now.values())}")
+    s.shot("10-flipped.png")
 
     s.click(st["buttons"]["export"], 1.0)
     st = s.wait("the export dialog", lambda st: st["export"] and st["export"]["ready"],
@@ -332,14 +470,14 @@ def session(s: Session, home: Path) -> list[str]:
     e = st["export"]
     check(e["width"] > 0 and "512" in e["size"], f"export width {e['width']} ({e['size']}); "
                                                  f"speed row: {e['speed']}")
-    s.shot("10-export-dialog.png")
+    s.shot("11-export-dialog.png")
     target = home / "goat-cat.gif"
     s.click(e["path"])
     s.xdo("key", "ctrl+a")
     s.xdo("type", "--delay", "10", str(target))
     s.click(e["export"])
     st = s.wait("the export", lambda st: st["export"]["written"], timeout=300)
-    s.shot("11-exported.png")
+    s.shot("12-exported.png")
     size = None
     if target.exists():
         from PIL import Image
@@ -355,7 +493,7 @@ def session(s: Session, home: Path) -> list[str]:
     check(st["sketch_pane_width"] >= 400,
           f"at 1024 x 640 the panel folded away; the drawing is {st['sketch_pane_width']} "
           "px wide")
-    s.shot("12-small-window.png")
+    s.shot("13-small-window.png")
     return problems
 
 
