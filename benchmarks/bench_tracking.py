@@ -514,6 +514,13 @@ def memory_child(n_frames):
     t0 = time.perf_counter()
     run_ours(video, q)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    # On Linux ru_maxrss survives exec: a child of a bench that grew to gigabytes would
+    # report the parent's peak. VmHWM belongs to the child's own address space.
+    status = Path("/proc/self/status")
+    if status.exists():
+        for line in status.read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                peak = float(line.split()[1]) / 1024.0
     print(json.dumps({"peak_mb": peak, "seconds": time.perf_counter() - t0}))
 
 
