@@ -412,6 +412,15 @@ def joints_section(rows, quick):
         shown = [np.mean([v[f, i] for i, _, f in clip.scored(q)]) for v in
                  (vis_o, _klt_alive(video, q))]
         rows.append((label, "labelled visible reported visible", shown[0], shown[1], None))
+        # And whether what is shown is right: hiding the wrong frames is the check's job.
+        err = joints_eval.errors(clip, q, ours)
+        err_k = joints_eval.errors(clip, q, klt)
+        alive = _klt_alive(video, q)
+        right = [np.mean([e <= 1.0 for (i, _, f), e in zip(clip.scored(q), es, strict=True)
+                          if v[f, i]] or [np.nan])
+                 for es, v in ((err, vis_o), (err_k, alive))]
+        rows.append((label, "  of those shown, within the PCK-T radius", right[0], right[1],
+                     None))
         edits, rounds, times, final, _ = joints_eval.oracle(clip, q, _session_solver(s, len(q)))
         k_edits, _, _, k_final, _ = joints_eval.oracle(
             clip, q, lambda keys, v=video, c=clip, qq=q: joints_eval.run_klt(v, c, qq, keys))
