@@ -38,6 +38,7 @@ import numpy as np
 from livesketch.core.animation import AnimationGeometry, fit_canvas
 from livesketch.core.errors import Cancelled, TransferError
 from livesketch.core.model import ROLE_DECORATION, Binding, Motion, Project, Track
+from livesketch.core.stroke_chains import stroke_continues
 from livesketch.transfer.folds import fold_report
 from livesketch.transfer.mapping import PointTransfer, transfer_points
 from livesketch.transfer.retarget import retarget
@@ -99,6 +100,28 @@ class PipelineResult:
     notes: list[str] = field(default_factory=list)
     seconds: dict[str, float] = field(default_factory=dict)
     canvas_offset: np.ndarray = field(default_factory=lambda: np.zeros(2))
+
+
+@dataclass(frozen=True)
+class Note:
+    """One of the pipeline's notes, with what it is about (the app lists them and a click
+    on one selects its points and shows its frame).
+
+    Attributes
+    ----------
+    text : str
+        The note as :func:`transfer_notes` words it (``"motion <id>: ..."``).
+    motion_id : int
+    point_ids : tuple of int
+        The control points it names (none: the whole drawing or outline).
+    frame : int or None
+        The frame to look at (0-based), None when no frame is more telling than another.
+    """
+
+    text: str
+    motion_id: int
+    point_ids: tuple[int, ...] = ()
+    frame: int | None = None
 
 
 def named(point) -> str:
@@ -186,18 +209,25 @@ def fold_note(motion: Motion, ref_frame: int = 0) -> str | None:
     textureless object, or swapped with a look-alike); naming the points and frames
     tells the user where one drag on a keyframe will fix it.
     """
+    note = fold_item(motion, ref_frame)
+    return note.text if note is not None else None
+
+
+def fold_item(motion: Motion, ref_frame: int = 0) -> Note | None:
+    """:func:`fold_note` with the points that cross and the first frame they fold on."""
     if len(motion.points) < 3:
         return None
     report = fold_report(motion_tracks(motion), ref_frame=ref_frame)
     if report.n_folded == 0:
         return None
-    labels = ", ".join(named(motion.points[i]) for i in report.points_involved())
+    involved = [motion.points[i] for i in report.points_involved()]
+    labels = ", ".join(named(p) for p in involved)
     first = int(np.argmax(report.folded))
-    return (
+    return Note(
         f"motion {motion.id}: control points {labels} cross over each other on "
         f"{report.n_folded} of {len(report.folded)} frames (from frame {first + 1}); the "
-        "drawing folds there: check those tracks and drag the points back where they drift"
-    )
+        "drawing folds there: check those tracks and drag the points back where they drift",
+        motion.id, tuple(p.id for p in involved), first)
 
 
 def driven_strokes(project: Project, motion_id: int) -> list:
@@ -242,6 +272,7 @@ def transfer_motion(
     sketch_outline: np.ndarray | None = None,
     open_drawing: bool = False,
     neighbour_rgb: np.ndarray | None = None,
+    mirror: bool | None = None,
 ) -> MotionTransfer:
     """Place one motion's control points on the drawing and update the bindings.
 
@@ -266,6 +297,10 @@ def transfer_motion(
         The frame next to ``frame_rgb`` (:func:`reference_frames`): GrabCut's seeds from
         the object's motion. Without it the outline is found from colour alone, which
         fails where the object and its surroundings share colours.
+    mirror : bool, optional
+        Match the drawing's mirror image (True) or the drawing itself (False) whatever
+        the match costs say; None lets them decide
+        (:func:`~livesketch.transfer.mapping.transfer_points`).
 
     Returns
     -------
@@ -314,7 +349,7 @@ def transfer_motion(
                     "The drawing has no closed outline, so the points were placed inside "
                     "its extent only roughly: drag each one where it belongs."
                 )
-    mapping = transfer_points(outline.contour, sketch_outline, pts)
+    mapping = transfer_points(outline.contour, sketch_outline, pts, mirror=mirror)
     placed, moved = keep_on_drawing(mapping.sketch_points, [s.points for s in strokes],
                                     [s.width for s in strokes], [s.closed for s in strokes])
     for k, p in enumerate(motion.points):
@@ -336,6 +371,15 @@ def transfer_motion(
 def transfer_notes(project: Project, motion: Motion, transfer: MotionTransfer) -> list[str]:
     """What the user should check after one motion's transfer, in plain words.
 
+    The texts of :func:`transfer_note_items`.
+    """
+    return [note.text for note in transfer_note_items(project, motion, transfer)]
+
+
+def transfer_note_items(project: Project, motion: Motion,
+                        transfer: MotionTransfer) -> list[Note]:
+    """What the user should check after one motion's transfer, with what each is about.
+
     Each note starts with ``motion <id>:``: GrabCut fell back to the points' hull, the
     tracks cross over each other (:func:`fold_note`), points landed off the drawing and
     were moved onto it, the two outlines differ a lot (unless the outline match goes
@@ -351,28 +395,38 @@ def transfer_notes(project: Project, motion: Motion, transfer: MotionTransfer) -
         :func:`transfer_motion`'s result for ``motion``.
     """
     notes = []
+    ref = int(project.reference_frame)
     if transfer.video_outline.fallback:
-        notes.append(f"motion {motion.id}: {transfer.video_outline.message}")
-    folded = fold_note(motion, project.reference_frame)
+        notes.append(Note(f"motion {motion.id}: {transfer.video_outline.message}", motion.id,
+                          frame=ref))
+    folded = fold_item(motion, ref)
     if folded:
         notes.append(folded)
     if transfer.moved_onto_drawing:
         labels = ", ".join(named(motion.point(pid)) for pid in transfer.moved_onto_drawing)
-        notes.append(
+        notes.append(Note(
             f"motion {motion.id}: control point(s) {labels} landed off the drawing and "
-            "were moved onto its nearest part; check them"
-        )
+            "were moved onto its nearest part; check them", motion.id,
+            tuple(transfer.moved_onto_drawing), ref))
     # With every point placed by hand and their own similarity (3 or more points,
     # motion_targets) the outline match is not used: nothing to warn about.
     by_hand = placed_by_hand(project, motion.id, transfer.point_ids)
     match_unused = all(by_hand) and len(by_hand) >= 3
     agreement = transfer.mapping.correspondence.agreement
     if not match_unused and agreement < 0.5:
-        notes.append(
+        notes.append(Note(
             f"motion {motion.id}: the video object's outline and the drawing's outline "
             f"differ a lot (only {100 * agreement:.0f}% of the "
-            "outline matches unambiguously); check where the points landed on the drawing"
-        )
+            "outline matches unambiguously); check where the points landed on the drawing",
+            motion.id, tuple(transfer.point_ids), ref))
+    if not match_unused and transfer.mapping.mirror_undecided:
+        used = "mirrored" if transfer.mapping.mirrored else "direct"
+        notes.append(Note(
+            f"motion {motion.id}: the drawing's outline matches the video object's about as "
+            f"well mirrored as it is (costs {transfer.mapping.costs['direct']:.3f} direct, "
+            f"{transfer.mapping.costs['mirrored']:.3f} mirrored), so which way it faces is "
+            f"a guess: the {used} match was used. If the head landed on the tail, use the "
+            "other match or flip the drawing", motion.id, tuple(transfer.point_ids), ref))
     return notes
 
 
@@ -410,13 +464,28 @@ def stored_transfer(project: Project, motion: Motion, frame_rgb: np.ndarray | No
             f"control point(s) {', '.join(missing)} of motion {motion.id} are not placed on "
             "the drawing yet; press Map Points"
         )
-    work = copy.deepcopy(project)
-    mt = transfer_motion(work, work.motion(motion.id), frame_rgb=frame_rgb,
-                         video_outline=motion.outline, open_drawing=open_drawing,
-                         neighbour_rgb=neighbour_rgb)
+    def transfer(mirror: bool | None) -> MotionTransfer:
+        work = copy.deepcopy(project)
+        return transfer_motion(work, work.motion(motion.id), frame_rgb=frame_rgb,
+                               video_outline=motion.outline, open_drawing=open_drawing,
+                               neighbour_rgb=neighbour_rgb, mirror=mirror)
+
+    mt = transfer(None)
     placed = np.array([[b.x, b.y] for b in bindings], dtype=np.float64).reshape(-1, 2)
+    if mt.mapping.mirror_undecided:
+        # The user may have taken the other match (Map Points offers both): the one whose
+        # placements are the stored ones is the one in use, mirror and all.
+        other = transfer(not mt.mapping.mirrored)
+        if _distance(other.mapping.sketch_points, placed) < _distance(mt.mapping.sketch_points,
+                                                                      placed):
+            mt = other
     # The stored places are used as they are: nothing was moved or placed roughly now.
     return replace(mt, sketch_points=placed, moved_onto_drawing=[], sketch_note="")
+
+
+def _distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Mean distance between matching rows of two (P, 2) point sets."""
+    return float(np.mean(np.hypot(*(np.asarray(a) - np.asarray(b)).T)))
 
 
 def placed_by_hand(project: Project, motion_id: int, point_ids: list[int]) -> list[bool]:
@@ -517,7 +586,8 @@ def deform_project(
         layers=[s.layer_id for s in sketch.strokes],
         layer_z={layer.id: layer.z for layer in sketch.layers},
         widths=[s.width for s in sketch.strokes], colors=[s.color for s in sketch.strokes],
-        closed=[s.closed for s in sketch.strokes], pins=pins, joints=project_joints(project),
+        closed=[s.closed for s in sketch.strokes], continues=stroke_continues(sketch),
+        pins=pins, joints=project_joints(project),
         handle_names=names, fps=fps, width=sketch.width, height=sketch.height,
         progress=progress, cancelled=cancel,
     )

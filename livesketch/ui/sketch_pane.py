@@ -21,10 +21,11 @@ from PySide6.QtGui import QBrush, QColor, QFont, QPainter, QPen, QPolygonF
 from livesketch.core.document import Document
 from livesketch.core.model import ROLE_DECORATION
 from livesketch.render.colors import parse_color
-from livesketch.ui.canvas import Canvas, draw_hint
+from livesketch.ui.canvas import Canvas
 from livesketch.ui.point_display import label_color
 from livesketch.ui.pointer import PointerEvent
 from livesketch.ui.sketch_tools import (
+    BRUSHES,
     DECORATION,
     DRAW,
     ERASE,
@@ -46,6 +47,7 @@ SELECT_COLOR = QColor(255, 200, 0, 150)
 VIDEO_OUTLINE_COLOR = QColor("#ff8c00")
 SKETCH_OUTLINE_COLOR = QColor("#00a6d6")
 POINT_RADIUS = 10.0
+MARK_COLOR = QColor("#ffd400")  # the video pane's selection ring
 EMPTY_TEXT = ("No sketch yet.\nDraw here with the Draw tool (pen, finger or mouse),\n"
               "or choose Import Sketch… (SVG or Quick, Draw! .ndjson), or drop an SVG here.")
 
@@ -54,11 +56,12 @@ HINTS = {
     ERASE: "Erase: drag over strokes to delete them.",
     SELECT: "Select: drag over strokes to select them (the rigidity slider acts on them).",
     POINTS: "Points: drag a numbered point to where it belongs on the drawing.",
-    RIGID: "Rigidity brush: paint over strokes that should keep their shape (green); "
-           "the slider sets how stiff.",
-    DECORATION: "Decoration brush: paint over strokes that should stay still (grey); "
-                "paint again to undo it.",
-    LAYER: "Layer brush: paint strokes into the chosen layer (each layer its own colour).",
+    RIGID: "Rigidity brush: paint over the parts that should keep their shape (green); "
+           "the slider sets how stiff. [ and ] size the brush.",
+    DECORATION: "Decoration brush: paint over the parts that should stay still (grey); "
+                "paint again to undo it. [ and ] size the brush.",
+    LAYER: "Layer brush: paint parts of the drawing into the chosen layer (each layer its "
+           "own colour). [ and ] size the brush.",
     PIN: "Pin: tap to add a point that stays put; drag to move; double tap removes it.",
     JOINT: "Joints (blue) tie layers together: drag to move, tap where two layers overlap "
            "to add, double tap removes.",
@@ -112,6 +115,7 @@ class SketchPane(Canvas):
         self.show_mesh = False
         self.show_outlines = True
         self.shown_frame = -1
+        self.marked: set[tuple[int, int]] = set()  # (motion, point) of a note clicked
         if cursor is not None:
             cursor.changed.connect(self._frame_changed)
         self._extent: QRectF | None = None  # the animation's canvas, while previewing
@@ -127,6 +131,7 @@ class SketchPane(Canvas):
             self._unsubscribe()
         self.document = document
         self.tools.selection = set()
+        self.marked = set()
         self.tools.drag = None
         self._unsubscribe = document.events.subscribe(
             self._model_changed, ("project", "strokes", "layers", "bindings", "points", "pins",
@@ -193,6 +198,11 @@ class SketchPane(Canvas):
         """Whether the bindings are the drawing's placements now (see
         :meth:`SketchWorkflow.placed`): not after a new drawing was imported."""
         return self.flow is None or self.flow.placed()
+
+    def mark(self, keys) -> None:
+        """Ring the mapped points ``(motion id, point id)`` (a note's points)."""
+        self.marked = set(keys)
+        self.update()
 
     def binding_at(self, pos: QPointF, radius: float):
         best, best_d = None, radius + POINT_RADIUS
@@ -365,7 +375,39 @@ class SketchPane(Canvas):
         painter.setPen(pen)
         painter.drawPolyline(_polygon(np.array(drag.path)))
 
+    def keyPressEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        # [ and ] size the brush, as in most paint programs
+        step = {Qt.Key.Key_BracketLeft: 1 / 1.25, Qt.Key.Key_BracketRight: 1.25}.get(
+            Qt.Key(event.key()))
+        if step is not None and self.tools.tool in BRUSHES:
+            self.tools.set_brush_px(self.tools.brush_px * step)
+            return
+        super().keyPressEvent(event)
+
+    def leaveEvent(self, event) -> None:  # noqa: N802 - Qt's name
+        self.tools.hover = None  # no brush circle where the pointer is not
+        self.update()
+        super().leaveEvent(event)
+
+    def _paint_brush_circle(self, painter: QPainter) -> None:
+        """The brush's reach, in screen pixels: what a dab here would paint."""
+        tools = self.tools
+        if self.preview or tools.tool not in BRUSHES:
+            return
+        drag = tools.drag
+        if drag is not None:
+            at, r = self.to_widget(*drag.path[-1]), drag.radius_px
+        elif tools.hover is not None:
+            at, r = tools.hover, tools.brush_px
+        else:
+            return
+        painter.setBrush(Qt.BrushStyle.NoBrush)
+        for color, width in ((QColor(255, 255, 255, 200), 3.5), (QColor(0, 0, 0, 220), 1.5)):
+            painter.setPen(QPen(color, width))
+            painter.drawEllipse(QPointF(at), r, r)
+
     def paint_overlay(self, painter: QPainter) -> None:
+        self._paint_brush_circle(painter)
         project = self.document.project
         if not project.sketch.strokes:
             # On the dark background, or on the paper the Draw tool shows.
@@ -404,8 +446,6 @@ class SketchPane(Canvas):
                 painter.setBrush(QColor(32, 32, 32, 120))
                 painter.drawRect(QRectF(at.x() - 7, at.y() - 7, 14, 14))
         self._paint_points(painter)
-        painter.setFont(QFont(painter.font().family(), 10))
-        self._draw_hint(painter)
 
     def _paint_points(self, painter: QPainter) -> None:
         project = self.document.project
@@ -428,6 +468,12 @@ class SketchPane(Canvas):
                 x, y = drag.path[-1]
             at = self.to_widget(x, y)
             r = POINT_RADIUS * (0.7 if self.preview else 1.0)
+            if (b.motion_id, b.point_id) in self.marked:
+                painter.setBrush(Qt.BrushStyle.NoBrush)
+                painter.setPen(QPen(QColor("#000000"), 6.0))
+                painter.drawEllipse(at, r + 5, r + 5)
+                painter.setPen(QPen(MARK_COLOR, 4.0))
+                painter.drawEllipse(at, r + 5, r + 5)
             painter.setPen(QPen(QColor("#000000"), 1.5))
             painter.setBrush(QBrush(QColor(color)))
             painter.drawEllipse(at, r, r)
@@ -448,12 +494,11 @@ class SketchPane(Canvas):
                 return blocked
             return "Press Map Points to place the video's points on the drawing."
         if self.tools.tool == POINTS and self.flow is not None and self.flow.notes:
-            # What the mapping's check found, until the drawing or the mapping changes.
-            return " ".join(self.flow.notes)
+            # The notes themselves are in the Notes list (they covered the drawing here).
+            n = len(self.flow.notes)
+            return (f"{HINTS[POINTS]} {n} note{'s' if n > 1 else ''} on this mapping: see "
+                    "Notes (View ▸ Notes, or the Notes button below).")
         return HINTS.get(self.tools.tool, "")
-
-    def _draw_hint(self, painter: QPainter) -> None:
-        draw_hint(painter, self, self.hint_text())
 
 
 def layer_color(document: Document, layer_id: int) -> str:
