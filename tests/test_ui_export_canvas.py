@@ -9,6 +9,7 @@ from PIL import Image
 from PySide6.QtWidgets import QDoubleSpinBox, QLabel
 from test_ui_mapping_support import open_saved, swan_project, write_swan_clip
 from test_ui_sketch_support import drag_path, map_points
+from test_ui_support import wait_idle
 
 from livesketch.ui.sketch_tools import DRAW
 
@@ -19,6 +20,7 @@ def cat(qtbot, tmp_path):
     svg = shared_data_or_skip("sketches", "openmoji", "1F408_cat.svg")
     window, _loaded = open_saved(qtbot, tmp_path, swan_project(write_swan_clip(tmp_path / "c")))
     window.projects.import_sketch(str(svg))
+    wait_idle(qtbot, window)  # the import runs in the background
     map_points(qtbot, window)
     assert window.sketch_flow.engine.ready, window.sketch_flow.engine.message
     return window
