@@ -62,8 +62,8 @@ def test_a_restored_unsaved_project_survives_a_second_crash(qtbot, tmp_path):
     assert _clicks(third) == work
 
     third.projects.autosave_now()  # the restored work is in the new side file now
-    wait_idle(qtbot, third)
-    assert not crashed.exists()
+    # the old side file goes in the autosave's done callback, queued to the UI thread
+    qtbot.waitUntil(lambda: not crashed.exists(), timeout=30_000)
     restored, _ = autosave.read_autosave(third.autosave_file())
     assert [(p.keyframes[0].x, p.keyframes[0].y) for p in restored.motions[0].points] == work
 
@@ -91,8 +91,7 @@ def test_a_restored_saved_project_keeps_its_autosave_until_saved(qtbot, tmp_path
 
     dialogs2.answer(file=path)
     second.save_action.trigger()
-    wait_idle(qtbot, second)
-    assert not side.exists()
+    qtbot.waitUntil(lambda: not side.exists(), timeout=30_000)
 
 
 def test_same_pid_runs_offer_each_others_autosave_and_quit_deletes_only_its_own(

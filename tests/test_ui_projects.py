@@ -77,8 +77,9 @@ def test_an_unsaved_project_autosaves_and_is_offered_back_after_a_crash(qtbot, t
     assert again.isWindowModified() and again.document.path is None
     assert crashed.exists()  # until the restored work is autosaved again (a second crash)
     again.projects.autosave_now()
-    wait_idle(qtbot, again)
-    assert not crashed.exists() and again.autosave_file().is_file()
+    # the side file goes in the autosave's done callback, queued to the UI thread
+    qtbot.waitUntil(lambda: not crashed.exists(), timeout=30_000)
+    assert again.autosave_file().is_file()
 
 
 def test_a_saved_project_autosaves_beside_itself_and_restores(qtbot, tmp_path):
