@@ -67,9 +67,10 @@ def test_svg_plays_each_frame_at_its_time(played):
 
 def test_svg_opened_directly_shows_the_first_frame(played):
     g, folder, base = played
-    # Opened on its own the SVG plays in real time; at 1/100 speed frame 0 lasts 25 s, so
-    # a slow, loaded machine still photographs frame 0.
-    write_animation(g, folder / "slow.svg", options=ExportOptions(speed=0.01))
+    # Opened on its own the SVG plays in real time; at 0.03 speed frame 0 lasts 8 s (an
+    # export plays at 0.1 fps at the slowest, core/export_limits.py), so a slow, loaded
+    # machine still photographs frame 0.
+    write_animation(g, folder / "slow.svg", options=ExportOptions(speed=0.03))
     shot = harness.screenshot(f"{base}/slow.svg", W, H, budget_ms=100)
     assert harness.aligned_difference(shot, render_frame_array(g, 0)) < TOLERANCE
 
