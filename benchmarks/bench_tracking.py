@@ -380,7 +380,7 @@ def joints_section(rows, quick):
         label = f"{name} {n} fr, {len(q)} joints"
         s, _ = _labelled_session(video, q)
         ours = _session_tracks(s, len(q))
-        klt = joints_eval.run_klt(video, clip, q)
+        klt, klt_alive = joints_eval.run_klt(video, clip, q, with_status=True)
         p_o, p_k = joints_eval.pck_t(clip, q, ours), joints_eval.pck_t(clip, q, klt)
         pcks.append((p_o, p_k))
         rows.append((label, "PCK-T, no edits (avg >= 0.60, each >= 0.50)", p_o, p_k,
@@ -410,15 +410,14 @@ def joints_section(rows, quick):
         # Labelled visible joints the tracker reports visible (KLT: its flow status).
         vis_o = np.stack([s.track(i).visible for i in range(len(q))], axis=1)
         shown = [np.mean([v[f, i] for i, _, f in clip.scored(q)]) for v in
-                 (vis_o, _klt_alive(video, q))]
+                 (vis_o, klt_alive)]
         rows.append((label, "labelled visible reported visible", shown[0], shown[1], None))
         # And whether what is shown is right: hiding the wrong frames is the check's job.
         err = joints_eval.errors(clip, q, ours)
         err_k = joints_eval.errors(clip, q, klt)
-        alive = _klt_alive(video, q)
         right = [np.mean([e <= 1.0 for (i, _, f), e in zip(clip.scored(q), es, strict=True)
                           if v[f, i]] or [np.nan])
-                 for es, v in ((err, vis_o), (err_k, alive))]
+                 for es, v in ((err, vis_o), (err_k, klt_alive))]
         rows.append((label, "  of those shown, within the PCK-T radius", right[0], right[1],
                      None))
         edits, rounds, times, final, _ = joints_eval.oracle(clip, q, _session_solver(s, len(q)))
@@ -440,25 +439,6 @@ def joints_section(rows, quick):
         avg = tuple(float(np.mean([p[c] for p in pcks])) for c in range(2))
         rows.append(("joints, both clips", "PCK-T average (>= 0.60)", avg[0], avg[1],
                      avg[0] >= 0.60))
-
-
-def _klt_alive(video, queries):
-    """KLT's visibility (flow status still 1) from each query frame on, (T, P)."""
-    n = len(video)
-    grays = [cv2.cvtColor(np.ascontiguousarray(video.frame(t)), cv2.COLOR_RGB2GRAY)
-             for t in range(n)]
-    alive = np.zeros((n, len(queries)), bool)
-    for i, (_, f0, xy) in enumerate(queries):
-        p = np.array(xy, np.float32).reshape(1, 1, 2)
-        alive[f0, i] = True
-        for t in range(f0 + 1, n):
-            nxt, st, _ = cv2.calcOpticalFlowPyrLK(grays[t - 1], grays[t], p, None,
-                                                  winSize=(21, 21), maxLevel=3)
-            if st[0, 0] != 1:
-                break
-            p = nxt
-            alive[t, i] = True
-    return alive
 
 
 def goat_speed_section(rows, quick):

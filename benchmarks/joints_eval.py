@@ -102,30 +102,39 @@ def candidate_recall(clip: LabelledClip, queries, candidates: list[np.ndarray]
     return tuple(float(h) / max(len(scored), 1) for h in hits)
 
 
-def run_klt(video, clip: LabelledClip, queries, keyframes=None) -> np.ndarray:
+def run_klt(video, clip: LabelledClip, queries, keyframes=None,
+            with_status: bool = False):
     """KLT (winSize 21, maxLevel 3) forward from each point's query frame; (T, P, 2).
 
     ``keyframes`` {query index: {frame: (x, y)}}: the usual manual workaround for an edit,
-    KLT restarted from each corrected frame (forward only)."""
+    KLT restarted from each corrected frame (forward only). With ``with_status`` also
+    the frames (T, P) bool on which the flow status is still 1 since the last restart
+    (KLT's visibility)."""
     n = len(video)
     grays = [cv2.cvtColor(np.ascontiguousarray(video.frame(t)), cv2.COLOR_RGB2GRAY)
              for t in range(n)]
     out = np.zeros((n, len(queries), 2))
+    alive = np.zeros((n, len(queries)), bool)
     for i, (_, f0, xy) in enumerate(queries):
         keys = {f0: tuple(xy)}
         keys.update((keyframes or {}).get(i, {}))
         p = np.array(keys[f0], np.float32).reshape(1, 1, 2)
         out[:f0 + 1, i] = keys[f0]
+        alive[f0, i] = ok = True
         for t in range(f0 + 1, n):
             if t in keys:
                 p = np.array(keys[t], np.float32).reshape(1, 1, 2)
+                ok = True
             else:
                 nxt, st, _ = cv2.calcOpticalFlowPyrLK(grays[t - 1], grays[t], p, None,
                                                       winSize=(21, 21), maxLevel=3)
                 if st[0, 0] == 1:
                     p = nxt
+                else:
+                    ok = False
             out[t, i] = p[0, 0]
-    return out
+            alive[t, i] = ok
+    return (out, alive) if with_status else out
 
 
 def oracle(clip: LabelledClip, queries, solve, max_rounds: int = 12):

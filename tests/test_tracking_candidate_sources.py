@@ -2,7 +2,6 @@
 graph's assembly from interchangeable blocks (exact answers on synthetic clips)."""
 
 import numpy as np
-import pytest
 
 from livesketch.io.video import ArrayVideo
 from livesketch.tracking import TrackerParams, TrackerSession
@@ -77,7 +76,7 @@ def test_graph_holds_only_the_keyframe_on_keyframe_frames():
              np.ones((n, 3), bool))
     kf_desc = {2: rng.normal(size=DESCRIPTOR_SIZE).astype(np.float32)}
     chain = chain_block(np.array([3, 4]), np.array([[1.0, 2.0], [3.0, 4.0]]),
-                        np.zeros((2, DESCRIPTOR_SIZE), np.float32), n)
+                        np.zeros((2, DESCRIPTOR_SIZE), np.float32))
     pos, desc, node_w, kf = assemble([block, chain], n, {2: (7.0, 8.0)}, kf_desc)
     assert pos.shape == (n, 4, 2) and kf.tolist() == [False, False, True, False, False]
     assert node_w[2, 0] == 0.0 and np.isinf(node_w[2, 1:]).all()
@@ -122,16 +121,3 @@ def test_sources_are_off_unless_asked_and_listed_by_name():
     both = s.candidates(0)
     only = s.candidates(0, ["appearance", "lk"])
     assert both.shape[1] > only.shape[1]
-
-
-@pytest.mark.parametrize("flag", ["flow_chains", "drift_correction"])
-def test_optional_sources_keep_a_pure_translation_exact(flag):
-    frames, shift = translation_clip(n_frames=16, velocity=(1.5, 0.75))
-    s = TrackerSession(ArrayVideo(frames), TrackerParams(**{flag: True}))
-    starts = {0: (50.0, 40.0), 1: (80.0, 60.0)}
-    for pid, xy in starts.items():
-        s.add_point(pid, {0: xy})
-    res = s.solve()
-    for pid, xy in starts.items():
-        err = np.linalg.norm(res[pid].positions - (np.array(xy) + shift), axis=1)
-        assert err.max() <= 0.5, (pid, err)

@@ -23,9 +23,11 @@ def test_static_video_gives_constant_tracks():
         np.testing.assert_allclose(res[pid].positions, np.tile(xy, (8, 1)), atol=1e-6)
 
 
-def test_pure_translation_is_tracked_exactly():
+# The optional candidate sources (off by default) must keep it exact too.
+@pytest.mark.parametrize("options", [{}, {"flow_chains": True}, {"drift_correction": True}])
+def test_pure_translation_is_tracked_exactly(options):
     frames, shift = translation_clip(n_frames=16, velocity=(1.5, 0.75))
-    s = TrackerSession(ArrayVideo(frames))
+    s = TrackerSession(ArrayVideo(frames), TrackerParams(**options))
     starts = {0: (50.0, 40.0), 1: (80.0, 60.0), 2: (30.0, 70.0)}
     for pid, xy in starts.items():
         s.add_point(pid, {0: xy})

@@ -22,16 +22,13 @@ import numpy as np
 from livesketch.tracking.descriptors import DESCRIPTOR_SIZE, squared_distances
 
 
-def chain_block(frames: np.ndarray, pos: np.ndarray, desc: np.ndarray,
-                n_frames: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One chain as a one-column block: (T, 1, 2), (T, 1, D), (T, 1) valid on ``frames``."""
-    p = np.zeros((n_frames, 1, 2))
-    d = np.zeros((n_frames, 1, DESCRIPTOR_SIZE), np.float32)
-    v = np.zeros((n_frames, 1), bool)
-    p[frames, 0] = pos
-    d[frames, 0] = desc
-    v[frames, 0] = True
-    return p, d, v
+def chain_block(frames: np.ndarray, pos: np.ndarray,
+                desc: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One chain as a one-column block, kept sparse: (frames (L,), pos (L, 2), desc (L, D)).
+
+    :func:`assemble` writes it into its column directly; a dense (T, 1, D) copy per chain
+    would be made and copied again on every solve of every point."""
+    return np.asarray(frames), np.asarray(pos), np.asarray(desc)
 
 
 def assemble(blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]], n_frames: int,
@@ -40,7 +37,8 @@ def assemble(blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]], n_frames: 
 
     Parameters
     ----------
-    blocks : list of (pos (T, k, 2), desc (T, k, D), valid (T, k))
+    blocks : list of dense blocks (pos (T, k, 2), desc (T, k, D), valid (T, k)) and
+        sparse one-column blocks of :func:`chain_block` (frames (L,), pos, desc)
     n_frames : int
     keyframes : dict of int to (x, y)
     kf_desc : dict of int to ndarray, shape (D,)
@@ -54,13 +52,24 @@ def assemble(blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]], n_frames: 
         ``min_k a``; ``inf`` where a slot holds no candidate.
     kf : ndarray of bool, shape (T,)
     """
-    blocks = [b for b in blocks if b[0].shape[1]] or \
-        [(np.zeros((n_frames, 1, 2)), np.zeros((n_frames, 1, DESCRIPTOR_SIZE), np.float32),
-          np.zeros((n_frames, 1), bool))]
-    pos = np.concatenate([b[0] for b in blocks], axis=1)
-    desc = np.concatenate([b[1] for b in blocks], axis=1)
-    valid = np.concatenate([b[2] for b in blocks], axis=1)
-    pos = np.where(valid[..., None], pos, 0.0)
+    dense = [b for b in blocks if b[0].ndim == 3]
+    sparse = [b for b in blocks if b[0].ndim == 1]
+    k = sum(b[0].shape[1] for b in dense) + len(sparse)
+    pos = np.zeros((n_frames, max(k, 1), 2))
+    desc = np.zeros((n_frames, max(k, 1), DESCRIPTOR_SIZE), np.float32)
+    valid = np.zeros((n_frames, max(k, 1)), bool)
+    c = 0
+    for p, d, v in dense:
+        w = p.shape[1]
+        pos[:, c:c + w] = np.where(v[..., None], p, 0.0)
+        desc[:, c:c + w] = d
+        valid[:, c:c + w] = v
+        c += w
+    for frames, p, d in sparse:
+        pos[frames, c] = p
+        desc[frames, c] = d
+        valid[frames, c] = True
+        c += 1
     k = pos.shape[1]
     q = np.stack([kf_desc[f] for f in sorted(keyframes)])
     node_w = squared_distances(desc.reshape(-1, DESCRIPTOR_SIZE), q).min(axis=1)

@@ -362,18 +362,18 @@ class CandidateStage:
 
     def candidate_sources(self, pid: int, keyframes: dict[int, tuple]) -> dict[str, list]:
         """The point's candidates by source (see :mod:`livesketch.tracking.graph`):
-        name -> list of blocks (pos (T, k, 2), desc (T, k, D), valid (T, k))."""
+        name -> list of blocks: the appearance block dense, each chain sparse (see
+        :func:`livesketch.tracking.graph.chain_block`)."""
         pt = self._points[pid]
-        n = self.n_frames
         app = [(np.nan_to_num(pt.app_pos), pt.app_desc, np.isfinite(pt.app_pos[:, :, 0]))]
         sources = {
             "appearance": app,
-            "lk": [chain_block(c.frames, c.pos, c.desc, n) for c in pt.chains.values()],
-            "flow": [chain_block(c.frames, c.pos, c.desc, n)
+            "lk": [chain_block(c.frames, c.pos, c.desc) for c in pt.chains.values()],
+            "flow": [chain_block(c.frames, c.pos, c.desc)
                      for c in pt.flow_chains.values()],
         }
         if self.params.drift_correction:
-            sources["corrected"] = [chain_block(c.frames, c.pos, c.desc, n)
+            sources["corrected"] = [chain_block(c.frames, c.pos, c.desc)
                                     for c in self._corrected_chains(pid, keyframes)]
         return sources
 
@@ -385,10 +385,8 @@ class CandidateStage:
                   for b in bl]
         pos, desc, node_w, kf = assemble(blocks, self.n_frames, keyframes,
                                          self._points[pid].kf_desc)
-        node_w = _appearance_gate(node_w, self.params.max_appearance, self.params.skip)
-        for f in keyframes:  # the gate must not reopen a keyframe frame's other slots
-            node_w[f, 1:] = np.inf
-        return pos, desc, node_w, kf
+        return pos, desc, _appearance_gate(node_w, self.params.max_appearance,
+                                           self.params.skip), kf
 
     def _corrected_chains(self, pid: int, keyframes: dict[int, tuple]) -> list[_Chain]:
         """The point's chains that reach the next keyframe, with their drift taken out.
