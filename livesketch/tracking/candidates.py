@@ -83,6 +83,32 @@ def _best_score(region: np.ndarray, templates: list[np.ndarray]) -> np.ndarray:
     return score
 
 
+def _whole_frame_score(feat: FrameFeatures, level: str,
+                       templates: list[np.ndarray]) -> np.ndarray:
+    """:func:`_best_score` over the whole padded ``level`` image, computed as a filter.
+
+    ``cv2.matchTemplate``'s normalised correlation goes through the DFT and recomputes
+    the frame's window sums for every template; with 7x7 templates over a whole quarter
+    frame that was most of a proposal's time (0.8 ms of 1.3 ms at 854x480). Here the
+    numerator is a direct correlation (``cv2.filter2D``, 0.09 ms) and the frame's
+    window normalisation is computed once per frame (:meth:`FrameFeatures.window_scale`).
+    Flat windows score 0 and rounding is clipped to [-1, 1], as OpenCV does; the scores
+    agree with ``matchTemplate`` to 1e-3 (its DFT runs in float32). (h, w) float32.
+    """
+    img = feat.half if level == "half" else feat.quarter
+    scale = feat.window_scale(level, templates[0].shape[0] // 2)
+    score = None
+    for tmpl in templates:
+        centred = tmpl.astype(np.float64) - tmpl.mean(dtype=np.float64)
+        norm = float(np.sqrt(np.sum(centred * centred)))
+        num = cv2.filter2D(img, cv2.CV_32F, centred.astype(np.float32),
+                           borderType=cv2.BORDER_REFLECT_101)
+        s = cv2.multiply(num, scale, scale=1.0 / norm if norm > 0 else 0.0)
+        np.clip(s, -1.0, 1.0, out=s)
+        score = s if score is None else np.maximum(score, s)
+    return score
+
+
 def _peaks(score: np.ndarray, n: int, size: int) -> np.ndarray:
     """Flat indices of the ``n`` best local maxima (``size`` x ``size`` neighbourhoods)."""
     peaks = score >= cv2.dilate(score, np.ones((size, size), np.uint8))
@@ -130,28 +156,73 @@ def propose(feat: FrameFeatures, templates: list[tuple[np.ndarray, np.ndarray]],
             rows, cols = np.divmod(_peaks(score, n, 5), score.shape[1])
             return np.column_stack([2.0 * (cols + x0) + 0.5, 2.0 * (rows + y0) + 0.5])
     quarters = [t[1] for t in templates]
-    rq = quarters[0].shape[0] // 2
-    score_q = _best_score(feat.padded("quarter", rq), quarters)
+    score_q = _whole_frame_score(feat, "quarter", quarters)
     rows, cols = np.divmod(_peaks(score_q, 2 * n, 3), score_q.shape[1])
-    step = 3
-    found, scores = [], []
-    for qr, qc in zip(rows, cols, strict=True):
-        # Quarter pixel (qr, qc) covers half pixels 2qr..2qr+1: search around them.
-        qr, qc = int(qr), int(qc)
-        y0 = min(max(2 * qr - step, 0), h - 1)
-        x0 = min(max(2 * qc - step, 0), w - 1)
-        y1 = min(max(2 * qr + 1 + step, 0), h - 1) + 1
-        x1 = min(max(2 * qc + 1 + step, 0), w - 1) + 1
-        local = _best_score(padded[y0:y1 + 2 * r, x0:x1 + 2 * r], halves)
-        _, best_val, _, (lx, ly) = cv2.minMaxLoc(local)
-        found.append((2.0 * (x0 + lx) + 0.5, 2.0 * (y0 + ly) + 0.5))
-        scores.append(best_val)
-    if not found:
+    found, scores = _rescore_half(feat, halves, rows, cols)
+    if not len(found):
         return np.zeros((0, 2))
-    found = np.asarray(found)
     order = np.argsort(-np.asarray(scores), kind="stable")
     keep = dedupe(found[order], -np.asarray(scores)[order], n, radius=2.0)
     return found[order][keep]
+
+
+#: Half-resolution pixels searched on each side of a quarter-resolution peak.
+_RESCORE_STEP = 3
+
+
+def warm(feat: FrameFeatures, radius: int) -> FrameFeatures:
+    """Compute ahead what a whole-frame :func:`propose` with half-resolution templates of
+    ``radius`` reads from ``feat`` (pads and window sums), so a prefetching thread can
+    prepare the next frame while this one is searched. Returns ``feat``."""
+    feat.padded("half", radius)
+    feat.padded("half", radius + _RESCORE_STEP + 1)
+    feat.window_scale("quarter", quarter_radius(radius))
+    return feat
+
+
+def _rescore_half(feat: FrameFeatures, halves: list[np.ndarray], rows: np.ndarray,
+                  cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Best half-resolution correlation near each quarter-resolution peak.
+
+    Quarter pixel (qr, qc) covers half pixels 2qr..2qr+1; the positions within
+    ``_RESCORE_STEP`` of those (inside the frame) are scored. The windows of all peaks are
+    cut out side by side into one strip and correlated in one ``matchTemplate`` call per
+    template: one call per window (12 per point and frame) spent most of cold tracking
+    in call overhead on 8x8 outputs. Each output still reads only its own window.
+
+    Returns full-resolution positions (N, 2) and their scores (N,).
+    """
+    if not len(rows):
+        return np.zeros((0, 2)), np.zeros(0)
+    h, w = feat.half.shape
+    r = halves[0].shape[0] // 2
+    step = _RESCORE_STEP
+    span = 2 * step + 2
+    # A window may reach past the frame (the reflected pad covers r px): pad further so
+    # every window is whole; the positions outside the frame are masked below.
+    extra = step + 1
+    padded = feat.padded("half", r + extra)
+    size = span + 2 * r
+    ys = 2 * rows.astype(np.int64) - step
+    xs = 2 * cols.astype(np.int64) - step
+    strip = np.concatenate([padded[y + extra:y + extra + size, x + extra:x + extra + size]
+                            for y, x in zip(ys.tolist(), xs.tolist(), strict=True)], axis=0)
+    score = None
+    for tmpl in halves:
+        s = cv2.matchTemplate(strip, tmpl, cv2.TM_CCOEFF_NORMED)
+        score = s if score is None else np.maximum(score, s)
+    cv2.patchNaNs(score, -1.0)
+    # Window k's outputs are rows k*size .. k*size + span - 1 of the strip's.
+    idx = (np.arange(len(ys))[:, None] * size + np.arange(span)[None, :])
+    win = score[idx]  # (N, span, span)
+    off = np.arange(span)
+    inside = (((ys[:, None] + off) >= 0) & ((ys[:, None] + off) < h))[:, :, None] & \
+        (((xs[:, None] + off) >= 0) & ((xs[:, None] + off) < w))[:, None, :]
+    win = np.where(inside, win, -np.inf).reshape(len(ys), -1)
+    best = np.argmax(win, axis=1)  # row-major first maximum, as cv2.minMaxLoc
+    ly, lx = np.divmod(best, span)
+    found = np.column_stack([2.0 * (xs + lx) + 0.5, 2.0 * (ys + ly) + 0.5])
+    return found, win[np.arange(len(ys)), best].astype(np.float64)
 
 
 def refine(feat: FrameFeatures | list[FrameFeatures], proposals: np.ndarray,

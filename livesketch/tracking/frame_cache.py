@@ -56,10 +56,35 @@ class FrameFeatures:
             self._padded[key] = out
         return out
 
+    def window_scale(self, level: str, radius: int) -> np.ndarray:
+        """``1 / sqrt(sum(I^2) - sum(I)^2 / n)`` over every ``(2 radius + 1)^2`` window of
+        ``half`` or ``quarter``, centred on each pixel (reflected borders, as
+        :meth:`padded`), 0 on flat windows: the frame's side of a normalised correlation,
+        the same for every template; (h, w) float32, computed once."""
+        key = ("scale", level, radius)
+        out = self._padded.get(key)
+        if out is None:
+            img = (self.half if level == "half" else self.quarter).astype(np.float64)
+            size = (2 * radius + 1, 2 * radius + 1)
+            total = cv2.boxFilter(img, cv2.CV_64F, size, normalize=False,
+                                  borderType=cv2.BORDER_REFLECT_101)
+            squares = cv2.sqrBoxFilter(img, cv2.CV_64F, size, normalize=False,
+                                       borderType=cv2.BORDER_REFLECT_101)
+            energy = squares - total * total / float(size[0] * size[1])
+            # Below this the window is flat up to rounding: OpenCV scores it 0.
+            flat = energy <= 1e-6 * size[0] * size[1]
+            out = np.where(flat, 0.0, 1.0 / np.sqrt(np.where(flat, 1.0, energy)))
+            out = out.astype(np.float32)
+            self._padded[key] = out
+        return out
+
     @property
     def nbytes(self) -> int:
+        # Counted when the frame enters the cache, before the search adds its pads: the
+        # base arrays plus what a search adds (two padded halves, a padded quarter and
+        # the quarter's window scale, each about its level's size).
         return (self.gray.nbytes + self.blurred.nbytes
-                + 2 * self.half.nbytes + 2 * self.quarter.nbytes)
+                + 3 * self.half.nbytes + 3 * self.quarter.nbytes)
 
 
 def to_gray(frame: np.ndarray) -> np.ndarray:
