@@ -66,6 +66,7 @@ def test_cancel_in_the_middle_of_a_solve_publishes_nothing_and_a_new_solve_is_wh
         s.solve(progress=progress, cancel=stop)
     assert 0.3 <= max(seen) < 1.0  # cancelled part-way, not before or after the work
     assert all(s.track(i) is None for i in range(4)) and s.dirty == {0, 1, 2, 3}
+    assert not [t for t in threading.enumerate() if t.name.startswith("livesketch-prefetch")]
     again = s.solve()
     fresh = TrackerSession(ArrayVideo(sc.frames))
     for i, p in enumerate(sc.tracks[0]):

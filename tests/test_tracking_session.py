@@ -152,6 +152,8 @@ def test_video_failing_mid_way_is_a_video_error():
     with pytest.raises(VideoError, match="frame 4"):
         s.solve()
     assert s.track(0) is None
+    # The frame that failed was read ahead in a second thread; it is gone with the solve.
+    assert not [t for t in threading.enumerate() if t.name.startswith("livesketch-prefetch")]
 
 
 def test_solve_in_a_worker_thread_while_the_ui_reads_and_edits():

@@ -12,6 +12,7 @@ searches the frames near the edit with the new keyframe's template. The blocks g
 from __future__ import annotations
 
 from collections.abc import Iterable
+from concurrent.futures import Future, ThreadPoolExecutor
 
 import numpy as np
 
@@ -29,6 +30,8 @@ from livesketch.tracking.session_state import _Chain, _Point
 CARRIED = 2
 #: Blurred frames held at once while descriptors are computed in batches.
 VERIFY_BATCH_BYTES = 64 * 1024 * 1024
+#: Frames decoded and prepared ahead of the one the first pass searches.
+PREFETCH = 2
 
 
 class CandidateStage:
@@ -148,83 +151,27 @@ class CandidateStage:
         # Forward chains being extended: pid index -> (key, frames, positions, descs).
         chains: dict[int, list] = {}
         prev_feat = None
-        for t in range(self.n_frames):
-            check()
-            feat = self.cache.get(t)
-            # Local tracker: chains and the previous frame's best candidates, in one call.
-            carried_idx, carried_pts = [], []
-            for i in chains:
-                carried_idx.append((i, -1))
-                carried_pts.append(chains[i][2][-1])
-            if prev_feat is not None:
-                for i in range(len(pids)):
-                    for c in range(CARRIED):
-                        if np.isfinite(app_pos[i, t - 1, c, 0]):
-                            carried_idx.append((i, c))
-                            carried_pts.append(app_pos[i, t - 1, c])
-            moved = np.zeros((0, 2))
-            ok = np.zeros(0, bool)
-            if carried_pts and prev_feat is not None:
-                moved, ok = cand.lk_step(prev_feat, feat, np.array(carried_pts), p.lk_window,
-                                         p.lk_levels, p.lk_fb_threshold)
-            # Appearance proposals around the chain's prediction (or anywhere).
-            prop_pos, prop_owner = [], []
-            for i, pid in enumerate(pids):
-                center = None
-                if p.search_radius is not None:
-                    center = self._window_center(i, t, chains, carried_idx, moved, ok,
-                                                 app_pos)
-                found = cand.propose(feat, templates[pid], n_app, center,
-                                     p.search_radius)
-                prop_pos.append(found)
-                prop_owner.append(np.full(len(found), i))
-            prop_pos = np.concatenate(prop_pos) if prop_pos else np.zeros((0, 2))
-            prop_owner = np.concatenate(prop_owner).astype(np.int64)
-            ref_pos, ref_desc, ref_a = cand.refine(feat, prop_pos, prop_owner, kf_desc)
-            # LK-carried positions are candidates too.
-            lk_owner = np.array([i for (i, _c) in carried_idx], dtype=np.int64)
-            lk_desc = descriptors_at(feat.blurred, feat.shape, moved) if len(moved) else \
-                np.zeros((0, DESCRIPTOR_SIZE), np.float32)
-            lk_a = np.full(len(moved), np.inf)
-            for i in np.unique(lk_owner) if len(lk_owner) else []:
-                sel = (lk_owner == i) & ok
-                if sel.any():
-                    lk_a[sel] = squared_distances(lk_desc[sel], kf_desc[i]).min(axis=1)
-            for i in range(len(pids)):
-                sel_r = prop_owner == i
-                sel_l = (lk_owner == i) & ok
-                pool_pos = np.concatenate([ref_pos[sel_r], moved[sel_l]])
-                pool_desc = np.concatenate([ref_desc[sel_r], lk_desc[sel_l]])
-                pool_a = np.concatenate([ref_a[sel_r], lk_a[sel_l]])
-                keep = cand.dedupe(pool_pos, pool_a, n_app)
-                app_pos[i, t, :len(keep)] = pool_pos[keep]
-                app_desc[i, t, :len(keep)] = pool_desc[keep]
-            # Extend or end the chains, then start new ones at keyframes of this frame.
-            for n_idx, (i, c) in enumerate(carried_idx):
-                if c != -1:
-                    continue
-                if ok[n_idx]:
-                    chain = chains[i]
-                    chain[1].append(t)
-                    chain[2].append(moved[n_idx])
-                    chain[3].append(lk_desc[n_idx])
-                else:
-                    self._close_chain(pids[i], chains.pop(i), snapshot[pids[i]])
-            for i, pid in enumerate(pids):
-                if t in snapshot[pid]:
-                    if i in chains:
-                        last = chains.pop(i)
-                        for lst in (last[1], last[2], last[3]):
-                            lst.pop()  # the keyframe frame itself is not part of the chain
-                        self._close_chain(pid, last, snapshot[pid])
-                    xy = snapshot[pid][t]
-                    key = ("f", t, xy)
-                    chains[i] = [key, [], [], []]
-                    chains[i][1].append(t)
-                    chains[i][2].append(np.array(xy, dtype=np.float64))
-                    chains[i][3].append(self._points[pid].kf_desc[t])
-            prev_feat = feat
-            report(t + 1)
+        # Decoding a frame and deriving its features (blur, pyramids, window sums) take
+        # a fifth of the pass and release the GIL: a second thread does them for the
+        # next frames while this one is searched (goat 854x480, 20 points: ~10 ms of
+        # ~55 ms per frame off the critical path on two cores).
+        pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="livesketch-prefetch")
+        ahead: dict[int, Future] = {}
+        try:
+            for t in range(self.n_frames):
+                check()
+                for k in range(t, min(t + PREFETCH + 1, self.n_frames)):
+                    if k not in ahead:
+                        ahead[k] = pool.submit(self._prepared_frame, k)
+                feat = ahead.pop(t).result()
+                prev_feat = self._generate_frame(t, feat, prev_feat, pids, snapshot,
+                                                 templates, kf_desc, app_pos, app_desc,
+                                                 chains)
+                report(t + 1)
+        finally:
+            for future in ahead.values():
+                future.cancel()
+            pool.shutdown(wait=True)
         for i in list(chains):
             self._close_chain(pids[i], chains.pop(i), snapshot[pids[i]])
         for i, pid in enumerate(pids):
@@ -232,6 +179,90 @@ class CandidateStage:
             pt.app_pos = app_pos[i]
             pt.app_desc = app_desc[i]
             pt.searched = set(snapshot[pid].items())
+
+    def _prepared_frame(self, t: int):
+        return cand.warm(self.cache.get(t), self.params.template_radius)
+
+    def _generate_frame(self, t, feat, prev_feat, pids, snapshot, templates, kf_desc,
+                        app_pos, app_desc, chains):
+        """Frame ``t`` of the first pass: appearance candidates of every point and one
+        step of the forward chains (``app_pos``, ``app_desc`` and ``chains`` are filled
+        in place). Returns ``feat``, the next frame's previous one."""
+        p = self.params
+        n_app = p.max_candidates
+        # Local tracker: chains and the previous frame's best candidates, in one call.
+        carried_idx, carried_pts = [], []
+        for i in chains:
+            carried_idx.append((i, -1))
+            carried_pts.append(chains[i][2][-1])
+        if prev_feat is not None:
+            for i in range(len(pids)):
+                for c in range(CARRIED):
+                    if np.isfinite(app_pos[i, t - 1, c, 0]):
+                        carried_idx.append((i, c))
+                        carried_pts.append(app_pos[i, t - 1, c])
+        moved = np.zeros((0, 2))
+        ok = np.zeros(0, bool)
+        if carried_pts and prev_feat is not None:
+            moved, ok = cand.lk_step(prev_feat, feat, np.array(carried_pts), p.lk_window,
+                                     p.lk_levels, p.lk_fb_threshold)
+        # Appearance proposals around the chain's prediction (or anywhere).
+        prop_pos, prop_owner = [], []
+        for i, pid in enumerate(pids):
+            center = None
+            if p.search_radius is not None:
+                center = self._window_center(i, t, chains, carried_idx, moved, ok,
+                                             app_pos)
+            found = cand.propose(feat, templates[pid], n_app, center,
+                                 p.search_radius)
+            prop_pos.append(found)
+            prop_owner.append(np.full(len(found), i))
+        prop_pos = np.concatenate(prop_pos) if prop_pos else np.zeros((0, 2))
+        prop_owner = np.concatenate(prop_owner).astype(np.int64)
+        ref_pos, ref_desc, ref_a = cand.refine(feat, prop_pos, prop_owner, kf_desc)
+        # LK-carried positions are candidates too.
+        lk_owner = np.array([i for (i, _c) in carried_idx], dtype=np.int64)
+        lk_desc = descriptors_at(feat.blurred, feat.shape, moved) if len(moved) else \
+            np.zeros((0, DESCRIPTOR_SIZE), np.float32)
+        lk_a = np.full(len(moved), np.inf)
+        for i in np.unique(lk_owner) if len(lk_owner) else []:
+            sel = (lk_owner == i) & ok
+            if sel.any():
+                lk_a[sel] = squared_distances(lk_desc[sel], kf_desc[i]).min(axis=1)
+        for i in range(len(pids)):
+            sel_r = prop_owner == i
+            sel_l = (lk_owner == i) & ok
+            pool_pos = np.concatenate([ref_pos[sel_r], moved[sel_l]])
+            pool_desc = np.concatenate([ref_desc[sel_r], lk_desc[sel_l]])
+            pool_a = np.concatenate([ref_a[sel_r], lk_a[sel_l]])
+            keep = cand.dedupe(pool_pos, pool_a, n_app)
+            app_pos[i, t, :len(keep)] = pool_pos[keep]
+            app_desc[i, t, :len(keep)] = pool_desc[keep]
+        # Extend or end the chains, then start new ones at keyframes of this frame.
+        for n_idx, (i, c) in enumerate(carried_idx):
+            if c != -1:
+                continue
+            if ok[n_idx]:
+                chain = chains[i]
+                chain[1].append(t)
+                chain[2].append(moved[n_idx])
+                chain[3].append(lk_desc[n_idx])
+            else:
+                self._close_chain(pids[i], chains.pop(i), snapshot[pids[i]])
+        for i, pid in enumerate(pids):
+            if t in snapshot[pid]:
+                if i in chains:
+                    last = chains.pop(i)
+                    for lst in (last[1], last[2], last[3]):
+                        lst.pop()  # the keyframe frame itself is not part of the chain
+                    self._close_chain(pid, last, snapshot[pid])
+                xy = snapshot[pid][t]
+                key = ("f", t, xy)
+                chains[i] = [key, [], [], []]
+                chains[i][1].append(t)
+                chains[i][2].append(np.array(xy, dtype=np.float64))
+                chains[i][3].append(self._points[pid].kf_desc[t])
+        return feat
 
     def _window_center(self, i, t, chains, carried_idx, moved, ok, app_pos):
         for n_idx, (j, c) in enumerate(carried_idx):
