@@ -176,6 +176,13 @@ def synthetic_section(rows, quick):
     rows.append((label, "look-alikes (never swap/collapse)", ours_pair,
                  lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike, sc.visible),
                  ours_pair == "ok"))
+    # The optional fill of unverified frames by the point's own flow (off by default).
+    ff, ffvis, _, _ = run_ours(video, q, TrackerParams(fill_by_flow=4.0))
+    rows.append((label, "  with fill_by_flow=4: delta_avg; after occlusion; look-alikes",
+                 f"{tapvid(ff, ffvis, sc.tracks, sc.visible)[0]:.3f}; "
+                 f"{tapvid(ff, ffvis, sc.tracks, sc.visible, after)[0]:.3f}; "
+                 f"{lookalike_outcome(ff, ffvis, sc.tracks, sc.lookalike, sc.visible)}",
+                 "", None))
 
 
 def lookalike_section(rows, quick):
@@ -407,6 +414,10 @@ def joints_section(rows, quick):
         rows.append((label, "  recall of 'flow' alone, 4 / 8 / radius",
                      f"{r1[0]:.3f} / {r1[1]:.3f} / {r1[2]:.3f}", "", None))
         del sf
+        sff, _ = _labelled_session(video, q, TrackerParams(fill_by_flow=4.0))
+        rows.append((label, "  with fill_by_flow=4: PCK-T",
+                     joints_eval.pck_t(clip, q, _session_tracks(sff, len(q))), p_k, None))
+        del sff
         # Labelled visible joints the tracker reports visible (KLT: its flow status).
         vis_o = np.stack([s.track(i).visible for i in range(len(q))], axis=1)
         shown = [np.mean([v[f, i] for i, _, f in clip.scored(q)]) for v in

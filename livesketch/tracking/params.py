@@ -157,6 +157,17 @@ class TrackerParams:
         positions there (usually the background) or a straight line, where the path
         departs from that motion. DAVIS: all positions inside the mask 0.748 -> 0.840;
         synthetic delta_avg 0.900 -> 0.912.
+    fill_by_flow : float or None
+        With ``fill_hidden``, an unverified frame takes the point's own Lucas-Kanade
+        flow from the verified frames on either side, blended in time, where that lies
+        within ``fill_by_flow * motion_scale * sqrt(g)`` of the neighbours' fill (see
+        :func:`livesketch.tracking.visibility.flow_fill`); None (the default): the
+        neighbours' fill only. Off because it trades one signal for another
+        (``benchmarks/bench_tracking.py``, none / 2.0 / 4.0): BADJA PCK-T dog 0.439 /
+        0.480 / 0.509, horsejump-high 0.309 / 0.315 / 0.342; synthetic delta_avg
+        0.912 / 0.901 / 0.901, after an occlusion 0.924 / 0.875 / 0.875 (the flow rides
+        the sweeping bar); look-alike pair 320x240x48 ok / ok / on the other disc 9/48;
+        DAVIS positions inside the mask 0.867 / 0.868 / 0.841.
     drift_correction : bool
         A Lucas-Kanade chain from one keyframe that reaches the next is also offered with
         its drift spread out linearly so that it meets that keyframe (an addition to the
@@ -207,6 +218,7 @@ class TrackerParams:
     bridge_skips: bool = True
     flow_voters: bool = True
     fill_hidden: bool = True
+    fill_by_flow: float | None = None
     drift_correction: bool = False
     flow_chains: bool = False
     cache_bytes: int = 512 * 1024 * 1024

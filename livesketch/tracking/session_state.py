@@ -72,6 +72,9 @@ class _Point:
     seen_step: dict = field(default_factory=dict)
     # (a, b, xy_a, xy_b) -> the flow's positions across a skip edge, or None (no bridge).
     seen_bridge: dict = field(default_factory=dict)
+    # (a, b, xy_a) -> the position on frame a carried by the flow to frames toward b
+    # (the fill of unverified frames, ``fill_by_flow``).
+    seen_carry: dict = field(default_factory=dict)
     # Frames of the last track verified by the first pass of the check (the neighbour
     # tests of the other points count it there only).
     voter_frames: np.ndarray | None = None

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from livesketch.tracking import candidates as cand
 from livesketch.tracking.descriptors import (
     DESCRIPTOR_SIZE,
     descriptors_at,
@@ -19,6 +20,7 @@ from livesketch.tracking.descriptors import (
 from livesketch.tracking.session_state import TrackResult, _xy_key
 from livesketch.tracking.visibility import (
     bridge_skips,
+    flow_fill,
     neighbour_check,
     neighbour_fill,
     steps_agree,
@@ -160,8 +162,53 @@ class VerifyStage:
             # Only the re-solved tracks are filled: the published ones keep theirs.
             positions = neighbour_fill(positions, visible, radius,
                                        rows=np.arange(len(results)))
+            if p.fill_by_flow is not None:
+                positions = self._flow_fill(list(results), positions, visible,
+                                            p.fill_by_flow * self.motion_scale, check)
         return {pid: TrackResult(positions[row], visible[row], res.cost)
                 for row, (pid, res) in enumerate(results.items())}
+
+    def _flow_fill(self, pids: list[int], positions: np.ndarray, visible: np.ndarray,
+                   radius: float, check) -> np.ndarray:
+        """:func:`~livesketch.tracking.visibility.flow_fill` of the re-solved points (the
+        first ``len(pids)`` rows); each carried stretch is cached per point by its start
+        frame, end frame and start position, so a re-solve after a drag runs the flow
+        only where that point's verified ends moved."""
+        used: dict[int, set] = {pid: set() for pid in pids}
+
+        def carry(row: int, a: int, b: int) -> np.ndarray:
+            check()
+            pt = self._points[pids[row]]
+            key = (a, b, _xy_key(positions[row, a]))
+            used[pids[row]].add(key)
+            chain = pt.seen_carry.get(key)
+            if chain is None:
+                chain = self._carried(positions[row, a], a, b)
+                pt.seen_carry[key] = chain
+            return chain
+
+        out = flow_fill(positions, visible, carry, radius, rows=np.arange(len(pids)))
+        for pid in pids:
+            pt = self._points[pid]
+            pt.seen_carry = {k: pt.seen_carry[k] for k in used[pid]}
+        return out
+
+    def _carried(self, xy: np.ndarray, a: int, b: int) -> np.ndarray:
+        """``xy`` on frame ``a`` carried by Lucas-Kanade to frames a+s .. b, (|b-a|, 2).
+        A failed step leaves the position where it was and the next frame is tried from
+        there (plain KLT's behaviour, as in the benchmark's KLT column): on the labelled
+        clips stopping for good at the first failure lost a third of the gain."""
+        p = self.params
+        s = 1 if b > a else -1
+        out = np.empty((abs(b - a), 2))
+        here = np.asarray(xy, dtype=np.float64)
+        for n, t in enumerate(range(a, b, s)):
+            moved, ok = cand.lk_step_local(self.cache.get(t), self.cache.get(t + s), here,
+                                           p.lk_window, p.lk_levels)
+            if ok:
+                here = moved
+            out[n] = here
+        return out
 
     def _voter_frames(self, pid: int, published: TrackResult) -> np.ndarray:
         """The frames on which a point not re-solved votes in the neighbour tests: those

@@ -495,3 +495,72 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
             keep = off <= radius * np.sqrt(near_end)
             out[i, frames] = np.where(keep[:, None], positions[i, frames], estimate)
     return out
+
+
+
+def flow_fill(positions: np.ndarray, verified: np.ndarray,
+              carry: Callable[[int, int, int], np.ndarray], radius: float,
+              rows: np.ndarray | None = None) -> np.ndarray:
+    """Positions of the frames a track is not verified on, carried by its own flow where
+    that agrees with the fill already there.
+
+    A stretch of unverified frames between verified frames ``a`` and ``b`` is estimated
+    from both ends: forward, the position on ``a`` carried frame by frame by the flow;
+    backward, the position on ``b`` carried back; the two are blended linearly in time
+    (each weighs most next to its own end, where it has drifted least). A stretch at the
+    start or end of the clip is estimated from its one verified end. The estimate
+    replaces ``positions`` (the neighbours' fill, :func:`neighbour_fill`) where the two
+    lie within ``radius * sqrt(g)`` (``g`` frames from the nearer verified end).
+
+    Why: most unverified frames are frames the check could not vouch for, not frames
+    where the point is hidden (57% of the visible labels of BADJA's ``dog`` and 84% of
+    ``horsejump-high`` are unverified), and there the point's own flow is more precise
+    than its neighbours' median step. Where the two part, the flow has usually been
+    dragged onto an occluder or a look-alike passing over the point (a disc passing
+    behind its twin, a dancer's arm over her dress) and the neighbours' motion is kept.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (P, T, 2)
+        The tracks, unverified frames already filled.
+    verified : ndarray of bool, shape (P, T)
+    carry : callable
+        ``carry(i, a, b)`` -> (abs(b - a), 2): point ``i``'s position on frame ``a``
+        carried by the flow to frames ``a + s, a + 2 s, ..., b`` (``s`` the sign of
+        ``b - a``).
+    radius : float
+        px per frame, see above.
+    rows : ndarray of int, optional
+        Only these points are filled; default all.
+
+    Returns
+    -------
+    filled : ndarray, shape (P, T, 2)
+        ``positions`` where verified; a track verified nowhere is left as it is.
+    """
+    positions = np.asarray(positions, dtype=np.float64)
+    verified = np.asarray(verified, dtype=bool)
+    n_points, n_frames = verified.shape
+    out = positions.copy()
+    for i in (range(n_points) if rows is None else rows):
+        vis = verified[i]
+        if vis.all() or not vis.any():
+            continue
+        edges = np.diff(np.concatenate([[1], vis.astype(np.int8), [1]]))
+        for start, stop in zip(np.flatnonzero(edges == -1), np.flatnonzero(edges == 1),
+                               strict=True):
+            # Unverified frames start..stop-1; verified a = start-1, b = stop.
+            frames = np.arange(start, stop)
+            fwd = carry(i, start - 1, stop - 1) if start > 0 else None
+            bwd = carry(i, stop, start)[::-1] if stop < n_frames else None
+            if fwd is not None and bwd is not None:
+                w = ((frames - (start - 1)) / (stop - start + 1.0))[:, None]
+                estimate = (1.0 - w) * fwd + w * bwd
+            else:
+                estimate = fwd if fwd is not None else bwd
+            near_end = np.minimum(frames - (start - 1) if start > 0 else np.inf,
+                                  stop - frames if stop < n_frames else np.inf)
+            off = np.linalg.norm(positions[i, frames] - estimate, axis=1)
+            agree = off <= radius * np.sqrt(near_end)
+            out[i, frames] = np.where(agree[:, None], estimate, positions[i, frames])
+    return out
