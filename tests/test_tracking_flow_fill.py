@@ -110,3 +110,70 @@ def test_a_re_solve_carries_nothing_twice_and_drops_what_it_no_longer_uses(monke
     after = s.solve()[0]
     assert after.visible.all()
     assert calls == [] and s._points[0].seen_carry == {}
+
+
+def test_where_one_carry_stopped_the_other_end_alone_fills():
+    truth = np.column_stack([np.arange(10.0), np.zeros(10)])
+    verified = np.ones((1, 10), bool)
+    verified[0, 2:8] = False  # frames 2..7 between verified 1 and 8
+    positions = truth[None].copy()
+    exact = _carry_of(truth, np.zeros(2))
+
+    def carry(i, a, b):
+        out = exact(i, a, b)
+        if b > a:
+            out[3:] = np.nan  # the forward carry stopped after frame 4
+        return out + (0.0 if b > a else 0.25)  # the backward one is 0.25 px off
+
+    out = flow_fill(positions, verified, carry, radius=10.0)
+    w = (np.arange(2, 5) - 1) / 7.0
+    np.testing.assert_allclose(out[0, 2:5, 0], truth[2:5, 0] + w * 0.25, atol=1e-12)
+    np.testing.assert_allclose(out[0, 5:8, 0], truth[5:8, 0] + 0.25, atol=1e-12)
+    # Both stopped: the fill already there stays.
+    nothing = flow_fill(positions + 1.0, verified, lambda i, a, b: np.full((abs(b - a), 2),
+                                                                           np.nan), 10.0)
+    np.testing.assert_array_equal(nothing, positions + 1.0)
+
+
+def test_an_estimate_on_another_points_track_is_refused():
+    # Point 1 sits at x = 6 throughout; point 0's flow slides onto it (a look-alike
+    # passing over): the frames where the carry comes within 4.5 px keep their fill.
+    verified = np.array([[True] + [False] * 5, [True] * 6])
+    positions = np.zeros((2, 6, 2))
+    positions[1, :, 0] = 6.0
+
+    def carry(i, a, b):
+        return np.column_stack([np.arange(1.0, 6.0) * 1.5, np.zeros(5)])
+
+    out = flow_fill(positions, verified, carry, radius=100.0, apart=4.5)
+    carried = np.arange(1.0, 6.0) * 1.5
+    np.testing.assert_allclose(out[0, 1:, 0], np.where(np.abs(carried - 6.0) > 4.5,
+                                                       carried, 0.0))
+    np.testing.assert_array_equal(out[1], positions[1])
+
+
+def test_patch_correlation_tells_the_same_patch_from_a_change():
+    from livesketch.tracking.visibility import patch_correlation
+
+    frames, shift = translation_clip(n_frames=3, velocity=(1.25, 0.5))
+    a, b = (np.ascontiguousarray(f[..., 0]) for f in frames[:2])
+    xy = np.array([60.0, 50.0])
+    assert patch_correlation(a, xy, b, xy + shift[1]) > 0.95
+    assert patch_correlation(a, xy, b, xy + shift[1] + (9.0, 0.0)) < 0.7
+    flat = np.full_like(b, 128)
+    assert patch_correlation(a, xy, flat, xy) == 0.0
+
+
+def test_a_carry_ends_where_something_covers_the_point():
+    frames, shift = translation_clip(n_frames=14, velocity=(1.0, 0.0))
+    frames = frames.copy()
+    start = np.array([60.0, 60.0])
+    for t in range(8, 14):  # a flat gray square over the point from frame 8 on
+        x, y = (start + shift[t]).astype(int)
+        frames[t, y - 14:y + 15, x - 14:x + 15] = 128
+    s = TrackerSession(ArrayVideo(frames), TrackerParams(fill_by_flow=4.0))
+    s.add_point(0, {0: tuple(start)})
+    s.solve()
+    out = s._carried(start + shift[2], 2, 13)  # frames 3..13
+    np.testing.assert_allclose(out[:5], (start + shift)[3:8], atol=0.2)
+    assert np.isnan(out[5:]).all()  # from frame 8, where the square arrives

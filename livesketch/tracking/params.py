@@ -160,14 +160,21 @@ class TrackerParams:
     fill_by_flow : float or None
         With ``fill_hidden``, an unverified frame takes the point's own Lucas-Kanade
         flow from the verified frames on either side, blended in time, where that lies
-        within ``fill_by_flow * motion_scale * sqrt(g)`` of the neighbours' fill (see
-        :func:`livesketch.tracking.visibility.flow_fill`); None (the default): the
-        neighbours' fill only. Off because it trades one signal for another
-        (``benchmarks/bench_tracking.py``, none / 2.0 / 4.0): BADJA PCK-T dog 0.439 /
-        0.480 / 0.509, horsejump-high 0.309 / 0.315 / 0.342; synthetic delta_avg
-        0.912 / 0.901 / 0.901, after an occlusion 0.924 / 0.875 / 0.875 (the flow rides
-        the sweeping bar); look-alike pair 320x240x48 ok / ok / on the other disc 9/48;
-        DAVIS positions inside the mask 0.867 / 0.868 / 0.841.
+        within ``fill_by_flow * motion_scale * sqrt(g)`` of the neighbours' fill and
+        off every other point's track (``overlap_radius``); see
+        :func:`livesketch.tracking.visibility.flow_fill`. None (the default): the
+        neighbours' fill only. Off because what it gains in positions it costs in
+        edits (``benchmarks/bench_tracking.py``, off / 4.0): BADJA PCK-T dog 0.439 /
+        0.480, horsejump-high 0.309 / 0.309, but oracle edits per point per 100
+        frames 4.08 / 4.33 and 5.89 / 6.00; synthetic delta_avg 0.912 / 0.912, after
+        an occlusion 0.924 / 0.921; look-alike rows ok; DAVIS containment 0.997 /
+        0.997, all positions inside the mask 0.867 / 0.866. Without the patch test and
+        the overlap test: PCK-T 0.509 / 0.342, but synthetic 0.901, after an occlusion
+        0.875 (the flow rides the sweeping bar) and the 320x240x48 look-alike pair on
+        the other disc on 9 of 48 frames.
+    fill_flow_ncc : float
+        A carry of ``fill_by_flow`` ends at a step whose 15x15 patch correlates below
+        this with the patch before it (something came over the point).
     drift_correction : bool
         A Lucas-Kanade chain from one keyframe that reaches the next is also offered with
         its drift spread out linearly so that it meets that keyframe (an addition to the
@@ -219,6 +226,7 @@ class TrackerParams:
     flow_voters: bool = True
     fill_hidden: bool = True
     fill_by_flow: float | None = None
+    fill_flow_ncc: float = 0.7
     drift_correction: bool = False
     flow_chains: bool = False
     cache_bytes: int = 512 * 1024 * 1024

@@ -23,6 +23,7 @@ from livesketch.tracking.visibility import (
     flow_fill,
     neighbour_check,
     neighbour_fill,
+    patch_correlation,
     steps_agree,
     verified_visibility,
 )
@@ -187,7 +188,8 @@ class VerifyStage:
                 pt.seen_carry[key] = chain
             return chain
 
-        out = flow_fill(positions, visible, carry, radius, rows=np.arange(len(pids)))
+        out = flow_fill(positions, visible, carry, radius, self.params.overlap_radius,
+                        rows=np.arange(len(pids)))
         for pid in pids:
             pt = self._points[pid]
             pt.seen_carry = {k: pt.seen_carry[k] for k in used[pid]}
@@ -195,17 +197,24 @@ class VerifyStage:
 
     def _carried(self, xy: np.ndarray, a: int, b: int) -> np.ndarray:
         """``xy`` on frame ``a`` carried by Lucas-Kanade to frames a+s .. b, (|b-a|, 2).
+
         A failed step leaves the position where it was and the next frame is tried from
-        there (plain KLT's behaviour, as in the benchmark's KLT column): on the labelled
-        clips stopping for good at the first failure lost a third of the gain."""
+        there (plain KLT's behaviour: stopping for good at the first failure lost a third
+        of the gain on the labelled clips). A step whose patch changes its look
+        (normalised correlation of the 15x15 patches before and after the step below
+        ``fill_flow_ncc``) ends the carry, NaN from there: something came over the
+        point, and the flow would ride it (the synthetic clip's sweeping bar).
+        """
         p = self.params
         s = 1 if b > a else -1
-        out = np.empty((abs(b - a), 2))
+        out = np.full((abs(b - a), 2), np.nan)
         here = np.asarray(xy, dtype=np.float64)
         for n, t in enumerate(range(a, b, s)):
-            moved, ok = cand.lk_step_local(self.cache.get(t), self.cache.get(t + s), here,
-                                           p.lk_window, p.lk_levels)
+            prev, nxt = self.cache.get(t), self.cache.get(t + s)
+            moved, ok = cand.lk_step_local(prev, nxt, here, p.lk_window, p.lk_levels)
             if ok:
+                if patch_correlation(prev.gray, here, nxt.gray, moved) < p.fill_flow_ncc:
+                    break
                 here = moved
             out[n] = here
         return out

@@ -74,6 +74,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import cv2
 import numpy as np
 
 from livesketch.tracking.candidates import lk_flow, lk_flow_crop
@@ -498,38 +499,45 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
 
 
 
+
 def flow_fill(positions: np.ndarray, verified: np.ndarray,
               carry: Callable[[int, int, int], np.ndarray], radius: float,
-              rows: np.ndarray | None = None) -> np.ndarray:
+              apart: float = 0.0, rows: np.ndarray | None = None) -> np.ndarray:
     """Positions of the frames a track is not verified on, carried by its own flow where
     that agrees with the fill already there.
 
     A stretch of unverified frames between verified frames ``a`` and ``b`` is estimated
     from both ends: forward, the position on ``a`` carried frame by frame by the flow;
     backward, the position on ``b`` carried back; the two are blended linearly in time
-    (each weighs most next to its own end, where it has drifted least). A stretch at the
-    start or end of the clip is estimated from its one verified end. The estimate
-    replaces ``positions`` (the neighbours' fill, :func:`neighbour_fill`) where the two
-    lie within ``radius * sqrt(g)`` (``g`` frames from the nearer verified end).
+    (each weighs most next to its own end, where it has drifted least). Where one carry
+    stopped (NaN) the other alone is used; a stretch at the start or end of the clip is
+    estimated from its one verified end. The estimate replaces ``positions`` (the
+    neighbours' fill, :func:`neighbour_fill`) where the two lie within
+    ``radius * sqrt(g)`` (``g`` frames from the nearer verified end) and the estimate
+    is more than ``apart`` px from every other point's position on that frame.
 
     Why: most unverified frames are frames the check could not vouch for, not frames
     where the point is hidden (57% of the visible labels of BADJA's ``dog`` and 84% of
-    ``horsejump-high`` are unverified), and there the point's own flow is more precise
-    than its neighbours' median step. Where the two part, the flow has usually been
-    dragged onto an occluder or a look-alike passing over the point (a disc passing
-    behind its twin, a dancer's arm over her dress) and the neighbours' motion is kept.
+    ``horsejump-high`` are unverified), and there the point's own flow is often more
+    precise than its neighbours' median step. Where the two part, the flow has usually
+    been dragged away by something passing over the point, and the neighbours' motion
+    is kept; a flow that lands on another point's track has followed a look-alike over
+    it (a disc passing behind its twin), which Eq. 2 keeps the paths from doing.
 
     Parameters
     ----------
     positions : ndarray, shape (P, T, 2)
-        The tracks, unverified frames already filled.
+        The tracks, unverified frames already filled; rows not filled still count as
+        other points for ``apart``.
     verified : ndarray of bool, shape (P, T)
     carry : callable
         ``carry(i, a, b)`` -> (abs(b - a), 2): point ``i``'s position on frame ``a``
         carried by the flow to frames ``a + s, a + 2 s, ..., b`` (``s`` the sign of
-        ``b - a``).
+        ``b - a``), NaN from where the carry stopped.
     radius : float
         px per frame, see above.
+    apart : float
+        px, see above.
     rows : ndarray of int, optional
         Only these points are filled; default all.
 
@@ -551,16 +559,38 @@ def flow_fill(positions: np.ndarray, verified: np.ndarray,
                                strict=True):
             # Unverified frames start..stop-1; verified a = start-1, b = stop.
             frames = np.arange(start, stop)
-            fwd = carry(i, start - 1, stop - 1) if start > 0 else None
-            bwd = carry(i, stop, start)[::-1] if stop < n_frames else None
-            if fwd is not None and bwd is not None:
-                w = ((frames - (start - 1)) / (stop - start + 1.0))[:, None]
-                estimate = (1.0 - w) * fwd + w * bwd
-            else:
-                estimate = fwd if fwd is not None else bwd
+            none = np.full((len(frames), 2), np.nan)
+            fwd = carry(i, start - 1, stop - 1) if start > 0 else none
+            bwd = carry(i, stop, start)[::-1] if stop < n_frames else none
+            w = ((frames - (start - 1)) / (stop - start + 1.0))[:, None]
+            has_f, has_b = np.isfinite(fwd[:, :1]), np.isfinite(bwd[:, :1])
+            blend = (1.0 - w) * np.nan_to_num(fwd) + w * np.nan_to_num(bwd)
+            estimate = np.where(has_f & has_b, blend, np.where(has_f, fwd, bwd))
             near_end = np.minimum(frames - (start - 1) if start > 0 else np.inf,
                                   stop - frames if stop < n_frames else np.inf)
-            off = np.linalg.norm(positions[i, frames] - estimate, axis=1)
-            agree = off <= radius * np.sqrt(near_end)
-            out[i, frames] = np.where(agree[:, None], estimate, positions[i, frames])
+            found = np.isfinite(estimate[:, 0])
+            off = np.linalg.norm(positions[i, frames] - np.nan_to_num(estimate), axis=1)
+            take = found & (off <= radius * np.sqrt(near_end))
+            if apart > 0 and n_points > 1:
+                others = np.delete(positions[:, frames], i, axis=0)  # (P-1, L, 2)
+                gap = np.linalg.norm(others - np.nan_to_num(estimate)[None], axis=2)
+                take &= gap.min(axis=0) > apart
+            out[i, frames] = np.where(take[:, None], estimate, positions[i, frames])
     return out
+
+
+#: Half size of the patches :func:`patch_correlation` compares (15x15).
+PATCH_RADIUS = 7
+
+
+def patch_correlation(gray_a: np.ndarray, xy_a: np.ndarray, gray_b: np.ndarray,
+                      xy_b: np.ndarray) -> float:
+    """Normalised correlation of the 15x15 patches around sub-pixel ``xy_a`` in
+    ``gray_a`` and ``xy_b`` in ``gray_b`` (each (H, W) uint8); 0 where either patch is
+    flat (as OpenCV scores it: nothing to compare, which a threshold counts as a
+    change)."""
+    size = (2 * PATCH_RADIUS + 1, 2 * PATCH_RADIUS + 1)
+    pa = cv2.getRectSubPix(gray_a, size, (float(xy_a[0]), float(xy_a[1])), patchType=cv2.CV_32F)
+    pb = cv2.getRectSubPix(gray_b, size, (float(xy_b[0]), float(xy_b[1])), patchType=cv2.CV_32F)
+    score = float(cv2.matchTemplate(pb, pa, cv2.TM_CCOEFF_NORMED)[0, 0])
+    return score if np.isfinite(score) else 0.0
