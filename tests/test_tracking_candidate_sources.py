@@ -5,8 +5,8 @@ import numpy as np
 
 from livesketch.io.video import ArrayVideo
 from livesketch.tracking import TrackerParams, TrackerSession
+from livesketch.tracking.appearance import APPEARANCE_SIZE
 from livesketch.tracking.dense_flow import FlowFields
-from livesketch.tracking.descriptors import DESCRIPTOR_SIZE
 from livesketch.tracking.drift import drift_corrected
 from livesketch.tracking.frame_cache import to_gray
 from livesketch.tracking.graph import assemble, chain_block
@@ -72,11 +72,11 @@ def test_graph_holds_only_the_keyframe_on_keyframe_frames():
     n = 5
     rng = np.random.default_rng(0)
     block = (rng.uniform(0, 50, (n, 3, 2)),
-             rng.normal(size=(n, 3, DESCRIPTOR_SIZE)).astype(np.float32),
+             rng.normal(size=(n, 3, APPEARANCE_SIZE)).astype(np.float32),
              np.ones((n, 3), bool))
-    kf_desc = {2: rng.normal(size=DESCRIPTOR_SIZE).astype(np.float32)}
+    kf_desc = {2: rng.normal(size=APPEARANCE_SIZE).astype(np.float32)}
     chain = chain_block(np.array([3, 4]), np.array([[1.0, 2.0], [3.0, 4.0]]),
-                        np.zeros((2, DESCRIPTOR_SIZE), np.float32))
+                        np.zeros((2, APPEARANCE_SIZE), np.float32))
     pos, desc, node_w, kf = assemble([block, chain], n, {2: (7.0, 8.0)}, kf_desc)
     assert pos.shape == (n, 4, 2) and kf.tolist() == [False, False, True, False, False]
     assert node_w[2, 0] == 0.0 and np.isinf(node_w[2, 1:]).all()

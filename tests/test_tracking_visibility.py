@@ -240,7 +240,9 @@ def test_a_point_that_is_gone_is_reported_hidden_not_on_the_background():
     s = TrackerSession(video)
     s.add_point(0, {0: tuple(centers[0])})
     res = s.solve()[0]
-    np.testing.assert_array_equal(res.positions, before.positions)
+    # The check changes what is shown, not where (a bridged skip takes the flow's
+    # positions, within its tolerance of the path's).
+    np.testing.assert_allclose(res.positions, before.positions, atol=0.05)
     assert before.visible[10:].any()  # Eq. 1 alone puts the point somewhere visible
     err = np.linalg.norm(res.positions - centers, axis=1)
     shown = np.flatnonzero(res.visible)

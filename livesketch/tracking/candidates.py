@@ -20,12 +20,8 @@ import math
 import cv2
 import numpy as np
 
-from livesketch.tracking.descriptors import (
-    descriptor_grid,
-    descriptors_at,
-    pixel_of,
-    squared_distances,
-)
+from livesketch.tracking.appearance import APPEARANCE_SIZE, appearance_at, appearance_grid
+from livesketch.tracking.descriptors import pixel_of, squared_distances
 from livesketch.tracking.frame_cache import FrameFeatures
 
 #: Pixel grid radius searched around each proposal on the full-resolution frame.
@@ -240,32 +236,29 @@ def refine(feat: FrameFeatures | list[FrameFeatures], proposals: np.ndarray,
         Full-res positions (any point's).
     owner : ndarray, shape (N,), int
         Index into ``kf_desc`` of the point each proposal belongs to.
-    kf_desc : list of ndarray, each (k_i, 128)
+    kf_desc : list of ndarray, each (k_i, APPEARANCE_SIZE)
         Keyframe descriptors of each point.
 
     Returns
     -------
     positions : ndarray, shape (N, 2)
         Refined ``(x, y)``.
-    desc : ndarray, shape (N, 128)
-        Descriptor at the best pixel.
+    desc : ndarray, shape (N, APPEARANCE_SIZE)
+        Appearance vector at the best pixel.
     appearance : ndarray, shape (N,)
         ``min_k a(p, c_k)`` at the best pixel.
     """
     n = len(proposals)
     if n == 0:
-        return np.zeros((0, 2)), np.zeros((0, 128), np.float32), np.zeros(0)
-    if isinstance(feat, FrameFeatures):
-        shape, blurred = feat.shape, feat.blurred
-    else:
-        shape, blurred = feat[0].shape, [f.blurred for f in feat]
+        return np.zeros((0, 2)), np.zeros((0, APPEARANCE_SIZE), np.float32), np.zeros(0)
+    shape = feat.shape if isinstance(feat, FrameFeatures) else feat[0].shape
     g = REFINE_RADIUS
     side = 2 * g + 1
     centers = pixel_of(proposals, shape)
     height, width = shape
     centers[:, 0] = np.clip(centers[:, 0], g, width - 1 - g)
     centers[:, 1] = np.clip(centers[:, 1], g, height - 1 - g)
-    grid = descriptor_grid(blurred, shape, centers, g).reshape(n, side * side, -1)
+    grid = appearance_grid(feat, centers, g).reshape(n, side * side, -1)
     dist = np.empty((n, side * side))
     for i in np.unique(owner):
         sel = owner == i
@@ -293,7 +286,7 @@ def refine(feat: FrameFeatures | list[FrameFeatures], proposals: np.ndarray,
     positions = np.column_stack([centers[:, 0] + bx - g + off_x,
                                  centers[:, 1] + by - g + off_y]).astype(np.float64)
     # Descriptor and appearance at the sub-pixel vertex itself.
-    desc = descriptors_at(blurred, shape, positions)
+    desc = appearance_at(feat, positions)
     appearance = np.empty(n)
     for i in np.unique(owner):
         sel = owner == i

@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 
 from livesketch.core.errors import LiveSketchError, VideoError
+from livesketch.tracking.colour import COLOUR_SIZE, colour_image
 from livesketch.tracking.descriptors import blurred_frame
 
 
@@ -36,6 +37,11 @@ class FrameFeatures:
         The gray frame at half resolution (area average) for template correlation.
     quarter : ndarray, shape (ceil(h/2), ceil(w/2)), float32
         The half-resolution frame halved again, for the whole-frame coarse search.
+    colour : ndarray, shape (ceil(H/2), ceil(W/2), 3), uint8
+        See :func:`livesketch.tracking.colour.colour_image` (all zero, and no memory,
+        where ``colour_weight`` is 0).
+    colour_weight : float
+        The weight of the colour entries of an appearance vector.
     """
 
     shape: tuple[int, int]
@@ -43,6 +49,8 @@ class FrameFeatures:
     blurred: np.ndarray
     half: np.ndarray
     quarter: np.ndarray
+    colour: np.ndarray
+    colour_weight: float = 0.0
     _padded: dict = field(default_factory=dict, repr=False)
 
     def padded(self, level: str, radius: int) -> np.ndarray:
@@ -83,7 +91,8 @@ class FrameFeatures:
         # Counted when the frame enters the cache, before the search adds its pads: the
         # base arrays plus what a search adds (two padded halves, a padded quarter and
         # the quarter's window scale, each about its level's size).
-        return (self.gray.nbytes + self.blurred.nbytes
+        colour = self.colour.nbytes if self.colour_weight else 0  # else a zero-size view
+        return (self.gray.nbytes + self.blurred.nbytes + colour
                 + 3 * self.half.nbytes + 3 * self.quarter.nbytes)
 
 
@@ -97,16 +106,24 @@ def to_gray(frame: np.ndarray) -> np.ndarray:
     raise VideoError(f"a video frame has shape {frame.shape}; expected (H, W, 3) RGB")
 
 
-def compute_features(frame: np.ndarray) -> FrameFeatures:
-    """Derive :class:`FrameFeatures` from one RGB (H, W, 3) uint8 frame."""
+def compute_features(frame: np.ndarray, colour_radius: int = 8,
+                     colour_weight: float = 0.0) -> FrameFeatures:
+    """Derive :class:`FrameFeatures` from one RGB (H, W, 3) uint8 frame (the colour
+    window's ``colour_radius`` and weight: see :mod:`livesketch.tracking.colour`)."""
     gray = to_gray(frame)
     height, width = gray.shape
     half = cv2.resize(gray, ((width + 1) // 2, (height + 1) // 2),
                       interpolation=cv2.INTER_AREA).astype(np.float32)
     quarter = cv2.resize(half, ((half.shape[1] + 1) // 2, (half.shape[0] + 1) // 2),
                          interpolation=cv2.INTER_AREA)
-    return FrameFeatures(shape=(height, width), gray=gray,
-                         blurred=blurred_frame(gray), half=half, quarter=quarter)
+    if colour_weight:
+        colour = colour_image(frame, colour_radius)
+    else:
+        colour = np.broadcast_to(np.zeros((1, 1, COLOUR_SIZE), np.uint8),
+                                 ((height + 1) // 2, (width + 1) // 2, COLOUR_SIZE))
+    return FrameFeatures(shape=(height, width), gray=gray, blurred=blurred_frame(gray),
+                         half=half, quarter=quarter, colour=colour,
+                         colour_weight=float(colour_weight))
 
 
 class FrameCache:
@@ -118,11 +135,16 @@ class FrameCache:
         Anything with ``len()`` and ``frame(k) -> (H, W, 3) uint8``.
     max_bytes : int
         The budget; the most recent frame is always kept even if it alone is larger.
+    colour_radius, colour_weight
+        Passed to :func:`compute_features`.
     """
 
-    def __init__(self, video, max_bytes: int) -> None:
+    def __init__(self, video, max_bytes: int, colour_radius: int = 8,
+                 colour_weight: float = 0.0) -> None:
         self.video = video
         self.max_bytes = int(max_bytes)
+        self.colour_radius = int(colour_radius)
+        self.colour_weight = float(colour_weight)
         self._items: OrderedDict[int, FrameFeatures] = OrderedDict()
         self._bytes = 0
         self._lock = threading.Lock()
@@ -148,7 +170,7 @@ class FrameCache:
             raise VideoError(f"frame {k} of the video cannot be read ({exc})") from exc
         if frame is None:
             raise VideoError(f"frame {k} of the video cannot be read")
-        item = compute_features(frame)
+        item = compute_features(frame, self.colour_radius, self.colour_weight)
         with self._lock:
             if k not in self._items:
                 self._items[k] = item

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from livesketch.tracking.descriptors import DESCRIPTOR_SIZE, squared_distances
+from livesketch.tracking.appearance import APPEARANCE_SIZE
+from livesketch.tracking.descriptors import squared_distances
 
 
 def chain_block(frames: np.ndarray, pos: np.ndarray,
@@ -56,7 +57,7 @@ def assemble(blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]], n_frames: 
     sparse = [b for b in blocks if b[0].ndim == 1]
     k = sum(b[0].shape[1] for b in dense) + len(sparse)
     pos = np.zeros((n_frames, max(k, 1), 2))
-    desc = np.zeros((n_frames, max(k, 1), DESCRIPTOR_SIZE), np.float32)
+    desc = np.zeros((n_frames, max(k, 1), APPEARANCE_SIZE), np.float32)
     valid = np.zeros((n_frames, max(k, 1)), bool)
     c = 0
     for p, d, v in dense:
@@ -72,7 +73,7 @@ def assemble(blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]], n_frames: 
         c += 1
     k = pos.shape[1]
     q = np.stack([kf_desc[f] for f in sorted(keyframes)])
-    node_w = squared_distances(desc.reshape(-1, DESCRIPTOR_SIZE), q).min(axis=1)
+    node_w = squared_distances(desc.reshape(-1, APPEARANCE_SIZE), q).min(axis=1)
     node_w = node_w.reshape(n_frames, k).astype(np.float64)
     node_w[~valid] = np.inf
     kf = np.zeros(n_frames, bool)

@@ -184,6 +184,16 @@ class TrackerParams:
         Chains from each keyframe also follow OpenCV's dense DIS flow (an addition to
         the paper, see :mod:`livesketch.tracking.dense_flow`): they go on where a
         Lucas-Kanade chain stops (fast motion, plain fur).
+    colour_weight : float
+        Weight of the colour around a position in its appearance vector (an addition to
+        the paper, see :mod:`livesketch.tracking.colour`): squared appearance distances
+        add ``colour_weight^2`` times the squared difference of the Lab means over the
+        window. 0 gives the paper's gradient descriptor alone. Chosen on both labelled
+        clips and the synthetic rows together (the sweep is in
+        ``docs/beyond-the-paper.md``).
+    colour_radius : int
+        Half size of the colour window in full-resolution px (computed at half
+        resolution, 9x9 there at 8).
     cache_bytes : int
         Memory budget of the per-frame cache (gray frames, pyramids, blurred frames).
     flow_cache_bytes : int
@@ -229,6 +239,8 @@ class TrackerParams:
     fill_flow_ncc: float = 0.7
     drift_correction: bool = False
     flow_chains: bool = False
+    colour_weight: float = 0.015
+    colour_radius: int = 8
     cache_bytes: int = 512 * 1024 * 1024
     flow_cache_bytes: int = 192 * 1024 * 1024
 
@@ -244,7 +256,9 @@ class TrackerParams:
         if not 1 <= self.max_candidates <= MAX_CANDIDATES:
             raise ValueError(f"max_candidates must be between 1 and {MAX_CANDIDATES} "
                              f"(the search grows with its square), got {self.max_candidates}")
-        for name in ("lambda_d", "lambda_u", "lambda_o", "beta"):
+        if self.colour_radius < 0:
+            raise ValueError(f"colour_radius must not be negative, got {self.colour_radius}")
+        for name in ("lambda_d", "lambda_u", "lambda_o", "beta", "colour_weight"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must not be negative")
         for name in ("search_radius", "motion_scale"):

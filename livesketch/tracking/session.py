@@ -68,7 +68,7 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
         self.width = int(video.width)
         self.height = int(video.height)
         p = self.params
-        self.cache = FrameCache(video, p.cache_bytes)
+        self.cache = FrameCache(video, p.cache_bytes, p.colour_radius, p.colour_weight)
         self.flow = FlowFields(lambda k: self.cache.get(int(k)).gray, self.n_frames,
                                self.width, self.height, p.flow_cache_bytes)
         self.motion_scale = p.scale_for(self.width, self.height)

@@ -17,11 +17,8 @@ from concurrent.futures import Future, ThreadPoolExecutor
 import numpy as np
 
 from livesketch.tracking import candidates as cand
-from livesketch.tracking.descriptors import (
-    DESCRIPTOR_SIZE,
-    descriptors_at,
-    squared_distances,
-)
+from livesketch.tracking.appearance import APPEARANCE_SIZE, appearance_at
+from livesketch.tracking.descriptors import squared_distances
 from livesketch.tracking.drift import drift_corrected
 from livesketch.tracking.graph import assemble, chain_block
 from livesketch.tracking.session_state import _Chain, _Point
@@ -45,7 +42,7 @@ class CandidateStage:
         for f, xy in keyframes.items():
             if f not in pt.kf_desc or pt.kf_xy.get(f) != xy:
                 feat = self.cache.get(f)
-                pt.kf_desc[f] = descriptors_at(feat.blurred, feat.shape, np.array([xy]))[0]
+                pt.kf_desc[f] = appearance_at(feat, np.array([xy]))[0]
                 pt.kf_xy[f] = xy
                 changed.append(f)
         return changed
@@ -108,7 +105,9 @@ class CandidateStage:
         the same size."""
         if not frames:
             return []
-        per_run = max(1, VERIFY_BATCH_BYTES // self.cache.get(int(frames[0])).blurred.nbytes)
+        feat = self.cache.get(int(frames[0]))
+        per_frame = feat.blurred.nbytes + (feat.colour.nbytes if feat.colour_weight else 0)
+        per_run = max(1, VERIFY_BATCH_BYTES // per_frame)
         return [frames[i:i + per_run] for i in range(0, len(frames), per_run)]
 
     def _merge_refined(self, pt: _Point, batch: list, q: np.ndarray, n_app: int) -> None:
@@ -147,7 +146,7 @@ class CandidateStage:
         kf_desc = [np.stack([self._points[pid].kf_desc[f] for f in sorted(snapshot[pid])])
                    for pid in pids]
         app_pos = np.full((len(pids), self.n_frames, n_app, 2), np.nan)
-        app_desc = np.zeros((len(pids), self.n_frames, n_app, DESCRIPTOR_SIZE), np.float32)
+        app_desc = np.zeros((len(pids), self.n_frames, n_app, APPEARANCE_SIZE), np.float32)
         # Forward chains being extended: pid index -> (key, frames, positions, descs).
         chains: dict[int, list] = {}
         prev_feat = None
@@ -222,8 +221,7 @@ class CandidateStage:
         ref_pos, ref_desc, ref_a = cand.refine(feat, prop_pos, prop_owner, kf_desc)
         # LK-carried positions are candidates too.
         lk_owner = np.array([i for (i, _c) in carried_idx], dtype=np.int64)
-        lk_desc = descriptors_at(feat.blurred, feat.shape, moved) if len(moved) else \
-            np.zeros((0, DESCRIPTOR_SIZE), np.float32)
+        lk_desc = appearance_at(feat, moved)
         lk_a = np.full(len(moved), np.inf)
         for i in np.unique(lk_owner) if len(lk_owner) else []:
             sel = (lk_owner == i) & ok
@@ -358,8 +356,7 @@ class CandidateStage:
                 frames, pos = self.flow.chain(start, end, xy, check)
                 if not len(frames):
                     continue
-                desc = descriptors_at([self.cache.get(int(f)).blurred for f in frames],
-                                      (self.height, self.width), pos)
+                desc = appearance_at([self.cache.get(int(f)) for f in frames], pos)
                 chain = _Chain(key, frames, pos, desc)
             chains[key] = chain
         pt.flow_chains = chains
@@ -368,7 +365,7 @@ class CandidateStage:
         direction, start, xy = base
         step = 1 if direction == "f" else -1
         p = self.params
-        frames, pos, blurred = [], [], []
+        frames, pos, seen = [], [], []
         cur = np.array([xy], dtype=np.float64)
         prev = self.cache.get(start)
         t = start + step
@@ -382,13 +379,13 @@ class CandidateStage:
             cur = moved[None]
             frames.append(t)
             pos.append(moved)
-            blurred.append(feat.blurred)
+            seen.append(feat)
             prev = feat
             t += step
         if not frames:
             return None
         pos = np.asarray(pos)
-        desc = descriptors_at(blurred, (self.height, self.width), pos)
+        desc = appearance_at(seen, pos)
         return _Chain((*base, end), np.asarray(frames), pos, desc)
 
     def candidate_sources(self, pid: int, keyframes: dict[int, tuple]) -> dict[str, list]:
@@ -449,8 +446,7 @@ class CandidateStage:
                     tip = chain.pos[-1]
                 pos = drift_corrected(chain.frames, chain.pos, kf, target_frame, tip,
                                       np.asarray(target, dtype=np.float64))
-                desc = descriptors_at([self.cache.get(int(f)).blurred for f in chain.frames],
-                                      (self.height, self.width), pos)
+                desc = appearance_at([self.cache.get(int(f)) for f in chain.frames], pos)
                 got = (chain, _Chain(ckey, chain.frames, pos, desc))
             keep[ckey] = got
             out.append(got[1])

@@ -16,11 +16,8 @@ from livesketch.tracking.ambiguity import (
     follow_path,
     joint_selection,
 )
-from livesketch.tracking.descriptors import (
-    DESCRIPTOR_SIZE,
-    descriptors_at,
-    squared_distances,
-)
+from livesketch.tracking.appearance import APPEARANCE_SIZE, appearance_at
+from livesketch.tracking.descriptors import squared_distances
 from livesketch.tracking.session_state import TrackResult, _Chain
 from livesketch.tracking.shortest_path import interpolate_hidden, path_energy, shortest_paths
 
@@ -214,9 +211,10 @@ class SolveStage:
         """E_tr of a given track of a point (descriptors read at its visible positions)."""
         pt = self._points[pid]
         frames = np.flatnonzero(track.visible)
-        desc = np.zeros((self.n_frames, DESCRIPTOR_SIZE), np.float32)
-        desc[frames] = descriptors_at([self.cache.get(int(f)).blurred for f in frames],
-                                      (self.height, self.width), track.positions[frames])
+        desc = np.zeros((self.n_frames, APPEARANCE_SIZE), np.float32)
+        if len(frames):
+            desc[frames] = appearance_at([self.cache.get(int(f)) for f in frames],
+                                         track.positions[frames])
         q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
         node_w = np.zeros(self.n_frames)
         node_w[frames] = squared_distances(desc[frames], q).min(axis=1)

@@ -12,11 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from livesketch.tracking import candidates as cand
-from livesketch.tracking.descriptors import (
-    DESCRIPTOR_SIZE,
-    descriptors_at,
-    squared_distances,
-)
+from livesketch.tracking.appearance import APPEARANCE_SIZE, appearance_at
+from livesketch.tracking.descriptors import squared_distances
 from livesketch.tracking.session_state import TrackResult, _xy_key
 from livesketch.tracking.visibility import (
     bridge_skips,
@@ -63,15 +60,15 @@ class VerifyStage:
             for sk in step_keys:
                 if sk not in pt.seen_step:
                     need_step.setdefault(sk[0], []).append((pid, sk))
-        # Few calls for many frames (descriptors_at takes a blurred frame per position),
+        # Few calls for many frames (appearance_at takes a frame per position),
         # in batches of frames bounded in bytes: holding every blurred frame of a long
         # 1080p clip at once would take gigabytes.
         for frames in self._frame_batches(sorted(need_desc)):
             check()
-            blurred = {t: self.cache.get(int(t)).blurred for t in frames}
+            feats = {t: self.cache.get(int(t)) for t in frames}
             jobs = [(t, pid, dk) for t in frames for pid, dk in need_desc[t]]
-            desc = descriptors_at([blurred[t] for t, _, _ in jobs], (self.height, self.width),
-                                  np.array([results[pid].positions[t] for t, pid, _ in jobs]))
+            desc = appearance_at([feats[t] for t, _, _ in jobs],
+                                 np.array([results[pid].positions[t] for t, pid, _ in jobs]))
             for (_, pid, dk), d in zip(jobs, desc, strict=True):
                 self._points[pid].seen_desc[dk] = d
         for t in sorted(need_step):
@@ -92,7 +89,7 @@ class VerifyStage:
             pt.seen_desc = {dk: pt.seen_desc[dk] for dk in desc_keys}
             pt.seen_step = {sk: pt.seen_step[sk] for sk in step_keys}
             q = np.stack([pt.kf_desc[f] for f in sorted(snapshot[pid])])
-            desc = np.zeros((self.n_frames, DESCRIPTOR_SIZE), np.float32)
+            desc = np.zeros((self.n_frames, APPEARANCE_SIZE), np.float32)
             appearance = np.zeros(self.n_frames)
             if desc_keys:
                 rows = [dk[0] for dk in desc_keys]
