@@ -21,6 +21,7 @@ from livesketch.tracking.appearance import APPEARANCE_SIZE, appearance_at
 from livesketch.tracking.descriptors import squared_distances
 from livesketch.tracking.drift import drift_corrected
 from livesketch.tracking.graph import assemble, chain_block
+from livesketch.tracking.malloc_arenas import one_malloc_arena
 from livesketch.tracking.session_state import _Chain, _Point
 
 #: Previous-frame candidates of a point carried forward by Lucas-Kanade each frame.
@@ -154,6 +155,7 @@ class CandidateStage:
         # a fifth of the pass and release the GIL: a second thread does them for the
         # next frames while this one is searched (goat 854x480, 20 points: ~10 ms of
         # ~55 ms per frame off the critical path on two cores).
+        one_malloc_arena()  # before the thread starts: it then shares the main arena
         pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="livesketch-prefetch")
         ahead: dict[int, Future] = {}
         try:
