@@ -414,10 +414,12 @@ def joints_section(rows, quick):
         rows.append((label, "  recall of 'flow' alone, 4 / 8 / radius",
                      f"{r1[0]:.3f} / {r1[1]:.3f} / {r1[2]:.3f}", "", None))
         del sf
-        sff, _ = _labelled_session(video, q, TrackerParams(fill_by_flow=4.0))
-        rows.append((label, "  with fill_by_flow=4: PCK-T",
-                     joints_eval.pck_t(clip, q, _session_tracks(sff, len(q))), p_k, None))
-        del sff
+        for name, kw in (("fill_by_flow=4", {"fill_by_flow": 4.0}),
+                         ("colour_weight=0.015", {"colour_weight": 0.015})):
+            so, _ = _labelled_session(video, q, TrackerParams(**kw))
+            rows.append((label, f"  with {name}: PCK-T",
+                         joints_eval.pck_t(clip, q, _session_tracks(so, len(q))), p_k, None))
+            del so
         # Labelled visible joints the tracker reports visible (KLT: its flow status).
         vis_o = np.stack([s.track(i).visible for i in range(len(q))], axis=1)
         shown = [np.mean([v[f, i] for i, _, f in clip.scored(q)]) for v in

@@ -10,7 +10,8 @@ a brown horse on sand. So every descriptor gets three more entries, the Lab mean
 window around the position, times a weight: squared distances between descriptors then
 add ``weight^2`` times the squared colour difference to the gradient one, and every
 appearance term of Eq. 1, the keyframe tests and the candidate refinement see both.
-With weight 0 the entries are zero and every distance is the paper's. (The spread as
+With weight 0 (the default, see ``TrackerParams.colour_weight`` for why) the entries are
+zero and every distance is the paper's. (The spread as
 three more entries was measured too: PCK-T 0.462 / 0.342 against 0.474 / 0.362 with the
 mean alone, the synthetic rows alike.)
 

@@ -188,9 +188,13 @@ class TrackerParams:
         Weight of the colour around a position in its appearance vector (an addition to
         the paper, see :mod:`livesketch.tracking.colour`): squared appearance distances
         add ``colour_weight^2`` times the squared difference of the Lab means over the
-        window. 0 gives the paper's gradient descriptor alone. Chosen on both labelled
-        clips and the synthetic rows together (the sweep is in
-        ``docs/beyond-the-paper.md``).
+        window. 0 (the default) gives the paper's gradient descriptor alone. Off
+        because its gain did not hold up: at 0.015 BADJA PCK-T over all joints rose
+        (dog 0.439 -> 0.474, horsejump-high 0.309 -> 0.362), but the oracle's edits
+        rose too (4.08 -> 4.42, 5.89 -> 6.21), DAVIS positions inside the mask fell
+        (0.867 -> 0.838), and with nine points of the clips' joints placed in the
+        app the dog's PCK-T fell (0.50 -> 0.40) while the horse's rose (0.16 ->
+        0.26). The sweep is in ``docs/beyond-the-paper.md``.
     colour_radius : int
         Half size of the colour window in full-resolution px (computed at half
         resolution, 9x9 there at 8).
@@ -239,7 +243,7 @@ class TrackerParams:
     fill_flow_ncc: float = 0.7
     drift_correction: bool = False
     flow_chains: bool = False
-    colour_weight: float = 0.015
+    colour_weight: float = 0.0
     colour_radius: int = 8
     cache_bytes: int = 512 * 1024 * 1024
     flow_cache_bytes: int = 192 * 1024 * 1024
