@@ -50,8 +50,11 @@ def appearance_at(feats: FrameFeatures | list[FrameFeatures],
         return np.zeros((0, APPEARANCE_SIZE), np.float32)
     shape, blurred, colour, weight = _parts(feats)
     desc = descriptors_at(blurred, shape, positions)
-    col = colour_grid(colour, shape, positions, 0, weight)[:, 0, 0]
-    return np.concatenate([desc, col], axis=1)
+    out = np.zeros((len(positions), APPEARANCE_SIZE), np.float32)
+    out[:, :DESCRIPTOR_SIZE] = desc
+    if weight:  # else the colour entries stay zero: nothing to sample
+        out[:, DESCRIPTOR_SIZE:] = colour_grid(colour, shape, positions, 0, weight)[:, 0, 0]
+    return out
 
 
 def appearance_grid(feats: FrameFeatures | list[FrameFeatures], centers: np.ndarray,
@@ -61,5 +64,8 @@ def appearance_grid(feats: FrameFeatures | list[FrameFeatures], centers: np.ndar
     as :func:`~livesketch.tracking.descriptors.descriptor_grid`."""
     shape, blurred, colour, weight = _parts(feats)
     desc = descriptor_grid(blurred, shape, centers, grid_radius)
-    col = colour_grid(colour, shape, centers, grid_radius, weight)
-    return np.concatenate([desc, col], axis=-1)
+    out = np.zeros((*desc.shape[:-1], APPEARANCE_SIZE), np.float32)
+    out[..., :DESCRIPTOR_SIZE] = desc
+    if weight:
+        out[..., DESCRIPTOR_SIZE:] = colour_grid(colour, shape, centers, grid_radius, weight)
+    return out
