@@ -1,4 +1,4 @@
-"""The tracker runs OpenBLAS on one thread during a solve and restores it after."""
+"""The tracker runs every loaded BLAS on one thread during a solve and restores it after."""
 
 import numpy as np
 import pytest
@@ -31,8 +31,12 @@ def test_numpys_own_openblas_is_switched():
     """numpy's OpenBLAS is among those switched, whichever library was mapped first
     (only the first was switched before, scipy's when it was imported first)."""
     np.dot(np.ones((64, 64)), np.ones((64, 64)))  # numpy's BLAS is loaded and used
-    paths = blas_threads._loaded_openblas()
-    numpy_libs = [p for p in paths if "numpy.libs" in p or "numpy/" in p]
+    try:  # found here independently of the helper: the libraries mapped into the process
+        with open("/proc/self/maps", encoding="utf-8") as fh:
+            paths = {line.split()[-1] for line in fh if "openblas" in line}
+    except OSError:
+        pytest.skip("no /proc/self/maps to find numpy's OpenBLAS in")
+    numpy_libs = sorted(p for p in paths if "numpy.libs" in p or "numpy/" in p)
     if not numpy_libs:
         pytest.skip("numpy is not linked to a separate OpenBLAS here")
     import ctypes

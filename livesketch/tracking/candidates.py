@@ -141,13 +141,13 @@ def propose(feat: FrameFeatures, templates: list[tuple[np.ndarray, np.ndarray]],
     halves = [t[0] for t in templates]
     r = halves[0].shape[0] // 2
     h, w = feat.half.shape
-    padded = feat.padded("half", r)
     if center is not None and radius is not None and np.all(np.isfinite(center)):
         hr = radius / 2.0
         cx, cy = (center[0] - 0.5) / 2.0, (center[1] - 0.5) / 2.0
         x0, x1 = int(max(0, cx - hr)), int(min(w, cx + hr + 1))
         y0, y1 = int(max(0, cy - hr)), int(min(h, cy + hr + 1))
         if x1 - x0 >= 3 and y1 - y0 >= 3:
+            padded = feat.padded("half", r)
             score = _best_score(padded[y0:y1 + 2 * r, x0:x1 + 2 * r], halves)
             rows, cols = np.divmod(_peaks(score, n, 5), score.shape[1])
             return np.column_stack([2.0 * (cols + x0) + 0.5, 2.0 * (rows + y0) + 0.5])
@@ -170,7 +170,6 @@ def warm(feat: FrameFeatures, radius: int) -> FrameFeatures:
     """Compute ahead what a whole-frame :func:`propose` with half-resolution templates of
     ``radius`` reads from ``feat`` (pads and window sums), so a prefetching thread can
     prepare the next frame while this one is searched. Returns ``feat``."""
-    feat.padded("half", radius)
     feat.padded("half", radius + _RESCORE_STEP + 1)
     feat.window_scale("quarter", quarter_radius(radius))
     return feat

@@ -10,17 +10,17 @@ a brown horse on sand. So every descriptor gets three more entries, the Lab mean
 window around the position, times a weight: squared distances between descriptors then
 add ``weight^2`` times the squared colour difference to the gradient one, and every
 appearance term of Eq. 1, the keyframe tests and the candidate refinement see both.
-With weight 0 (the default, see ``TrackerParams.colour_weight`` for why) the entries are
-zero and every distance is the paper's. (The spread as
-three more entries was measured too: PCK-T 0.462 / 0.342 against 0.474 / 0.362 with the
-mean alone, the synthetic rows alike.)
+With weight 0 (the default, see ``TrackerParams.colour_weight`` for why) nothing is
+computed, the entries are zero and every distance is the paper's. (The spread as three
+more entries was measured too: PCK-T 0.462 / 0.342 against 0.474 / 0.362 with the mean
+alone, the synthetic rows alike.)
 
-OpenCV's 8-bit Lab is used (L, a, b each scaled to 0-255). The statistics are computed
-on the frame at half resolution (an area average, with a window of half the radius):
-over a 21x21 window they vary slowly, and at full resolution their float temporaries
-were 150 MB per 1080p frame and the stored image (H, W, 6 then) pushed a 90-frame 854x480
-clip out of the 512 MB frame cache, so that every re-solve after a drag decoded the clip
-again (goat: 0.87 s per re-solve against 0.10). The means are stored as uint8: their
+OpenCV's 8-bit Lab is used (L, a, b each scaled to 0-255). The means are computed on the
+frame at half resolution (an area average, with a window of half the radius): over a
+17x17 window they vary slowly, and a first version at full resolution (mean and spread,
+six bytes per pixel) pushed goat's 90 frames out of the 512 MB frame cache, so that every
+re-solve after a drag decoded the clip again (0.87 s median per re-solve against 0.10;
+the 1080p memory bench peaked at 1421 MB against 1062). They are stored as uint8: their
 rounding, times the weight, is far below any distance that matters.
 """
 

@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 
 from livesketch.core.errors import LiveSketchError, VideoError
-from livesketch.tracking.colour import COLOUR_SIZE, colour_image
+from livesketch.tracking.colour import colour_image
 from livesketch.tracking.descriptors import blurred_frame
 
 
@@ -37,9 +37,9 @@ class FrameFeatures:
         The gray frame at half resolution (area average) for template correlation.
     quarter : ndarray, shape (ceil(h/2), ceil(w/2)), float32
         The half-resolution frame halved again, for the whole-frame coarse search.
-    colour : ndarray, shape (ceil(H/2), ceil(W/2), 3), uint8
-        See :func:`livesketch.tracking.colour.colour_image` (all zero, and no memory,
-        where ``colour_weight`` is 0).
+    colour : ndarray, shape (ceil(H/2), ceil(W/2), 3), uint8, or None
+        See :func:`livesketch.tracking.colour.colour_image`; None where
+        ``colour_weight`` is 0 (the colour entries of an appearance vector are then 0).
     colour_weight : float
         The weight of the colour entries of an appearance vector.
     """
@@ -49,7 +49,7 @@ class FrameFeatures:
     blurred: np.ndarray
     half: np.ndarray
     quarter: np.ndarray
-    colour: np.ndarray
+    colour: np.ndarray | None = None
     colour_weight: float = 0.0
     _padded: dict = field(default_factory=dict, repr=False)
 
@@ -89,11 +89,11 @@ class FrameFeatures:
     @property
     def nbytes(self) -> int:
         # Counted when the frame enters the cache, before the search adds its pads: the
-        # base arrays plus what a search adds (two padded halves, a padded quarter and
-        # the quarter's window scale, each about its level's size).
-        colour = self.colour.nbytes if self.colour_weight else 0  # else a zero-size view
+        # base arrays plus what a whole-frame search adds (a padded half, the quarter's
+        # window scale; a padded quarter on keyframes), each about its level's size.
+        colour = 0 if self.colour is None else self.colour.nbytes
         return (self.gray.nbytes + self.blurred.nbytes + colour
-                + 3 * self.half.nbytes + 3 * self.quarter.nbytes)
+                + 2 * self.half.nbytes + 3 * self.quarter.nbytes)
 
 
 def to_gray(frame: np.ndarray) -> np.ndarray:
@@ -116,11 +116,7 @@ def compute_features(frame: np.ndarray, colour_radius: int = 8,
                       interpolation=cv2.INTER_AREA).astype(np.float32)
     quarter = cv2.resize(half, ((half.shape[1] + 1) // 2, (half.shape[0] + 1) // 2),
                          interpolation=cv2.INTER_AREA)
-    if colour_weight:
-        colour = colour_image(frame, colour_radius)
-    else:
-        colour = np.broadcast_to(np.zeros((1, 1, COLOUR_SIZE), np.uint8),
-                                 ((height + 1) // 2, (width + 1) // 2, COLOUR_SIZE))
+    colour = colour_image(frame, colour_radius) if colour_weight else None
     return FrameFeatures(shape=(height, width), gray=gray, blurred=blurred_frame(gray),
                          half=half, quarter=quarter, colour=colour,
                          colour_weight=float(colour_weight))

@@ -107,7 +107,7 @@ class CandidateStage:
         if not frames:
             return []
         feat = self.cache.get(int(frames[0]))
-        per_frame = feat.blurred.nbytes + (feat.colour.nbytes if feat.colour_weight else 0)
+        per_frame = feat.blurred.nbytes + (0 if feat.colour is None else feat.colour.nbytes)
         per_run = max(1, VERIFY_BATCH_BYTES // per_frame)
         return [frames[i:i + per_run] for i in range(0, len(frames), per_run)]
 
@@ -165,9 +165,9 @@ class CandidateStage:
                     if k not in ahead:
                         ahead[k] = pool.submit(self._prepared_frame, k)
                 feat = ahead.pop(t).result()
-                prev_feat = self._generate_frame(t, feat, prev_feat, pids, snapshot,
-                                                 templates, kf_desc, app_pos, app_desc,
-                                                 chains)
+                self._generate_frame(t, feat, prev_feat, pids, snapshot, templates, kf_desc,
+                                     app_pos, app_desc, chains)
+                prev_feat = feat
                 report(t + 1)
         finally:
             for future in ahead.values():
@@ -188,7 +188,7 @@ class CandidateStage:
                         app_pos, app_desc, chains):
         """Frame ``t`` of the first pass: appearance candidates of every point and one
         step of the forward chains (``app_pos``, ``app_desc`` and ``chains`` are filled
-        in place). Returns ``feat``, the next frame's previous one."""
+        in place)."""
         p = self.params
         n_app = p.max_candidates
         # Local tracker: chains and the previous frame's best candidates, in one call.
@@ -262,7 +262,6 @@ class CandidateStage:
                 chains[i][1].append(t)
                 chains[i][2].append(np.array(xy, dtype=np.float64))
                 chains[i][3].append(self._points[pid].kf_desc[t])
-        return feat
 
     def _window_center(self, i, t, chains, carried_idx, moved, ok, app_pos):
         for n_idx, (j, c) in enumerate(carried_idx):

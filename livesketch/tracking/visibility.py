@@ -463,41 +463,62 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
         ok = both[near, lo:hi]  # (k, L)
         return masked_median(steps[near, lo:hi], ok)
 
-    for i in (range(n_points) if rows is None else rows):
+    for i, start, stop in _unverified_stretches(verified, rows):
+        frames = np.arange(start, stop)
+        fwd = bwd = None
+        if start > 0:
+            a = start - 1
+            steps_a = carried(i, a, a, stop - 1)
+            if steps_a is not None:
+                fwd = positions[i, a] + np.cumsum(steps_a, axis=0)
+        if stop < n_frames:
+            b = stop
+            steps_b = carried(i, b, start, b)  # steps start..b-1
+            if steps_b is not None:
+                bwd = positions[i, b] - np.cumsum(steps_b[::-1], axis=0)[::-1]
+        estimate = _blend_ends(start, stop, fwd, bwd)
+        near = _near_end(start, stop, n_frames)
+        off = np.linalg.norm(positions[i, frames] - estimate, axis=1)
+        # Where neither end carried (NaN) the comparison is False: the path is kept.
+        replace = off > radius * np.sqrt(near)
+        out[i, frames] = np.where(replace[:, None], estimate, positions[i, frames])
+    return out
+
+
+def _unverified_stretches(verified: np.ndarray, rows=None):
+    """``(i, start, stop)`` of every run of unverified frames ``start..stop-1`` (verified
+    neighbours ``start - 1`` and ``stop`` where they exist) of the tracks ``rows``
+    (default all) that are verified somewhere but not everywhere."""
+    for i in (range(len(verified)) if rows is None else rows):
         vis = verified[i]
         if vis.all() or not vis.any():
             continue
         edges = np.diff(np.concatenate([[1], vis.astype(np.int8), [1]]))
         for start, stop in zip(np.flatnonzero(edges == -1), np.flatnonzero(edges == 1),
                                strict=True):
-            # Unverified frames start..stop-1; verified a = start-1, b = stop.
-            frames = np.arange(start, stop)
-            fwd = bwd = None
-            if start > 0:
-                a = start - 1
-                steps_a = carried(i, a, a, stop - 1)
-                if steps_a is not None:
-                    fwd = positions[i, a] + np.cumsum(steps_a, axis=0)
-            if stop < n_frames:
-                b = stop
-                steps_b = carried(i, b, start, b)  # steps start..b-1
-                if steps_b is not None:
-                    bwd = positions[i, b] - np.cumsum(steps_b[::-1], axis=0)[::-1]
-            if fwd is None and bwd is None:
-                continue
-            if fwd is not None and bwd is not None:
-                w = ((frames - (start - 1)) / (stop - start + 1.0))[:, None]
-                estimate = (1.0 - w) * fwd + w * bwd
-            else:
-                estimate = fwd if fwd is not None else bwd
-            near_end = np.minimum(frames - (start - 1) if start > 0 else np.inf,
-                                  stop - frames if stop < n_frames else np.inf)
-            off = np.linalg.norm(positions[i, frames] - estimate, axis=1)
-            keep = off <= radius * np.sqrt(near_end)
-            out[i, frames] = np.where(keep[:, None], positions[i, frames], estimate)
-    return out
+            yield int(i), int(start), int(stop)
 
 
+def _blend_ends(start: int, stop: int, fwd: np.ndarray | None,
+                bwd: np.ndarray | None) -> np.ndarray:
+    """Estimates of frames ``start..stop-1`` from the verified frame before (``fwd``) and
+    after (``bwd``), each (L, 2), None or NaN where that end gives none: blended linearly
+    in time where both do (each weighs most next to its own end), else the one that
+    does, else NaN. (L, 2)."""
+    none = np.full((stop - start, 2), np.nan)
+    fwd = none if fwd is None else fwd
+    bwd = none if bwd is None else bwd
+    w = ((np.arange(start, stop) - (start - 1)) / (stop - start + 1.0))[:, None]
+    has_f, has_b = np.isfinite(fwd[:, :1]), np.isfinite(bwd[:, :1])
+    blend = (1.0 - w) * np.nan_to_num(fwd) + w * np.nan_to_num(bwd)
+    return np.where(has_f & has_b, blend, np.where(has_f, fwd, bwd))
+
+
+def _near_end(start: int, stop: int, n_frames: int) -> np.ndarray:
+    """Frames from each of ``start..stop-1`` to the nearer verified end, (L,)."""
+    frames = np.arange(start, stop)
+    return np.minimum(frames - (start - 1) if start > 0 else np.inf,
+                      stop - frames if stop < n_frames else np.inf)
 
 
 def flow_fill(positions: np.ndarray, verified: np.ndarray,
@@ -550,32 +571,19 @@ def flow_fill(positions: np.ndarray, verified: np.ndarray,
     verified = np.asarray(verified, dtype=bool)
     n_points, n_frames = verified.shape
     out = positions.copy()
-    for i in (range(n_points) if rows is None else rows):
-        vis = verified[i]
-        if vis.all() or not vis.any():
-            continue
-        edges = np.diff(np.concatenate([[1], vis.astype(np.int8), [1]]))
-        for start, stop in zip(np.flatnonzero(edges == -1), np.flatnonzero(edges == 1),
-                               strict=True):
-            # Unverified frames start..stop-1; verified a = start-1, b = stop.
-            frames = np.arange(start, stop)
-            none = np.full((len(frames), 2), np.nan)
-            fwd = carry(i, start - 1, stop - 1) if start > 0 else none
-            bwd = carry(i, stop, start)[::-1] if stop < n_frames else none
-            w = ((frames - (start - 1)) / (stop - start + 1.0))[:, None]
-            has_f, has_b = np.isfinite(fwd[:, :1]), np.isfinite(bwd[:, :1])
-            blend = (1.0 - w) * np.nan_to_num(fwd) + w * np.nan_to_num(bwd)
-            estimate = np.where(has_f & has_b, blend, np.where(has_f, fwd, bwd))
-            near_end = np.minimum(frames - (start - 1) if start > 0 else np.inf,
-                                  stop - frames if stop < n_frames else np.inf)
-            found = np.isfinite(estimate[:, 0])
-            off = np.linalg.norm(positions[i, frames] - np.nan_to_num(estimate), axis=1)
-            take = found & (off <= radius * np.sqrt(near_end))
-            if apart > 0 and n_points > 1:
-                others = np.delete(positions[:, frames], i, axis=0)  # (P-1, L, 2)
-                gap = np.linalg.norm(others - np.nan_to_num(estimate)[None], axis=2)
-                take &= gap.min(axis=0) > apart
-            out[i, frames] = np.where(take[:, None], estimate, positions[i, frames])
+    for i, start, stop in _unverified_stretches(verified, rows):
+        frames = np.arange(start, stop)
+        fwd = carry(i, start - 1, stop - 1) if start > 0 else None
+        bwd = carry(i, stop, start)[::-1] if stop < n_frames else None
+        estimate = _blend_ends(start, stop, fwd, bwd)
+        off = np.linalg.norm(positions[i, frames] - estimate, axis=1)
+        # NaN (no carry reached the frame) compares False: the fill already there stays.
+        take = off <= radius * np.sqrt(_near_end(start, stop, n_frames))
+        if apart > 0 and n_points > 1:
+            others = np.delete(positions[:, frames], i, axis=0)  # (P-1, L, 2)
+            gap = np.linalg.norm(others - np.nan_to_num(estimate)[None], axis=2)
+            take &= gap.min(axis=0) > apart
+        out[i, frames] = np.where(take[:, None], estimate, positions[i, frames])
     return out
 
 
