@@ -90,7 +90,7 @@ def overlap_frames(pos_a: np.ndarray, vis_a: np.ndarray, pos_b: np.ndarray,
 def alternative_paths(pos, desc, node_w, keyframes, best_positions,
                       best_visible, best_cost, *, n_paths: int, max_overlap: float,
                       max_cost_ratio: float, overlap_radius: float, start: int = 0,
-                      **dp) -> list:
+                      via: ViaNodes | None = None, **dp) -> list:
     """Candidate trajectories of one point: its best path plus limited-overlap alternatives.
 
     Parameters
@@ -109,6 +109,9 @@ def alternative_paths(pos, desc, node_w, keyframes, best_positions,
     start : int
         First frame of the ambiguous stretch: before it, alternatives may coincide with
         the best path (and are not pushed away from it).
+    via : ViaNodes, optional
+        The graph's via-node tables, when computed already (:func:`via_nodes` builds
+        those of a whole group in one pass).
     **dp
         ``lambda_d, lambda_u, lambda_o, skip, motion_scale`` of :func:`shortest_paths`.
 
@@ -123,7 +126,8 @@ def alternative_paths(pos, desc, node_w, keyframes, best_positions,
     ignore = keyframes.copy()
     ignore[:start] = True
     limit_cost = max_cost_ratio * max(float(best_cost), 1e-9)
-    via = ViaNodes(pos, desc, node_w, keyframes, **dp)
+    if via is None:
+        via = ViaNodes(pos, desc, node_w, keyframes, **dp)
     open_nodes = np.isfinite(via.cost) & (via.cost <= limit_cost)
     open_nodes[:start] = False
     open_nodes &= ~keyframes[:, None]

@@ -19,7 +19,12 @@ from livesketch.tracking.ambiguity import (
 from livesketch.tracking.appearance import APPEARANCE_SIZE, appearance_at
 from livesketch.tracking.descriptors import squared_distances
 from livesketch.tracking.session_state import TrackResult, _Chain
-from livesketch.tracking.shortest_path import interpolate_hidden, path_energy, shortest_paths
+from livesketch.tracking.shortest_path import (
+    interpolate_hidden,
+    path_energy,
+    shortest_paths,
+    via_nodes,
+)
 
 
 class SolveStage:
@@ -150,11 +155,18 @@ class SolveStage:
         if len(group) == 1:
             pt = self._points[group[0]]
             return {group[0]: pt.best}
+        starts = {}
+        for pid in group:
+            others = [self._points[q].best for q in group if q != pid]
+            starts[pid] = _first_encounter(self._points[pid].best, others,
+                                           p.ambiguity_radius)
+        meeting = [pid for pid in group if starts[pid] is not None]
+        vias = dict(zip(meeting, via_nodes([graph(pid) for pid in meeting],
+                                           **self._dp_args()), strict=True))
         options = []
         for pid in group:
             pt = self._points[pid]
-            others = [self._points[q].best for q in group if q != pid]
-            start = _first_encounter(pt.best, others, p.ambiguity_radius)
+            start = starts[pid]
             if start is None:
                 options.append([(pt.best.cost, pt.best.positions, pt.best.visible)])
                 continue
@@ -164,7 +176,7 @@ class SolveStage:
                 n_paths=p.n_paths,
                 max_overlap=p.max_overlap_fraction * (self.n_frames - start),
                 max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
-                start=start, **self._dp_args()))
+                start=start, via=vias[pid], **self._dp_args()))
         unit = max(p.lambda_o, 1e-9) * self.n_frames / p.skip
         choice = joint_selection(options, self.n_frames, p.beta, p.overlap_radius, unit)
         out = {}

@@ -226,12 +226,17 @@ def interpolate_hidden(positions: np.ndarray, visible: np.ndarray) -> np.ndarray
     return out
 
 
+#: Most bytes of candidate descriptors batched into one pass of :func:`via_nodes`.
+VIA_BATCH_BYTES = 64 * 1024 * 1024
+
+
 class ViaNodes:
     """Best paths forced through each node, for one candidate graph ("via-node" routes).
 
     With the cost-to-come of every node from a forward pass and its cost-to-go from the
     same dynamic programme run backwards in time, the cheapest path through node
     ``(t, k)`` costs ``cost[t, k]``, for every node at once; :meth:`path` recovers it.
+    :func:`via_nodes` builds those of several graphs in one batched pass.
 
     Parameters
     ----------
@@ -239,7 +244,7 @@ class ViaNodes:
         One problem's arrays, shapes (T, K, 2), (T, K, D), (T, K), (T,).
     **dp
         ``lambda_d, lambda_u, lambda_o, skip, motion_scale`` and optionally
-        ``reference`` (R, T, 2), as for :func:`shortest_paths`.
+        ``reference`` (R, T, 2) or (1, R, T, 2), as for :func:`shortest_paths`.
 
     Attributes
     ----------
@@ -248,23 +253,22 @@ class ViaNodes:
     """
 
     def __init__(self, pos, desc, node_w, keyframes, **dp) -> None:
-        self.pos = np.asarray(pos, dtype=np.float64)
-        desc = np.asarray(desc, dtype=np.float32)
-        node_w = np.asarray(node_w, dtype=np.float64)
-        keyframes = np.asarray(keyframes, dtype=bool)
-        ref = dp.pop("reference", None)
-        ref = None if ref is None else np.asarray(ref, dtype=np.float64)
-        fwd = _forward_tables(self.pos[None], desc[None], node_w[None], keyframes[None], **dp,
-                              reference=None if ref is None else ref[None])
-        rev = _forward_tables(self.pos[None, ::-1], desc[None, ::-1], node_w[None, ::-1],
-                              keyframes[None, ::-1], **dp,
-                              reference=None if ref is None else ref[None, :, ::-1])
-        self._fwd = (fwd[1][0], fwd[2][0])
-        self._rev = (rev[1][0], rev[2][0])
+        self.__dict__.update(via_nodes([(pos, desc, node_w, keyframes)], **dp)[0].__dict__)
+
+    @classmethod
+    def _from_tables(cls, pos: np.ndarray, node_w: np.ndarray, fwd: tuple,
+                     rev: tuple) -> ViaNodes:
+        """From one graph's forward and time-reversed tables (cost, back_t, back_k), each
+        (T, K) and cut to the graph's own K."""
+        self = cls.__new__(cls)
+        self.pos = pos
+        self._fwd = (fwd[1], fwd[2])
+        self._rev = (rev[1], rev[2])
         finite = np.isfinite(node_w)
         with np.errstate(invalid="ignore"):
-            total = fwd[0][0] + rev[0][0][::-1] - np.where(finite, node_w, 0.0)
+            total = fwd[0] + rev[0][::-1] - np.where(finite, node_w, 0.0)
         self.cost = np.where(finite & np.isfinite(total), total, np.inf)
+        return self
 
     def path(self, t: int, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Nodes (T,), positions (T, 2) and visibility (T,) of the best path via (t, k)."""
@@ -284,6 +288,67 @@ class ViaNodes:
         chosen = self.pos[np.arange(n_frames), np.maximum(nodes, 0)]
         positions = interpolate_hidden(chosen[None], visible[None])[0]
         return nodes, positions, visible
+
+
+def via_nodes(graphs: list[tuple], **dp) -> list[ViaNodes]:
+    """:class:`ViaNodes` of several graphs of one clip, their forward and backward passes
+    batched into as few dynamic programmes as the byte budget allows.
+
+    The passes are loops over frames of small array operations, so their time is mostly
+    per-operation overhead: the via-node tables of a look-alike group of five, one pass
+    each, took half of a re-solve after a drag (goat, 20 points: 0.16 of 0.31 s).
+    Graphs with fewer candidates than the widest are padded with nodes of infinite
+    weight, which no path takes: the tables are those of each graph alone.
+
+    Parameters
+    ----------
+    graphs : list of (pos (T, K_i, 2), desc (T, K_i, D), node_w (T, K_i), keyframes (T,))
+        Graphs of the same T and D.
+    **dp
+        As for :class:`ViaNodes`.
+
+    Returns
+    -------
+    list of ViaNodes, in the order of ``graphs``
+    """
+    ref = dp.pop("reference", None)
+    if ref is not None:
+        ref = np.asarray(ref, dtype=np.float64)
+        ref = ref.reshape(ref.shape[-3:])  # (R, T, 2)
+    out: list[ViaNodes] = []
+    if not graphs:
+        return out
+    n_frames, _, dim = np.shape(graphs[0][1])
+    kmax = max(np.shape(g[2])[1] for g in graphs)
+    per_graph = 2 * n_frames * kmax * dim * 4
+    per_batch = max(1, VIA_BATCH_BYTES // per_graph)
+    for lo in range(0, len(graphs), per_batch):
+        chunk = graphs[lo:lo + per_batch]
+        n = len(chunk)
+        pos = np.zeros((2 * n, n_frames, kmax, 2))
+        desc = np.zeros((2 * n, n_frames, kmax, dim), np.float32)
+        weight = np.full((2 * n, n_frames, kmax), np.inf)
+        keyframes = np.zeros((2 * n, n_frames), bool)
+        for i, (p, d, w, kf) in enumerate(chunk):
+            k = np.shape(w)[1]
+            # Row i runs forward in time, row n + i backward.
+            pos[i, :, :k], pos[n + i, :, :k] = p, np.asarray(p)[::-1]
+            desc[i, :, :k], desc[n + i, :, :k] = d, np.asarray(d)[::-1]
+            weight[i, :, :k], weight[n + i, :, :k] = w, np.asarray(w)[::-1]
+            keyframes[i], keyframes[n + i] = kf, np.asarray(kf)[::-1]
+        reference = None
+        if ref is not None:
+            reference = np.concatenate([np.broadcast_to(ref, (n, *ref.shape)),
+                                        np.broadcast_to(ref[:, ::-1], (n, *ref.shape))])
+        cost, back_t, back_k = _forward_tables(pos, desc, weight, keyframes, **dp,
+                                               reference=reference)
+        for i, (p, _d, w, _kf) in enumerate(chunk):
+            k = np.shape(w)[1]
+            out.append(ViaNodes._from_tables(
+                np.asarray(p, dtype=np.float64), np.asarray(w, dtype=np.float64),
+                (cost[i, :, :k], back_t[i, :, :k], back_k[i, :, :k]),
+                (cost[n + i, :, :k], back_t[n + i, :, :k], back_k[n + i, :, :k])))
+    return out
 
 
 def path_energy(positions: np.ndarray, visible: np.ndarray, desc: np.ndarray,
