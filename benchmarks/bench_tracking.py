@@ -392,6 +392,19 @@ def joints_section(rows, quick):
         pcks.append((p_o, p_k))
         rows.append((label, "PCK-T, no edits (avg >= 0.60, each >= 0.50)", p_o, p_k,
                      p_o >= 0.50))
+        # What these few joints can resolve: KLT's own window moves it as much as many
+        # of the changes tried on the tracker.
+        (lo, hi), (dlo, dhi) = joints_eval.pck_intervals(clip, q, ours, klt)
+        (klo, khi), _ = joints_eval.pck_intervals(clip, q, klt, ours)
+        rows.append((label, "  PCK-T 90% interval, joints resampled", f"{lo:.3f} to {hi:.3f}",
+                     f"{klo:.3f} to {khi:.3f}", None))
+        rows.append((label, "  ours - KLT, 90% interval", f"{dlo:+.3f} to {dhi:+.3f}", "",
+                     None))
+        k_windows = [joints_eval.pck_t(clip, q, joints_eval.run_klt(video, clip, q,
+                                                                     window=w))
+                     for w in (15, 31)]
+        rows.append((label, "  KLT with a 15 / 31 px window: PCK-T", "",
+                     f"{k_windows[0]:.3f} / {k_windows[1]:.3f}", None))
         # KLT's candidates are its one track.
         rec_k = joints_eval.candidate_recall(clip, q, [klt[:, i, None] for i in range(len(q))])
         rec = _recall(clip, q, s)

@@ -84,6 +84,37 @@ def pck_t(clip: LabelledClip, queries, tracks: np.ndarray) -> float:
     return float(np.mean(errors(clip, queries, tracks) <= 1.0))
 
 
+def pck_intervals(clip: LabelledClip, queries, tracks: np.ndarray, other: np.ndarray,
+                  n_resamples: int = 2000, level: float = 0.90,
+                  seed: int = 0) -> tuple[tuple[float, float], tuple[float, float]]:
+    """How far PCK-T can be trusted: ``level`` bootstrap intervals, resampling the joints.
+
+    A clip has about twenty joints, and a joint's labelled frames rise and fall
+    together (a lost paw is lost on all of them), so the joint is the unit resampled:
+    each resample draws as many joints as there are, with replacement, and scores all
+    their labels. Returns the interval of ``tracks``' PCK-T and that of the paired
+    difference ``tracks - other`` (both (T, P, 2), scored on the same resamples): a
+    difference whose interval holds 0 is not one these labels can tell from chance.
+    """
+    owner = np.array([n for n, _, _ in clip.scored(queries)])
+    hit_a = errors(clip, queries, tracks) <= 1.0
+    hit_b = errors(clip, queries, other) <= 1.0
+    rows = [np.flatnonzero(owner == n) for n in range(len(queries))]
+    rng = np.random.default_rng(seed)
+    values, diffs = [], []
+    for _ in range(n_resamples):
+        pick = np.concatenate([rows[n] for n in rng.integers(0, len(queries), len(queries))])
+        if not len(pick):
+            continue
+        values.append(hit_a[pick].mean())
+        diffs.append(hit_a[pick].mean() - hit_b[pick].mean())
+    tail = 50.0 * (1.0 - level)
+    lo_hi = (tail, 100.0 - tail)
+    a = np.percentile(values, lo_hi) if values else (np.nan, np.nan)
+    d = np.percentile(diffs, lo_hi) if diffs else (np.nan, np.nan)
+    return (float(a[0]), float(a[1])), (float(d[0]), float(d[1]))
+
+
 def candidate_recall(clip: LabelledClip, queries, candidates: list[np.ndarray]
                      ) -> tuple[float, float, float]:
     """Fractions of scored labels with a candidate within 4 px, 8 px, the PCK-T radius.
@@ -103,8 +134,9 @@ def candidate_recall(clip: LabelledClip, queries, candidates: list[np.ndarray]
 
 
 def run_klt(video, clip: LabelledClip, queries, keyframes=None,
-            with_status: bool = False):
-    """KLT (winSize 21, maxLevel 3) forward from each point's query frame; (T, P, 2).
+            with_status: bool = False, window: int = 21):
+    """KLT (winSize ``window``, 21 by default, maxLevel 3) forward from each point's
+    query frame; (T, P, 2).
 
     ``keyframes`` {query index: {frame: (x, y)}}: the usual manual workaround for an edit,
     KLT restarted from each corrected frame (forward only). With ``with_status`` also
@@ -127,7 +159,7 @@ def run_klt(video, clip: LabelledClip, queries, keyframes=None,
                 ok = True
             else:
                 nxt, st, _ = cv2.calcOpticalFlowPyrLK(grays[t - 1], grays[t], p, None,
-                                                      winSize=(21, 21), maxLevel=3)
+                                                      winSize=(window, window), maxLevel=3)
                 if st[0, 0] == 1:
                     p = nxt
                 else:

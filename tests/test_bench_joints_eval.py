@@ -1,0 +1,66 @@
+"""The labelled-joint scores of the tracking benchmark (``benchmarks/joints_eval.py``) on
+made-up labels: PCK-T and its bootstrap intervals."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+_spec = importlib.util.spec_from_file_location(
+    "joints_eval", Path(__file__).resolve().parents[1] / "benchmarks" / "joints_eval.py")
+je = importlib.util.module_from_spec(_spec)
+sys.modules.setdefault("joints_eval", je)  # dataclasses look their module up there
+_spec.loader.exec_module(je)
+
+N_FRAMES, N_JOINTS = 30, 12
+
+
+def _clip():
+    rng = np.random.default_rng(0)
+    frames = np.arange(0, N_FRAMES, 5)
+    gt = rng.uniform(20, 200, (len(frames), N_JOINTS, 2))
+    visible = np.ones((len(frames), N_JOINTS), bool)
+    visible[3:, 0] = False
+    return je.LabelledClip("made-up", frames, gt, visible, np.full(len(frames), 10.0),
+                           [f"j{i}" for i in range(N_JOINTS)])
+
+
+def _tracks(clip, off_joints=(), offset=25.0):
+    """Tracks on the labels (linear between labelled frames), ``off_joints`` moved away."""
+    q = clip.queries()
+    out = np.zeros((N_FRAMES, len(q), 2))
+    for n, (j, _, _) in enumerate(q):
+        for c in range(2):
+            out[:, n, c] = np.interp(np.arange(N_FRAMES), clip.frames, clip.gt[:, j, c])
+        if j in off_joints:
+            out[:, n] += offset
+    return out
+
+
+def test_pck_counts_the_labels_after_each_query_within_the_radius():
+    clip = _clip()
+    q = clip.queries()
+    assert je.pck_t(clip, q, _tracks(clip)) == 1.0
+    # Joint 0 has 2 scored labels, the others 5: three joints off of 12.
+    scored = clip.scored(q)
+    off = (1, 2, 3)
+    expected = 1.0 - sum(1 for n, _, _ in scored if q[n][0] in off) / len(scored)
+    assert je.pck_t(clip, q, _tracks(clip, off)) == pytest.approx(expected)
+
+
+def test_intervals_hold_the_estimate_and_a_difference_of_nothing_is_zero():
+    clip = _clip()
+    q = clip.queries()
+    good, worse = _tracks(clip, (1,)), _tracks(clip, (1, 2, 3, 4, 5, 6))
+    (lo, hi), (dlo, dhi) = je.pck_intervals(clip, q, worse, good)
+    value = je.pck_t(clip, q, worse)
+    assert lo <= value <= hi and lo < hi
+    # Every joint the worse tracks get right the good ones get right too.
+    assert dlo < 0.0 and dhi <= 0.0
+    _, (slo, shi) = je.pck_intervals(clip, q, good, good)
+    assert (slo, shi) == (0.0, 0.0)
+    # All right: no spread at all.
+    (alo, ahi), _ = je.pck_intervals(clip, q, _tracks(clip), good)
+    assert (alo, ahi) == (1.0, 1.0)
