@@ -405,6 +405,10 @@ def joints_section(rows, quick):
                      for w in (15, 31)]
         rows.append((label, "  KLT with a 15 / 31 px window: PCK-T", "",
                      f"{k_windows[0]:.3f} / {k_windows[1]:.3f}", None))
+        dense = [joints_eval.pck_t(clip, q, joints_eval.run_dense(video, q, m))
+                 for m in ("dis", "farneback")]
+        rows.append((label, "  dense flow, DIS medium / Farneback: PCK-T", "",
+                     f"{dense[0]:.3f} / {dense[1]:.3f}", None))
         # KLT's candidates are its one track.
         rec_k = joints_eval.candidate_recall(clip, q, [klt[:, i, None] for i in range(len(q))])
         rec = _recall(clip, q, s)

@@ -169,6 +169,38 @@ def run_klt(video, clip: LabelledClip, queries, keyframes=None,
     return (out, alive) if with_status else out
 
 
+def run_dense(video, queries, method: str = "dis") -> np.ndarray:
+    """Each point carried forward from its query frame through a dense flow field
+    (bilinear at its position), (T, P, 2): OpenCV's DIS at its medium preset, or
+    Farneback (5 levels of 0.5, 21 px window), what a user could take instead of KLT."""
+    n = len(video)
+    grays = [cv2.cvtColor(np.ascontiguousarray(video.frame(t)), cv2.COLOR_RGB2GRAY)
+             for t in range(n)]
+    if method == "dis":
+        dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_MEDIUM)
+        flow = lambda a, b: dis.calc(a, b, None)  # noqa: E731
+    elif method == "farneback":
+        flow = lambda a, b: cv2.calcOpticalFlowFarneback(  # noqa: E731
+            a, b, None, 0.5, 4, 21, 3, 7, 1.5, 0)
+    else:
+        raise ValueError(f"unknown dense flow {method!r}")
+    here = np.array([xy for _, _, xy in queries], dtype=np.float64)
+    first = np.array([f for _, f, _ in queries])
+    out = np.repeat(here[None], n, axis=0)
+    for t in range(1, n):
+        field = flow(grays[t - 1], grays[t])
+        moving = np.flatnonzero(first < t)
+        if len(moving):
+            pts = here[moving].astype(np.float32)
+            dx = cv2.remap(field[..., 0], pts[:, 0:1], pts[:, 1:2], cv2.INTER_LINEAR,
+                           borderMode=cv2.BORDER_REPLICATE)[:, 0]
+            dy = cv2.remap(field[..., 1], pts[:, 0:1], pts[:, 1:2], cv2.INTER_LINEAR,
+                           borderMode=cv2.BORDER_REPLICATE)[:, 0]
+            here[moving] += np.column_stack([dx, dy])
+        out[t] = here
+    return out
+
+
 def oracle(clip: LabelledClip, queries, solve, max_rounds: int = 12):
     """The oracle user: each round drags every point that is off on its worst frame.
 

@@ -64,3 +64,20 @@ def test_intervals_hold_the_estimate_and_a_difference_of_nothing_is_zero():
     # All right: no spread at all.
     (alo, ahi), _ = je.pck_intervals(clip, q, _tracks(clip), good)
     assert (alo, ahi) == (1.0, 1.0)
+
+
+@pytest.mark.parametrize("method", ["dis", "farneback"])
+def test_dense_flow_tracks_follow_a_translated_photo(method):
+    from livesketch.io.video import ArrayVideo
+    from livesketch.tracking.synthetic import translation_clip
+
+    frames, shift = translation_clip(160, 120, n_frames=12, velocity=(1.5, 0.75))
+    # The photo's content moves by ``shift``.
+    queries = [(0, 0, np.array([60.0, 50.0])), (1, 4, np.array([90.0, 70.0]) + shift[4])]
+    tracks = je.run_dense(ArrayVideo(frames), queries, method)
+    for n, (_, f0, xy) in enumerate(queries):
+        expected = xy[None] + (shift[f0:] - shift[f0])
+        np.testing.assert_allclose(tracks[f0:, n], expected, atol=1.0)
+        np.testing.assert_array_equal(tracks[:f0 + 1, n], np.repeat(xy[None], f0 + 1, 0))
+    with pytest.raises(ValueError, match="unknown dense flow"):
+        je.run_dense(ArrayVideo(frames), queries, "raft")
