@@ -12,6 +12,10 @@ points; a point is reported visible where its flow status is 1. In one run:
   beside them, ``1 - delta_avg`` of KLT (the most any tracker can lead it by on this
   clip) and both trackers' ``delta_avg`` on the frames after each point's first
   occlusion, where finding the point again is what counts;
+- a walking body on two look-alike legs that swing 35 degrees either way and cross, at
+  one, two and three times the speed (``synthetic.limb_clip``): ``delta_avg`` over all
+  points, the legs and the body, and whether the leg tips stay apart; the tracker was
+  not tuned on it;
 - real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
   ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
   tracked positions inside the mask dilated by 5 px; beside it, the fraction of
@@ -23,7 +27,10 @@ points; a point is reported visible where its flow status is 1. In one run:
   source alone, then with the optional dense-flow chains), the fraction of labelled
   visible joints reported visible, and the oracle user's edits per point per 100 frames
   (drag every point that is off on its worst labelled frame, re-solve, repeat; KLT
-  restarted from each drag), also with the optional sources switched on;
+  restarted from each drag), also with the optional sources switched on; and 90% bootstrap
+  intervals (joints resampled) of PCK-T and of ours minus KLT, with KLT at 15 and 31 px
+  windows and dense-flow tracking (DIS, Farneback) beside it: what these few labels can
+  resolve;
 - a real clip's speed: goat.mp4, 20 points from ``goodFeaturesToTrack`` in its mask,
   cold seconds per frame, and the re-solve after one drag (median and worst of 8);
 - an oracle user on a 150-frame synthetic clip: while a visible frame is more than 4 px
@@ -59,7 +66,7 @@ import numpy as np  # noqa: E402
 from livesketch.io.video import ArrayVideo, open_video  # noqa: E402
 from livesketch.tracking import TrackerSession  # noqa: E402
 from livesketch.tracking.params import TrackerParams  # noqa: E402
-from livesketch.tracking.synthetic import object_clip  # noqa: E402
+from livesketch.tracking.synthetic import limb_clip, object_clip  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 DAVIS = ("blackswan", "goat", "kite-surf", "dance-twirl", "libby")
@@ -183,6 +190,28 @@ def synthetic_section(rows, quick):
                  f"{tapvid(ff, ffvis, sc.tracks, sc.visible, after)[0]:.3f}; "
                  f"{lookalike_outcome(ff, ffvis, sc.tracks, sc.lookalike, sc.visible)}",
                  "", None))
+
+
+def limbs_section(rows, quick):
+    """Swinging look-alike legs under a walking body (``synthetic.limb_clip``), at one,
+    two and three times the speed: patches that turn by up to 70 degrees, thin parts, a
+    crossing. Not tuned on (a clip of the kind the issue's kept-aside ones describe)."""
+    for speed in (1.0,) if quick else (1.0, 2.0, 3.0):
+        sc = limb_clip(320, 240, n_frames=48, speed=speed)
+        video = ArrayVideo(sc.frames)
+        q = sc.tracks[0]
+        ours, ovis, _, _ = run_ours(video, q)
+        klt, kvis, _ = run_klt(video, q)
+        legs = np.zeros_like(sc.visible)
+        legs[:, len(q) - 4:] = True
+        label = f"limbs 320x240x48 at {speed:g}x, {len(q)} pts"
+        for what, where in (("delta_avg", None), ("  on the legs (4 pts)", legs),
+                            ("  on the body (6 pts)", ~legs)):
+            rows.append((label, what, tapvid(ours, ovis, sc.tracks, sc.visible, where)[0],
+                         tapvid(klt, kvis, sc.tracks, sc.visible, where)[0], None))
+        rows.append((label, "  leg tips (look-alikes)",
+                     lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike, sc.visible),
+                     lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike, sc.visible), None))
 
 
 def lookalike_section(rows, quick):
@@ -565,14 +594,15 @@ def _fmt(v):
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller inputs, for a smoke run")
-    ap.add_argument("--only", help="comma-separated sections: synthetic,lookalike,davis,joints,"
-                                   "oracle,speed,goat,memory")
+    ap.add_argument("--only", help="comma-separated sections: synthetic,limbs,lookalike,davis,"
+                                   "joints,oracle,speed,goat,memory")
     ap.add_argument("--memory-child", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.memory_child:
         memory_child(args.memory_child)
         return 0
-    sections = {"synthetic": synthetic_section, "lookalike": lookalike_section,
+    sections = {"synthetic": synthetic_section, "limbs": limbs_section,
+                "lookalike": lookalike_section,
                 "davis": davis_section, "joints": joints_section,
                 "oracle": oracle_section, "speed": speed_section, "goat": goat_speed_section,
                 "memory": memory_section}

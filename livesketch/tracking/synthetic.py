@@ -33,15 +33,17 @@ def _photo(name: str, width: int, height: int) -> np.ndarray:
     return cv2.resize(img[..., :3], (width, height), interpolation=cv2.INTER_AREA)
 
 
-def _busiest_patch(image: np.ndarray, size: int) -> np.ndarray:
-    """The ``size`` x ``size`` crop with the most gradient energy (a well-textured part)."""
+def _busiest_patch(image: np.ndarray, size: int, height: int | None = None) -> np.ndarray:
+    """The ``size`` x ``size`` crop (``size`` wide and ``height`` tall when given, both
+    odd) with the most gradient energy (a well-textured part)."""
+    height = size if height is None else height
     gray = cv2.cvtColor(image.astype(np.float32), cv2.COLOR_RGB2GRAY)
     energy = cv2.Sobel(gray, cv2.CV_32F, 1, 0) ** 2 + cv2.Sobel(gray, cv2.CV_32F, 0, 1) ** 2
-    box = cv2.boxFilter(energy, -1, (size, size), normalize=False)
-    h = size // 2
-    box = box[h:-h, h:-h]
+    box = cv2.boxFilter(energy, -1, (size, height), normalize=False)
+    hx, hy = size // 2, height // 2
+    box = box[hy:box.shape[0] - hy, hx:box.shape[1] - hx]
     y, x = np.unravel_index(np.argmax(box), box.shape)
-    return image[y:y + size, x:x + size].copy()
+    return image[y:y + height, x:x + size].copy()
 
 
 def _inverse_warp(t: int, n_frames: int, center0, velocity, amp: float, wave: float):
@@ -152,3 +154,85 @@ def translation_clip(width: int = 160, height: int = 120, n_frames: int = 20,
         m = np.float32([[1, 0, dx - width / 2], [0, 1, dy - height / 2]])
         frames.append(cv2.warpAffine(photo, m, (width, height), flags=cv2.INTER_LINEAR))
     return np.array(frames), shift
+
+
+def limb_clip(width: int = 320, height: int = 240, n_frames: int = 48, speed: float = 1.0,
+              n_body_points: int = 6, seed: int = 0) -> Scene:
+    """A textured body walking on two look-alike legs that swing and cross, with an
+    occluder sweeping over the body: rotation, speed and look-alikes in one clip.
+
+    The body, an ellipse of photo texture, moves right (a quarter of the frame over the
+    clip at ``speed`` 1) and bobs. Its two legs hang from hips under it and carry the same
+    texture (look-alikes); they swing 35 degrees either way in opposite phase, two full
+    swings per clip at ``speed`` 1, so their patches rotate by up to 70 degrees and the
+    tips cross, the front leg hiding the back one's points. ``speed`` multiplies the
+    motion and the swing rate. A flat bar sweeps over the body's upper half as in
+    :func:`object_clip`.
+
+    Points: ``n_body_points`` on the body, then two per leg (middle and tip): front leg
+    first. ``lookalike`` is the pair of tips.
+    """
+    rng = np.random.default_rng(seed)
+    background = _photo("coffee", width, height).astype(np.float32)
+    texture = _photo("astronaut", 256, 256).astype(np.float32)
+    axes = np.array([0.2 * width, 0.12 * height])
+    center0 = np.array([0.3 * width, 0.4 * height])
+    velocity = np.array([0.25 * width / n_frames, 0.0]) * speed
+    bob = 0.02 * height
+    omega = 2.0 * np.pi * 2.0 * speed / n_frames
+    amp = np.deg2rad(35.0)
+    hip_offsets = np.array([[-0.08 * width, 0.08 * height], [0.08 * width, 0.08 * height]])
+    length, half_w = 0.32 * height, max(5.0, 0.03 * width)
+    leg_tex = _busiest_patch(texture, 2 * int(half_w) + 1, 2 * (int(length) // 2) + 1)
+    # Body points in body coordinates, inside 60% of the ellipse.
+    ang = rng.uniform(0, 2 * np.pi, n_body_points)
+    rad = 0.6 * np.sqrt(rng.uniform(0.05, 1.0, n_body_points))
+    body_pts = np.column_stack([rad * np.cos(ang) * axes[0], rad * np.sin(ang) * axes[1]])
+    leg_s = np.array([0.55, 0.9]) * length
+    ys, xs = np.mgrid[0:height, 0:width].astype(np.float32)
+    bar_w = 0.1 * width
+    bar_speed = (bar_w + 8.0) / 7.0 * max(speed, 1.0)
+    bar_x0 = center0[0] - axes[0] - bar_w
+    frames, tracks, visible = [], [], []
+    for t in range(n_frames):
+        center = center0 + velocity * t + [0.0, bob * np.sin(omega * t)]
+        img = background.copy()
+        leg_pts, leg_masks = [], []
+        # Back leg (index 1) first, then the front one over it.
+        for k in (1, 0):
+            theta = amp * np.sin(omega * t + (0.0 if k == 0 else np.pi))
+            hip = center + hip_offsets[k]
+            along = np.array([np.sin(theta), np.cos(theta)])  # down the leg
+            across = np.array([np.cos(theta), -np.sin(theta)])
+            s = (xs - hip[0]) * along[0] + (ys - hip[1]) * along[1]
+            r = (xs - hip[0]) * across[0] + (ys - hip[1]) * across[1]
+            inside = (s >= 0) & (s <= length) & (np.abs(r) <= half_w)
+            patch = cv2.remap(leg_tex, (r + half_w).astype(np.float32), s.astype(np.float32),
+                              cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+            img = np.where(inside[..., None], patch, img)
+            leg_pts.append(hip[None] + leg_s[:, None] * along[None])
+            leg_masks.append(inside)
+        u, v = xs - center[0], ys - center[1]
+        body = (u / axes[0]) ** 2 + (v / axes[1]) ** 2 < 1.0
+        obj = cv2.remap(texture, (u + 128).astype(np.float32), (v + 128).astype(np.float32),
+                        cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+        img = np.where(body[..., None], obj, img)
+        bx = bar_x0 + bar_speed * t
+        top, bottom = center0[1] - axes[1] - 4, center0[1]
+        cover = (xs > bx) & (xs < bx + bar_w) & (ys > top) & (ys < bottom)
+        img = np.where(cover[..., None], 90.0, img)
+        pts = [center + body_pts]
+        vis = [~((pts[0][:, 0] > bx - 4) & (pts[0][:, 0] < bx + bar_w + 4)
+                 & (pts[0][:, 1] > top - 4) & (pts[0][:, 1] < bottom + 4))]
+        front_pts, back_pts = leg_pts[1], leg_pts[0]  # drawn back first
+        front_mask = cv2.dilate(leg_masks[1].astype(np.uint8), np.ones((5, 5), np.uint8))
+        pts.append(front_pts)
+        vis.append(np.ones(2, bool))
+        pix = np.clip(np.rint(back_pts).astype(int), 0, [width - 1, height - 1])
+        pts.append(back_pts)
+        vis.append(front_mask[pix[:, 1], pix[:, 0]] == 0)
+        frames.append(np.clip(img, 0, 255).astype(np.uint8))
+        tracks.append(np.concatenate(pts))
+        visible.append(np.concatenate(vis))
+    tips = (n_body_points + 1, n_body_points + 3)
+    return Scene(np.array(frames), np.array(tracks), np.array(visible), tips)
