@@ -81,8 +81,10 @@ def test_the_hint_is_under_the_drawing_not_over_it_and_can_be_closed(qtbot, tmp_
     window.sketch_area.set_tool(POINTS_TOOL)
     pane = window.sketch_pane
     bar = pane.hint_bar
-    qtbot.waitUntil(bar.isVisible)
-    assert bar.label.text() == pane.hint_text()
+    # The strip takes the pane's hint on the pane's next paint (the hint follows whatever
+    # repaints it); under load that paint can come after the strip showed the one before.
+    qtbot.waitUntil(lambda: bar.isVisible() and bar.label.text() == pane.hint_text())
+    assert "see Notes" in bar.label.text()
     # Below the pane, never over it (it covered the bottom third of the drawing).
     top_left = bar.mapTo(window, bar.rect().topLeft())
     assert top_left.y() >= pane.mapTo(window, pane.rect().bottomLeft()).y()
