@@ -200,7 +200,7 @@ def limbs_section(rows, quick):
         sc = limb_clip(320, 240, n_frames=48, speed=speed)
         video = ArrayVideo(sc.frames)
         q = sc.tracks[0]
-        ours, ovis, _, _ = run_ours(video, q)
+        ours, ovis, _, session = run_ours(video, q)
         klt, kvis, _ = run_klt(video, q)
         legs = np.zeros_like(sc.visible)
         legs[:, len(q) - 4:] = True
@@ -212,6 +212,9 @@ def limbs_section(rows, quick):
         rows.append((label, "  leg tips (look-alikes)",
                      lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike, sc.visible),
                      lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike, sc.visible), None))
+        # What a user pays for the legs: the 4 px oracle of the oracle section.
+        per100, k_per100, _ = _oracle_edits(sc, session, video, q)
+        rows.append((label, "  oracle edits / point / 100 frames", per100, k_per100, None))
 
 
 def lookalike_section(rows, quick):
@@ -301,12 +304,13 @@ def davis_section(rows, quick):
         rows.append(("DAVIS", "clips absent", float("nan"), float("nan"), None))
 
 
-def oracle_section(rows, quick):
-    n_frames = 150 if not quick else 60
-    sc = object_clip(854, 480, n_frames=n_frames, n_points=8, seed=2)
-    video = ArrayVideo(sc.frames)
-    q = sc.tracks[0]
-    _, _, _, session = run_ours(video, q)
+def _oracle_edits(sc, session, video, q):
+    """The 4 px oracle on a synthetic scene: while a visible frame is more than 4 px off,
+    drag the worst frame of the worst point to the truth and re-solve. Returns edits per
+    point per 100 frames for ours and for KLT (restarted from each corrected frame,
+    forward only), each as a number or, where the oracle stopped at its limit of edits
+    with frames still off, a string saying so; and the re-solve seconds of our edits."""
+    n_frames = len(sc.frames)
     edits = 0
     times = []
     limit = 10 * len(q) * n_frames // 100 + 10
@@ -327,8 +331,6 @@ def oracle_section(rows, quick):
         session.solve()
         times.append(time.perf_counter() - t0)
         edits += 1
-    per100 = edits / len(q) / n_frames * 100
-    # KLT: restart from each corrected frame (forward only), same oracle.
     k_edits = 0
     klt, kvis, _ = run_klt(video, q)
     while k_edits < limit:
@@ -340,9 +342,24 @@ def oracle_section(rows, quick):
         sub, _, _ = run_klt(video, None, start=int(f), start_pts=sc.tracks[f, i][None])
         klt[f:, i] = sub[f:, 0]
         k_edits += 1
-    k_per100 = k_edits / len(q) / n_frames * 100
+    scale = 100.0 / len(q) / n_frames
+
+    def figure(n):
+        return n * scale if n < limit else f"{n * scale:.3f}, stopped there, still off"
+
+    return figure(edits), figure(k_edits), times
+
+
+def oracle_section(rows, quick):
+    n_frames = 150 if not quick else 60
+    sc = object_clip(854, 480, n_frames=n_frames, n_points=8, seed=2)
+    video = ArrayVideo(sc.frames)
+    q = sc.tracks[0]
+    _, _, _, session = run_ours(video, q)
+    per100, k_per100, times = _oracle_edits(sc, session, video, q)
     label = f"oracle 854x480x{n_frames}, {len(q)} pts"
-    rows.append((label, "edits / point / 100 frames (<= 2)", per100, k_per100, per100 <= 2.0))
+    rows.append((label, "edits / point / 100 frames (<= 2)", per100, k_per100,
+                 isinstance(per100, float) and per100 <= 2.0))
     if times:
         rows.append((label, "re-solve per edit, median s (<= 0.1)", float(np.median(times)),
                      float("nan"), float(np.median(times)) <= 0.1))

@@ -10,7 +10,7 @@ from livesketch.tracking.synthetic import limb_clip
 N_BODY = 6
 
 
-@pytest.fixture(scope="module", params=[1.0, 2.0])
+@pytest.fixture(scope="module", params=[1.0, 2.0, 3.0])
 def scene(request):
     return request.param, limb_clip(320, 240, n_frames=48, speed=request.param,
                                     n_body_points=N_BODY)
@@ -21,17 +21,19 @@ def test_layout_and_the_look_alike_tips(scene):
     assert sc.frames.shape == (48, 240, 320, 3) and sc.frames.dtype == np.uint8
     assert sc.tracks.shape == (48, N_BODY + 4, 2) and sc.visible.shape == (48, N_BODY + 4)
     assert sc.lookalike == (N_BODY + 1, N_BODY + 3)
-    # Every point is visible at the query frame.
+    # Every point is visible at the query frame, and every point stays in the frame.
     assert sc.visible[0].all()
+    assert (sc.tracks >= 0).all() and (sc.tracks[..., 0] <= 319).all()
+    assert (sc.tracks[..., 1] <= 239).all()
 
 
 def test_body_points_move_with_the_body(scene):
     speed, sc = scene
     # A rigid translation with a vertical bob: the x motion is the same for every body
-    # point, a quarter of the frame over the clip at speed 1.
+    # point, 0.16 of the frame's width over the clip at speed 1.
     dx = sc.tracks[:, :N_BODY, 0] - sc.tracks[0, :N_BODY, 0]
     np.testing.assert_allclose(dx, dx[:, :1].repeat(N_BODY, axis=1), atol=1e-9)
-    np.testing.assert_allclose(dx[-1, 0], 0.25 * 320 / 48 * 47 * speed, rtol=1e-9)
+    np.testing.assert_allclose(dx[-1, 0], 0.16 * 320 / 48 * 47 * speed, rtol=1e-9)
     # Some are under the sweeping bar for a while, and none for the whole clip.
     hidden = ~sc.visible[:, :N_BODY]
     assert hidden.any() and not hidden.all(axis=0).any()

@@ -161,8 +161,8 @@ def limb_clip(width: int = 320, height: int = 240, n_frames: int = 48, speed: fl
     """A textured body walking on two look-alike legs that swing and cross, with an
     occluder sweeping over the body: rotation, speed and look-alikes in one clip.
 
-    The body, an ellipse of photo texture, moves right (a quarter of the frame over the
-    clip at ``speed`` 1) and bobs. Its two legs hang from hips under it and carry the same
+    The body, an ellipse of photo texture, moves right (0.16 of the frame's width over
+    the clip at ``speed`` 1, so that at 3 it still ends inside the frame) and bobs. Its two legs hang from hips under it and carry the same
     texture (look-alikes); they swing 35 degrees either way in opposite phase, two full
     swings per clip at ``speed`` 1, so their patches rotate by up to 70 degrees and the
     tips cross, the front leg hiding the back one's points. ``speed`` multiplies the
@@ -176,8 +176,8 @@ def limb_clip(width: int = 320, height: int = 240, n_frames: int = 48, speed: fl
     background = _photo("coffee", width, height).astype(np.float32)
     texture = _photo("astronaut", 256, 256).astype(np.float32)
     axes = np.array([0.2 * width, 0.12 * height])
-    center0 = np.array([0.3 * width, 0.4 * height])
-    velocity = np.array([0.25 * width / n_frames, 0.0]) * speed
+    center0 = np.array([0.24 * width, 0.4 * height])
+    velocity = np.array([0.16 * width / n_frames, 0.0]) * speed
     bob = 0.02 * height
     omega = 2.0 * np.pi * 2.0 * speed / n_frames
     amp = np.deg2rad(35.0)
@@ -232,7 +232,11 @@ def limb_clip(width: int = 320, height: int = 240, n_frames: int = 48, speed: fl
         pts.append(back_pts)
         vis.append(front_mask[pix[:, 1], pix[:, 0]] == 0)
         frames.append(np.clip(img, 0, 255).astype(np.uint8))
-        tracks.append(np.concatenate(pts))
-        visible.append(np.concatenate(vis))
+        pts, vis = np.concatenate(pts), np.concatenate(vis)
+        # A point that leaves the frame is not visible (no speed here makes one leave).
+        vis &= (pts[:, 0] >= 0) & (pts[:, 0] <= width - 1) & (pts[:, 1] >= 0) \
+            & (pts[:, 1] <= height - 1)
+        tracks.append(pts)
+        visible.append(vis)
     tips = (n_body_points + 1, n_body_points + 3)
     return Scene(np.array(frames), np.array(tracks), np.array(visible), tips)
