@@ -162,12 +162,12 @@ def limb_clip(width: int = 320, height: int = 240, n_frames: int = 48, speed: fl
     occluder sweeping over the body: rotation, speed and look-alikes in one clip.
 
     The body, an ellipse of photo texture, moves right (0.16 of the frame's width over
-    the clip at ``speed`` 1, so that at 3 it still ends inside the frame) and bobs. Its two legs hang from hips under it and carry the same
-    texture (look-alikes); they swing 35 degrees either way in opposite phase, two full
-    swings per clip at ``speed`` 1, so their patches rotate by up to 70 degrees and the
-    tips cross, the front leg hiding the back one's points. ``speed`` multiplies the
-    motion and the swing rate. A flat bar sweeps over the body's upper half as in
-    :func:`object_clip`.
+    the clip at ``speed`` 1, so that at 3 it still ends inside the frame) and bobs. Its
+    two legs hang from hips under it and carry the same texture (look-alikes); they swing
+    35 degrees either way in opposite phase, two full swings per clip at ``speed`` 1, so
+    their patches rotate by up to 70 degrees and the tips cross, the front leg hiding
+    the back one's points. ``speed`` multiplies the motion and the swing rate. A flat
+    bar sweeps over the body's upper half as in :func:`object_clip`.
 
     Points: ``n_body_points`` on the body, then two per leg (middle and tip): front leg
     first. ``lookalike`` is the pair of tips.
