@@ -91,8 +91,9 @@ def test_the_hint_is_under_the_drawing_not_over_it_and_can_be_closed(qtbot, tmp_
     assert abs(top_left.x() - pane.mapTo(window, pane.rect().topLeft()).x()) <= 1
     QTest.mouseClick(bar.close_button, Qt.MouseButton.LeftButton)
     assert not bar.isVisible()
-    pane.update()
-    qtbot.wait(50)
+    pane.repaint()  # a paint now, which publishes the pane's hint again
+    assert pane.hint_text() == bar.label.text()
+    bar.show_hint(pane.hint_text())  # and the same hint said once more
     assert not bar.isVisible()  # closed stays closed...
     window.sketch_area.set_tool(DRAW)
     qtbot.waitUntil(bar.isVisible)  # ...until it has something else to say
