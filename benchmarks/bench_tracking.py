@@ -14,8 +14,9 @@ points; a point is reported visible where its flow status is 1. In one run:
   occlusion, where finding the point again is what counts;
 - a walking body on two look-alike legs that swing 35 degrees either way and cross, at
   one, two and three times the speed (``synthetic.limb_clip``): ``delta_avg`` over all
-  points, the legs and the body, and whether the leg tips stay apart; the tracker was
-  not tuned on it;
+  points, the legs and the body, whether the leg tips stay apart, and the edits of the
+  4 px oracle below (where it stops at its limit with frames still off, it says so);
+  the tracker was not tuned on it;
 - real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
   ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
   tracked positions inside the mask dilated by 5 px; beside it, the fraction of
