@@ -65,9 +65,16 @@ def _discard(window) -> None:
 
 
 def wait_idle(qtbot, window, timeout: int = 60_000) -> None:
-    """Wait until no video is opening, no file is being written and no job runs."""
+    """Wait until no video is opening, no file is being written and no job runs.
+
+    A save's or autosave's thread can be over while its done callback still waits in the
+    UI thread's queue; the flags those callbacks clear say when they have run (a test
+    that moved the autosave folder before an autosave's callback ran saw its side file
+    deleted as stale, under load).
+    """
     qtbot.waitUntil(lambda: window._busy_count == 0 and not window.tasks_running()
                     and not window.runner.busy()
+                    and not window.projects.saving and not window.projects.autosaving
                     and window.workflow.track_job is None and not window.workflow.resolve_jobs,
                     timeout=timeout)
 
