@@ -441,8 +441,7 @@ def joints_section(rows, quick):
                      p_o >= 0.50))
         # What these few joints can resolve: KLT's own window moves it as much as many
         # of the changes tried on the tracker.
-        (lo, hi), (dlo, dhi) = joints_eval.pck_intervals(clip, q, ours, klt)
-        (klo, khi), _ = joints_eval.pck_intervals(clip, q, klt, ours)
+        (lo, hi), (klo, khi), (dlo, dhi) = joints_eval.pck_intervals(clip, q, ours, klt)
         rows.append((label, "  PCK-T 90% interval, joints resampled", f"{lo:.3f} to {hi:.3f}",
                      f"{klo:.3f} to {khi:.3f}", None))
         rows.append((label, "  ours - KLT, 90% interval", f"{dlo:+.3f} to {dhi:+.3f}", "",

@@ -85,34 +85,35 @@ def pck_t(clip: LabelledClip, queries, tracks: np.ndarray) -> float:
 
 
 def pck_intervals(clip: LabelledClip, queries, tracks: np.ndarray, other: np.ndarray,
-                  n_resamples: int = 2000, level: float = 0.90,
-                  seed: int = 0) -> tuple[tuple[float, float], tuple[float, float]]:
+                  n_resamples: int = 2000, level: float = 0.90, seed: int = 0
+                  ) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
     """How far PCK-T can be trusted: ``level`` bootstrap intervals, resampling the joints.
 
     A clip has about twenty joints, and a joint's labelled frames rise and fall
     together (a lost paw is lost on all of them), so the joint is the unit resampled:
     each resample draws as many joints as there are, with replacement, and scores all
-    their labels. Returns the interval of ``tracks``' PCK-T and that of the paired
-    difference ``tracks - other`` (both (T, P, 2), scored on the same resamples): a
-    difference whose interval holds 0 is not one these labels can tell from chance.
+    their labels. Returns the intervals of the PCK-T of ``tracks``, of ``other`` (both
+    (T, P, 2)) and of their paired difference ``tracks - other``, all on the same
+    resamples: a difference whose interval holds 0 is not one these labels can tell from
+    chance.
     """
     owner = np.array([n for n, _, _ in clip.scored(queries)])
-    hit_a = errors(clip, queries, tracks) <= 1.0
-    hit_b = errors(clip, queries, other) <= 1.0
+    hits = np.stack([errors(clip, queries, t) <= 1.0 for t in (tracks, other)])  # (2, S)
     rows = [np.flatnonzero(owner == n) for n in range(len(queries))]
     rng = np.random.default_rng(seed)
-    values, diffs = [], []
+    scores = []  # (tracks, other) per resample
     for _ in range(n_resamples):
         pick = np.concatenate([rows[n] for n in rng.integers(0, len(queries), len(queries))])
-        if not len(pick):
-            continue
-        values.append(hit_a[pick].mean())
-        diffs.append(hit_a[pick].mean() - hit_b[pick].mean())
+        if len(pick):
+            scores.append(hits[:, pick].mean(axis=1))
+    if not scores:
+        nan = (float("nan"), float("nan"))
+        return nan, nan, nan
+    scores = np.array(scores)
     tail = 50.0 * (1.0 - level)
-    lo_hi = (tail, 100.0 - tail)
-    a = np.percentile(values, lo_hi) if values else (np.nan, np.nan)
-    d = np.percentile(diffs, lo_hi) if diffs else (np.nan, np.nan)
-    return (float(a[0]), float(a[1])), (float(d[0]), float(d[1]))
+    lo, hi = np.percentile(np.column_stack([scores, scores[:, 0] - scores[:, 1]]),
+                           (tail, 100.0 - tail), axis=0)
+    return tuple((float(lo[c]), float(hi[c])) for c in range(3))
 
 
 def candidate_recall(clip: LabelledClip, queries, candidates: list[np.ndarray]

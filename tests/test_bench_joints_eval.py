@@ -54,15 +54,16 @@ def test_intervals_hold_the_estimate_and_a_difference_of_nothing_is_zero():
     clip = _clip()
     q = clip.queries()
     good, worse = _tracks(clip, (1,)), _tracks(clip, (1, 2, 3, 4, 5, 6))
-    (lo, hi), (dlo, dhi) = je.pck_intervals(clip, q, worse, good)
+    (lo, hi), (glo, ghi), (dlo, dhi) = je.pck_intervals(clip, q, worse, good)
     value = je.pck_t(clip, q, worse)
     assert lo <= value <= hi and lo < hi
+    assert glo <= je.pck_t(clip, q, good) <= ghi and hi < ghi
     # Every joint the worse tracks get right the good ones get right too.
     assert dlo < 0.0 and dhi <= 0.0
-    _, (slo, shi) = je.pck_intervals(clip, q, good, good)
+    _, _, (slo, shi) = je.pck_intervals(clip, q, good, good)
     assert (slo, shi) == (0.0, 0.0)
     # All right: no spread at all.
-    (alo, ahi), _ = je.pck_intervals(clip, q, _tracks(clip), good)
+    (alo, ahi), _, _ = je.pck_intervals(clip, q, _tracks(clip), good)
     assert (alo, ahi) == (1.0, 1.0)
 
 

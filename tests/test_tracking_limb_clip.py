@@ -5,7 +5,7 @@ hidden exactly while the front leg covers them."""
 import numpy as np
 import pytest
 
-from livesketch.tracking.synthetic import limb_clip
+from livesketch.tracking.synthetic import _photo, limb_clip
 
 N_BODY = 6
 
@@ -70,10 +70,20 @@ def test_the_back_leg_is_hidden_where_the_front_leg_covers_it(scene):
 
 def test_leg_points_sit_on_leg_texture_not_background(scene):
     _, sc = scene
-    # Drawn legs differ from the background photo behind them: compare the pixel under a
-    # front-leg point with the same pixel of a frame where the leg has moved away.
-    t0, t1 = 0, 6
-    x, y = np.rint(sc.tracks[t0, N_BODY + 1]).astype(int)
-    moved = np.linalg.norm(sc.tracks[t1, N_BODY + 1] - sc.tracks[t0, N_BODY + 1])
-    assert moved > 10
-    assert np.abs(sc.frames[t0, y, x].astype(int) - sc.frames[t1, y, x].astype(int)).sum() > 0
+    # The background photo is still: a visible leg point on a pixel the photo shows
+    # unchanged would be off its leg (each is drawn over the photo, in front of it).
+    background = _photo("coffee", 320, 240)
+    legs = sc.tracks[:, N_BODY:]
+    pix = np.rint(legs).astype(int)
+    t = np.arange(len(sc.frames))[:, None]
+    drawn = sc.frames[t, pix[..., 1], pix[..., 0]].astype(int)
+    same = np.all(drawn == background[pix[..., 1], pix[..., 0]].astype(int), axis=-1)
+    assert not same[sc.visible[:, N_BODY:]].any()
+    # And a point 3 leg half-widths beside a tip, across the leg, is on the photo most
+    # of the time (the body, the other leg and the bar cover it now and then).
+    tip, mid = sc.tracks[:, N_BODY + 1], sc.tracks[:, N_BODY]
+    along = (tip - mid) / np.linalg.norm(tip - mid, axis=1, keepdims=True)
+    aside = np.rint(tip + 3 * 9.6 * np.column_stack([along[:, 1], -along[:, 0]])).astype(int)
+    aside = np.clip(aside, 0, [319, 239])
+    off = sc.frames[np.arange(len(sc.frames)), aside[:, 1], aside[:, 0]]
+    assert np.mean(np.all(off == background[aside[:, 1], aside[:, 0]], axis=-1)) > 0.5

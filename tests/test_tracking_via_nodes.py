@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from livesketch.tracking import shortest_path
-from livesketch.tracking.shortest_path import ViaNodes, path_energy, shortest_paths, via_nodes
+from livesketch.tracking.shortest_path import path_energy, shortest_paths, via_nodes
 
 T, D = 18, 16
 DP = dict(lambda_d=4.0, lambda_u=16.0, lambda_o=20.0, skip=4, motion_scale=2.0)
@@ -38,7 +38,7 @@ def _reference(seed):
 def test_the_cost_through_a_node_is_the_energy_of_the_path_through_it(with_reference):
     pos, desc, node_w, kf = _graph(0, 5)
     dp = dict(DP, reference=_reference(0) if with_reference else None)
-    via = ViaNodes(pos, desc, node_w, kf, **dp)
+    via = via_nodes([(pos, desc, node_w, kf)], **dp)[0]
     best = shortest_paths(pos[None], desc[None], node_w[None], kf[None], **dp)
     # The cheapest path through any node is the shortest path.
     assert np.min(via.cost) == pytest.approx(float(best.cost[0]), rel=1e-9)
@@ -67,7 +67,7 @@ def test_a_batched_pass_gives_each_graph_its_own_tables(monkeypatch, budget):
     dp = dict(DP, reference=_reference(1))
     batched = via_nodes(graphs, **dp)
     for g, via in zip(graphs, batched, strict=True):
-        alone = ViaNodes(*g, **dp)
+        alone = via_nodes([g], **dp)[0]
         assert via.cost.shape == g[2].shape
         np.testing.assert_array_equal(via.cost, alone.cost)
         for t, k in zip(*np.nonzero(np.isfinite(alone.cost)), strict=True):

@@ -33,7 +33,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from livesketch.tracking.descriptors import squared_distances
-from livesketch.tracking.shortest_path import ViaNodes, shortest_paths
+from livesketch.tracking.shortest_path import ViaNodes, shortest_paths, via_nodes
 
 
 def appearance_groups(desc: np.ndarray, threshold: float) -> list[list[int]]:
@@ -127,7 +127,7 @@ def alternative_paths(pos, desc, node_w, keyframes, best_positions,
     ignore[:start] = True
     limit_cost = max_cost_ratio * max(float(best_cost), 1e-9)
     if via is None:
-        via = ViaNodes(pos, desc, node_w, keyframes, **dp)
+        via = via_nodes([(pos, desc, node_w, keyframes)], **dp)[0]
     open_nodes = np.isfinite(via.cost) & (via.cost <= limit_cost)
     open_nodes[:start] = False
     open_nodes &= ~keyframes[:, None]

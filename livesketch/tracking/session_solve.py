@@ -160,7 +160,8 @@ class SolveStage:
             others = [self._points[q].best for q in group if q != pid]
             starts[pid] = _first_encounter(self._points[pid].best, others,
                                            p.ambiguity_radius)
-        meeting = [pid for pid in group if starts[pid] is not None]
+        # Alternatives are looked for only with more than one path per point.
+        meeting = [pid for pid in group if starts[pid] is not None] if p.n_paths > 1 else []
         vias = dict(zip(meeting, via_nodes([graph(pid) for pid in meeting],
                                            **self._dp_args()), strict=True))
         options = []
@@ -176,7 +177,7 @@ class SolveStage:
                 n_paths=p.n_paths,
                 max_overlap=p.max_overlap_fraction * (self.n_frames - start),
                 max_cost_ratio=p.max_cost_ratio, overlap_radius=p.overlap_radius,
-                start=start, via=vias[pid], **self._dp_args()))
+                start=start, via=vias.get(pid), **self._dp_args()))
         unit = max(p.lambda_o, 1e-9) * self.n_frames / p.skip
         choice = joint_selection(options, self.n_frames, p.beta, p.overlap_radius, unit)
         out = {}

@@ -236,15 +236,15 @@ class ViaNodes:
     With the cost-to-come of every node from a forward pass and its cost-to-go from the
     same dynamic programme run backwards in time, the cheapest path through node
     ``(t, k)`` costs ``cost[t, k]``, for every node at once; :meth:`path` recovers it.
-    :func:`via_nodes` builds those of several graphs in one batched pass.
+    Built by :func:`via_nodes` (one graph or several in one batched pass).
 
     Parameters
     ----------
-    pos, desc, node_w, keyframes
-        One problem's arrays, shapes (T, K, 2), (T, K, D), (T, K), (T,).
-    **dp
-        ``lambda_d, lambda_u, lambda_o, skip, motion_scale`` and optionally
-        ``reference`` (R, T, 2) or (1, R, T, 2), as for :func:`shortest_paths`.
+    pos : ndarray, shape (T, K, 2)
+    node_w : ndarray, shape (T, K)
+    fwd, rev : tuple of (cost, back_t, back_k), each (T, K)
+        The forward tables and those of the same programme run backwards in time (its
+        frame 0 is the clip's last).
 
     Attributes
     ----------
@@ -252,15 +252,7 @@ class ViaNodes:
         Energy of the best path through each node (``inf`` for padding).
     """
 
-    def __init__(self, pos, desc, node_w, keyframes, **dp) -> None:
-        self.__dict__.update(via_nodes([(pos, desc, node_w, keyframes)], **dp)[0].__dict__)
-
-    @classmethod
-    def _from_tables(cls, pos: np.ndarray, node_w: np.ndarray, fwd: tuple,
-                     rev: tuple) -> ViaNodes:
-        """From one graph's forward and time-reversed tables (cost, back_t, back_k), each
-        (T, K) and cut to the graph's own K."""
-        self = cls.__new__(cls)
+    def __init__(self, pos: np.ndarray, node_w: np.ndarray, fwd: tuple, rev: tuple) -> None:
         self.pos = pos
         self._fwd = (fwd[1], fwd[2])
         self._rev = (rev[1], rev[2])
@@ -268,7 +260,6 @@ class ViaNodes:
         with np.errstate(invalid="ignore"):
             total = fwd[0] + rev[0][::-1] - np.where(finite, node_w, 0.0)
         self.cost = np.where(finite & np.isfinite(total), total, np.inf)
-        return self
 
     def path(self, t: int, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Nodes (T,), positions (T, 2) and visibility (T,) of the best path via (t, k)."""
@@ -305,7 +296,8 @@ def via_nodes(graphs: list[tuple], **dp) -> list[ViaNodes]:
     graphs : list of (pos (T, K_i, 2), desc (T, K_i, D), node_w (T, K_i), keyframes (T,))
         Graphs of the same T and D.
     **dp
-        As for :class:`ViaNodes`.
+        ``lambda_d, lambda_u, lambda_o, skip, motion_scale`` and optionally
+        ``reference`` (R, T, 2) or (1, R, T, 2), as for :func:`shortest_paths`.
 
     Returns
     -------
@@ -344,7 +336,7 @@ def via_nodes(graphs: list[tuple], **dp) -> list[ViaNodes]:
                                                reference=reference)
         for i, (p, _d, w, _kf) in enumerate(chunk):
             k = np.shape(w)[1]
-            out.append(ViaNodes._from_tables(
+            out.append(ViaNodes(
                 np.asarray(p, dtype=np.float64), np.asarray(w, dtype=np.float64),
                 (cost[i, :, :k], back_t[i, :, :k], back_k[i, :, :k]),
                 (cost[n + i, :, :k], back_t[n + i, :, :k], back_k[n + i, :, :k])))

@@ -233,7 +233,7 @@ def limb_clip(width: int = 320, height: int = 240, n_frames: int = 48, speed: fl
         vis.append(front_mask[pix[:, 1], pix[:, 0]] == 0)
         frames.append(np.clip(img, 0, 255).astype(np.uint8))
         pts, vis = np.concatenate(pts), np.concatenate(vis)
-        # A point that leaves the frame is not visible (no speed here makes one leave).
+        # A point that leaves the frame is not visible (up to speed 3, none does).
         vis &= (pts[:, 0] >= 0) & (pts[:, 0] <= width - 1) & (pts[:, 1] >= 0) \
             & (pts[:, 1] <= height - 1)
         tracks.append(pts)
