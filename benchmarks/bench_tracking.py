@@ -7,16 +7,18 @@ points; a point is reported visible where its flow status is 1. In one run:
   deforming textured object over a scikit-image photo, a bar occluding points for about
   7 frames, two look-alike discs crossing. TAP-Vid metrics (query frame excluded):
   ``delta_avg`` (mean over 1, 2, 4, 8, 16 px of the fraction of visible ground-truth
-  positions within the threshold), median error over visible frames, occlusion accuracy;
-  and whether the look-alikes swap or collapse (also for the look-alike pair alone);
-  beside them, ``1 - delta_avg`` of KLT (the most any tracker can lead it by on this
-  clip) and both trackers' ``delta_avg`` on the frames after each point's first
-  occlusion, where finding the point again is what counts;
+  positions within the threshold), median error over visible frames, occlusion accuracy,
+  average Jaccard (positions and visibility together; also with the visibility rule
+  before ``report_consistent``); and whether the look-alikes swap or collapse (also for
+  the look-alike pair alone); beside them, ``1 - delta_avg`` of KLT (the most any
+  tracker can lead it by on this clip) and both trackers' ``delta_avg`` on the frames
+  after each point's first occlusion, where finding the point again is what counts;
 - a walking body on two look-alike legs that swing 35 degrees either way and cross, at
   one, two and three times the speed (``synthetic.limb_clip``): ``delta_avg`` over all
-  points, the legs and the body, whether the leg tips stay apart, and the edits of the
-  4 px oracle below (where it stops at its limit with frames still off, it says so);
-  the tracker was not tuned on it;
+  points, the legs and the body, whether the leg tips stay apart, average Jaccard (and
+  with ``report_consistent`` off), and the edits of the 4 px oracle below (where it
+  stops at its limit with frames still off, it says so); the tracker was not tuned on
+  it;
 - real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
   ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
   tracked positions inside the mask dilated by 5 px; beside it, the fraction of
@@ -26,7 +28,9 @@ points; a point is reported visible where its flow status is 1. In one run:
   ``../shared/data/joints``; scoring in ``benchmarks/joints_eval.py``): PCK-T with no
   edits, candidate recall within 4 px, 8 px and the PCK-T radius (all sources, then each
   source alone, then with the optional dense-flow chains), the fraction of labelled
-  visible joints reported visible, and the oracle user's edits per point per 100 frames
+  visible joints reported visible, the Jaccard of positions and visibility at the PCK-T
+  radius (the joints labelled hidden count too; also with ``report_consistent`` off),
+  and the oracle user's edits per point per 100 frames
   (drag every point that is off on its worst labelled frame, re-solve, repeat; KLT
   restarted from each drag), also with the optional sources switched on; and 90% bootstrap
   intervals (joints resampled) of PCK-T and of ours minus KLT, with KLT at 15 and 31 px
@@ -123,6 +127,24 @@ def tapvid(pred, pred_vis, gt, gt_vis, where=None):
     return float(np.mean(deltas)), float(np.median(err[gv])), float(oa)
 
 
+def average_jaccard(pred, pred_vis, gt, gt_vis, where=None) -> float:
+    """TAP-Vid's average Jaccard (query frame 0 excluded): for each threshold of
+    ``THRESHOLDS``, TP / (TP + FP + FN), where a true positive is reported visible,
+    visible in the truth and within the threshold, a false positive reported visible
+    and not both, a false negative visible in the truth and not both; averaged over the
+    thresholds. Positions and visibility together: hiding right positions costs as
+    showing wrong ones does. ``where`` (T, P) bool, optional, restricts it to those."""
+    err = np.linalg.norm(pred[1:] - gt[1:], axis=-1)
+    keep = np.ones(err.shape, bool) if where is None else where[1:]
+    shown, seen = pred_vis[1:] & keep, gt_vis[1:] & keep
+    out = []
+    for th in THRESHOLDS:
+        right = seen & (err < th)
+        tp = np.sum(shown & right)
+        out.append(tp / max(tp + np.sum(shown & ~right) + np.sum(seen & ~(shown & right)), 1))
+    return float(np.mean(out))
+
+
 def lookalike_outcome(pred, pred_vis, gt, pair, gt_vis=None):
     """"ok", or what went wrong with the two look-alike tracks ``pair``.
 
@@ -180,6 +202,14 @@ def synthetic_section(rows, quick):
     ka = tapvid(klt, kvis, sc.tracks, sc.visible, after)
     rows.append((label, "  delta_avg after a point's occlusion", oa[0], ka[0], None))
     rows.append((label, "occlusion accuracy", o[2], k[2], None))
+    rows.append((label, "average Jaccard (positions and visibility)",
+                 average_jaccard(ours, ovis, sc.tracks, sc.visible),
+                 average_jaccard(klt, kvis, sc.tracks, sc.visible), None))
+    # What is reported visible does not move positions: the same tracks, the old rule.
+    _, hvis, _, _ = run_ours(video, q, TrackerParams(report_consistent=False))
+    rows.append((label, "  with report_consistent off: average Jaccard; occlusion acc.",
+                 f"{average_jaccard(ours, hvis, sc.tracks, sc.visible):.3f}; "
+                 f"{tapvid(ours, hvis, sc.tracks, sc.visible)[2]:.3f}", "", None))
     ours_pair = lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike, sc.visible)
     rows.append((label, "look-alikes (never swap/collapse)", ours_pair,
                  lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike, sc.visible),
@@ -213,6 +243,12 @@ def limbs_section(rows, quick):
         rows.append((label, "  leg tips (look-alikes)",
                      lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike, sc.visible),
                      lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike, sc.visible), None))
+        rows.append((label, "average Jaccard (positions and visibility)",
+                     average_jaccard(ours, ovis, sc.tracks, sc.visible),
+                     average_jaccard(klt, kvis, sc.tracks, sc.visible), None))
+        _, hvis, _, _ = run_ours(video, q, TrackerParams(report_consistent=False))
+        rows.append((label, "  with report_consistent off: average Jaccard",
+                     average_jaccard(ours, hvis, sc.tracks, sc.visible), float("nan"), None))
         # What a user pays for the legs: the 4 px oracle of the oracle section.
         per100, k_per100, _ = _oracle_edits(sc, session, video, q)
         rows.append((label, "  oracle edits / point / 100 frames", per100, k_per100, None))
@@ -496,6 +532,17 @@ def joints_section(rows, quick):
                  for es, v in ((err, vis_o), (err_k, klt_alive))]
         rows.append((label, "  of those shown, within the PCK-T radius", right[0], right[1],
                      None))
+        rows.append((label, "Jaccard at the PCK-T radius (positions and visibility)",
+                     joints_eval.jaccard(clip, q, ours, vis_o),
+                     joints_eval.jaccard(clip, q, klt, klt_alive), None))
+        # The rule before report_consistent: hidden wherever the check could not verify.
+        sh, _ = _labelled_session(video, q, TrackerParams(report_consistent=False))
+        vis_h = np.stack([sh.track(i).visible for i in range(len(q))], axis=1)
+        rows.append((label, "  with report_consistent off: shown; Jaccard",
+                     f"{np.mean([vis_h[f, i] for i, _, f in clip.scored(q)]):.3f}; "
+                     f"{joints_eval.jaccard(clip, q, _session_tracks(sh, len(q)), vis_h):.3f}",
+                     "", None))
+        del sh
         edits, rounds, times, final, _ = joints_eval.oracle(clip, q, _session_solver(s, len(q)))
         k_edits, _, _, k_final, _ = joints_eval.oracle(
             clip, q, lambda keys, v=video, c=clip, qq=q: joints_eval.run_klt(v, c, qq, keys))

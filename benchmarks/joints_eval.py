@@ -84,6 +84,31 @@ def pck_t(clip: LabelledClip, queries, tracks: np.ndarray) -> float:
     return float(np.mean(errors(clip, queries, tracks) <= 1.0))
 
 
+def jaccard(clip: LabelledClip, queries, tracks: np.ndarray, visible: np.ndarray) -> float:
+    """Jaccard of positions and visibility together at the PCK-T radius (TAP-Vid's
+    average Jaccard at one threshold), over every label after each query frame, the
+    joints labelled invisible included.
+
+    A label is a true positive where the joint is labelled visible, reported visible
+    and within the radius; a false positive where it is reported visible and is not
+    both labelled visible and within; a false negative where it is labelled visible and
+    is not both reported visible and within. Returns TP / (TP + FP + FN): hiding right
+    positions costs as showing wrong ones does. ``tracks`` (T, P, 2), ``visible`` (T, P).
+    """
+    tp = fp = fn = 0
+    for n, (j, f0, _) in enumerate(queries):
+        for k, f in enumerate(clip.frames):
+            if f <= f0:
+                continue
+            seen = bool(clip.visible[k, j])
+            right = seen and np.linalg.norm(tracks[f, n] - clip.gt[k, j]) <= clip.radius[k]
+            shown = bool(visible[f, n])
+            tp += shown and right
+            fp += shown and not right
+            fn += seen and not (shown and right)
+    return tp / max(tp + fp + fn, 1)
+
+
 def pck_intervals(clip: LabelledClip, queries, tracks: np.ndarray, other: np.ndarray,
                   n_resamples: int = 2000, level: float = 0.90, seed: int = 0
                   ) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:

@@ -82,3 +82,18 @@ def test_dense_flow_tracks_follow_a_translated_photo(method):
         np.testing.assert_array_equal(tracks[:f0 + 1, n], np.repeat(xy[None], f0 + 1, 0))
     with pytest.raises(ValueError, match="unknown dense flow"):
         je.run_dense(ArrayVideo(frames), queries, "raft")
+
+
+def test_jaccard_counts_hidden_right_positions_and_shown_hidden_joints_against_it():
+    clip = _clip()
+    q = clip.queries()
+    exact = _tracks(clip)
+    shown = np.ones(exact.shape[:2], bool)
+    # Joint 0 is labelled hidden on frames 15, 20, 25 (3 labels); 57 labels are visible.
+    assert je.jaccard(clip, q, exact, shown) == pytest.approx(57 / 60)
+    honest = shown.copy()
+    honest[15:, [n for n, (j, _, _) in enumerate(q) if j == 0]] = False
+    assert je.jaccard(clip, q, exact, honest) == 1.0
+    # Joints 1 and 2 off on their 10 labels: each is a false positive and a false negative.
+    assert je.jaccard(clip, q, _tracks(clip, (1, 2)), shown) == pytest.approx(47 / 70)
+    assert je.jaccard(clip, q, exact, np.zeros_like(shown)) == 0.0

@@ -157,6 +157,25 @@ class TrackerParams:
         positions there (usually the background) or a straight line, where the path
         departs from that motion. DAVIS: all positions inside the mask 0.748 -> 0.840;
         synthetic delta_avg 0.900 -> 0.912.
+    report_consistent : bool
+        With ``fill_hidden``, a frame the check does not verify is still reported
+        visible where the path put the point on a candidate (Eq. 1 did not skip it)
+        and the neighbours' motion vouches for it (the fill carried an estimate there
+        and kept the path's position, see ``with_agreement`` of
+        :func:`livesketch.tracking.visibility.neighbour_fill`): hidden is then where
+        Eq. 1 skipped or the object's motion contradicts the path, as the issue's
+        "visibility from evidence" asks, not wherever a run of agreeing flow steps broke
+        (a blurred or turning part). A point with too few verified neighbours to carry
+        it gains nothing (a lone point that vanishes stays hidden). Positions do not
+        change: the fill of the other points anchors on the verified frames only.
+        TAP-Vid average Jaccard (positions and visibility together), off -> on: BADJA
+        at the PCK-T radius dog 0.289 -> 0.274, horsejump-high 0.161 -> 0.204;
+        synthetic 0.838 -> 0.838 (occlusion accuracy 0.970 -> 0.971); limb clip 0.436
+        -> 0.550, 0.199 -> 0.482, 0.139 -> 0.434 at 1x / 2x / 3x; labelled visible
+        joints reported visible 0.433 -> 0.497 and 0.161 -> 0.221, of them within the
+        radius 0.770 -> 0.671 and 1.000 -> 0.939; DAVIS positions reported visible
+        0.538 -> 0.584, of them inside the mask 0.997 -> 0.987 (dance-twirl 0.964 ->
+        0.910).
     fill_by_flow : float or None
         With ``fill_hidden``, an unverified frame takes the point's own Lucas-Kanade
         flow from the verified frames on either side, blended in time, where that lies
@@ -239,6 +258,7 @@ class TrackerParams:
     bridge_skips: bool = True
     flow_voters: bool = True
     fill_hidden: bool = True
+    report_consistent: bool = True
     fill_by_flow: float | None = None
     fill_flow_ncc: float = 0.7
     drift_correction: bool = False

@@ -78,6 +78,10 @@ class _Point:
     # Frames of the last track verified by the first pass of the check (the neighbour
     # tests of the other points count it there only).
     voter_frames: np.ndarray | None = None
+    # Frames of the last track the check verified (T,), before ``report_consistent``
+    # adds the ones it reports visible on the path's and the neighbours' word: the fill
+    # of the other points anchors on these, so what is reported does not move positions.
+    verified: np.ndarray | None = None
     # (chain key, target keyframe xy) -> (chain, its drift-corrected copy).
     corrected: dict = field(default_factory=dict)
 

@@ -143,7 +143,8 @@ class VerifyStage:
         # voter frames there, and as published for the fill.
         checked = np.stack([first[q] if q in results else self._voter_frames(q, rest[q])
                             for q in order])
-        visible = np.stack([first[q] if q in results else rest[q].visible for q in order])
+        visible = np.stack([first[q] if q in results else self._verified(q, rest[q])
+                            for q in order])
         radius = (p.coherence_radius or 1.0) * self.motion_scale
         if asked:
             for row, pid in enumerate(results):
@@ -156,14 +157,28 @@ class VerifyStage:
                                                  p.relock_radius * self.motion_scale,
                                                  grow=False, alone=False)
                     visible[row] = verify(pid, coherent, relock)
+        reported = visible.copy()
         if p.fill_hidden:
             # Only the re-solved tracks are filled: the published ones keep theirs.
-            positions = neighbour_fill(positions, visible, radius,
-                                       rows=np.arange(len(results)))
+            positions, agreed = neighbour_fill(positions, visible, radius,
+                                               rows=np.arange(len(results)),
+                                               with_agreement=True)
             if p.fill_by_flow is not None:
                 positions = self._flow_fill(list(results), positions, visible,
                                             p.fill_by_flow * self.motion_scale, check)
-        return {pid: TrackResult(positions[row], visible[row], res.cost)
+            if p.report_consistent:
+                # A frame the check could not vouch for is still seen where Eq. 1 put
+                # the point on a candidate (no skip) and its neighbours' motion agrees
+                # with it there, so it keeps the path's position (the fills copy the
+                # positions they keep: the equality is exact). Hidden is then where
+                # Eq. 1 skipped or the object's motion contradicts the path, not
+                # wherever a run of agreeing flow steps broke.
+                for row, res in enumerate(results.values()):
+                    kept = np.all(positions[row] == res.positions, axis=1)
+                    reported[row] |= res.visible & agreed[row] & kept
+        for row, pid in enumerate(results):
+            self._points[pid].verified = visible[row].copy()
+        return {pid: TrackResult(positions[row], reported[row], res.cost)
                 for row, (pid, res) in enumerate(results.items())}
 
     def _flow_fill(self, pids: list[int], positions: np.ndarray, visible: np.ndarray,
@@ -215,6 +230,12 @@ class VerifyStage:
                 here = moved
             out[n] = here
         return out
+
+    def _verified(self, pid: int, published: TrackResult) -> np.ndarray:
+        """The frames the check verified on a point not re-solved (the fill's anchors):
+        its published visible frames without those ``report_consistent`` added."""
+        frames = self._points[pid].verified
+        return published.visible if frames is None else frames
 
     def _voter_frames(self, pid: int, published: TrackResult) -> np.ndarray:
         """The frames on which a point not re-solved votes in the neighbour tests: those

@@ -410,7 +410,8 @@ def masked_median(values: np.ndarray, valid: np.ndarray) -> np.ndarray:
 
 def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
                    neighbours: int = 5, min_neighbours: int = 3,
-                   rows: np.ndarray | None = None) -> np.ndarray:
+                   rows: np.ndarray | None = None,
+                   with_agreement: bool = False):
     """Positions of the frames a track is not verified on, carried by its neighbours.
 
     A stretch of unverified frames between verified frames ``a`` and ``b`` is filled
@@ -441,15 +442,23 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
         Only these points are filled (a re-solve fills the points it changed; the others
         still carry them); default all.
 
+    with_agreement : bool
+        Also return where the neighbours' motion vouches for the path.
+
     Returns
     -------
     filled : ndarray, shape (P, T, 2)
         ``positions`` where verified; a track verified nowhere is left as it is.
+    agreed : ndarray of bool, shape (P, T)
+        Only with ``with_agreement``: the unverified frames of the filled rows on which
+        an end carried and the path's position lies within ``radius * sqrt(g)`` of the
+        estimate (kept because the neighbours' motion agrees, not for want of it).
     """
     positions = np.asarray(positions, dtype=np.float64)
     verified = np.asarray(verified, dtype=bool)
     n_points, n_frames = verified.shape
     out = positions.copy()
+    agreed = np.zeros(verified.shape, bool)
     both = verified[:, 1:] & verified[:, :-1]  # (P, T-1): step s -> s+1 verified
     steps = np.diff(positions, axis=1)  # (P, T-1, 2)
 
@@ -482,7 +491,8 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
         # Where neither end carried (NaN) the comparison is False: the path is kept.
         replace = off > radius * np.sqrt(near)
         out[i, frames] = np.where(replace[:, None], estimate, positions[i, frames])
-    return out
+        agreed[i, frames] = off <= radius * np.sqrt(near)  # False where NaN
+    return (out, agreed) if with_agreement else out
 
 
 def _unverified_stretches(verified: np.ndarray, rows=None):
@@ -562,10 +572,17 @@ def flow_fill(positions: np.ndarray, verified: np.ndarray,
     rows : ndarray of int, optional
         Only these points are filled; default all.
 
+    with_agreement : bool
+        Also return where the neighbours' motion vouches for the path.
+
     Returns
     -------
     filled : ndarray, shape (P, T, 2)
         ``positions`` where verified; a track verified nowhere is left as it is.
+    agreed : ndarray of bool, shape (P, T)
+        Only with ``with_agreement``: the unverified frames of the filled rows on which
+        an end carried and the path's position lies within ``radius * sqrt(g)`` of the
+        estimate (kept because the neighbours' motion agrees, not for want of it).
     """
     positions = np.asarray(positions, dtype=np.float64)
     verified = np.asarray(verified, dtype=bool)
