@@ -30,9 +30,11 @@ points; a point is reported visible where its flow status is 1. In one run:
   source alone, then with the optional dense-flow chains), the fraction of labelled
   visible joints reported visible, the Jaccard of positions and visibility at the PCK-T
   radius (the joints labelled hidden count too; also with ``report_consistent`` off),
-  and the oracle user's edits per point per 100 frames
-  (drag every point that is off on its worst labelled frame, re-solve, repeat; KLT
-  restarted from each drag), also with the optional sources switched on; and 90% bootstrap
+  30 drags one at a time (each on the worst label) with what they did to the other
+  points' labels and frames (also with ``keep_untouched`` off), and the oracle user's
+  edits per point per 100 frames (drag every point that is off on its worst labelled
+  frame, re-solve, repeat; KLT restarted from each drag), also with the optional
+  sources switched on; and 90% bootstrap
   intervals (joints resampled) of PCK-T and of ours minus KLT, with KLT at 15 and 31 px
   windows and dense-flow tracking (DIS, Farneback) beside it: what these few labels can
   resolve;
@@ -543,6 +545,22 @@ def joints_section(rows, quick):
                      f"{joints_eval.jaccard(clip, q, _session_tracks(sh, len(q)), vis_h):.3f}",
                      "", None))
         del sh
+        # One drag at a time, as a user works: what each drag does to the other points.
+        for off, kw in ((False, {}), (True, {"keep_untouched": False})):
+            sd, _ = _labelled_session(video, q, TrackerParams(**kw))
+            n_points = len(q)
+
+            def drag(n, f, xy, sd=sd):
+                sd.set_keyframe(n, f, *xy)
+                sd.solve()
+
+            d, fixed, broken, moved, after = joints_eval.single_drags(
+                clip, q, drag, lambda sd=sd, n=n_points: _session_tracks(sd, n))
+            what = ("  with keep_untouched off: the same" if off else
+                    f"{d} single drags: others' labels broken / fixed; moved; PCK-T")
+            rows.append((label, what, f"{broken} / {fixed}; {moved} frames; {after:.3f}", "",
+                         None))
+            del sd
         edits, rounds, times, final, _ = joints_eval.oracle(clip, q, _session_solver(s, len(q)))
         k_edits, _, _, k_final, _ = joints_eval.oracle(
             clip, q, lambda keys, v=video, c=clip, qq=q: joints_eval.run_klt(v, c, qq, keys))

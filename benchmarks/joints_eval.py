@@ -257,5 +257,38 @@ def oracle(clip: LabelledClip, queries, solve, max_rounds: int = 12):
     return edits, rounds, times, pck_t(clip, queries, tracks), tracks
 
 
+def single_drags(clip: LabelledClip, queries, drag, tracks, n_drags: int = 30):
+    """A user who drags one point at a time: the worst scored label of all, to the
+    label, then the next, ``n_drags`` times (or until none is off).
+
+    ``drag(query index, frame, (x, y))`` sets the keyframe and re-solves; ``tracks()``
+    returns (T, P, 2). Counts what each drag did to the *other* points: their labels
+    that went from off to within the radius (fixed) and back (broken), and their
+    frames that moved by more than 0.01 px. Returns (drags, fixed, broken, moved, final
+    PCK-T).
+    """
+    scored = clip.scored(queries)
+    owner = np.array([n for n, _, _ in scored])
+    fixed = broken = moved = drags = 0
+    now = tracks()
+    for _ in range(n_drags):
+        err = errors(clip, queries, now)
+        if not np.any(err > 1.0):
+            break
+        n, k, f = scored[int(np.argmax(err))]
+        drag(n, f, tuple(float(v) for v in clip.gt[k, queries[n][0]]))
+        drags += 1
+        after = tracks()
+        err_after = errors(clip, queries, after)
+        other = owner != n
+        fixed += int(np.sum((err > 1.0) & (err_after <= 1.0) & other))
+        broken += int(np.sum((err <= 1.0) & (err_after > 1.0) & other))
+        shift = np.linalg.norm(after - now, axis=-1) > 0.01  # (T, P)
+        shift[:, n] = False
+        moved += int(shift.sum())
+        now = after
+    return drags, fixed, broken, moved, pck_t(clip, queries, now)
+
+
 def per_100(edits: int, n_points: int, n_frames: int) -> float:
     return edits / max(n_points, 1) / n_frames * 100.0

@@ -97,3 +97,23 @@ def test_jaccard_counts_hidden_right_positions_and_shown_hidden_joints_against_i
     # Joints 1 and 2 off on their 10 labels: each is a false positive and a false negative.
     assert je.jaccard(clip, q, _tracks(clip, (1, 2)), shown) == pytest.approx(47 / 70)
     assert je.jaccard(clip, q, exact, np.zeros_like(shown)) == 0.0
+
+
+def test_single_drags_count_what_each_drag_did_to_the_other_points():
+    clip = _clip()
+    q = clip.queries()
+    state = {"tracks": _tracks(clip, (1, 2)), "drags": 0}
+    exact = _tracks(clip)
+
+    def drag(n, f, xy):
+        # Each drag puts its point right everywhere; the first also knocks joint 5 off.
+        state["tracks"][:, n] = exact[:, n]
+        if state["drags"] == 0:
+            state["tracks"][:, 5] += 25.0
+        state["drags"] += 1
+
+    drags, fixed, broken, moved, final = je.single_drags(
+        clip, q, drag, lambda: state["tracks"].copy())
+    # Joint 1, then 2 (the first of the equal worst), then 5; joint 5's 5 labels broke
+    # and its 30 frames moved on the first drag; nobody else's label was fixed by it.
+    assert (drags, fixed, broken, moved, final) == (3, 0, 5, N_FRAMES, 1.0)

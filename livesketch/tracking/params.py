@@ -176,6 +176,16 @@ class TrackerParams:
         radius 0.770 -> 0.671 and 1.000 -> 0.939; DAVIS positions reported visible
         0.538 -> 0.584, of them inside the mask 0.997 -> 0.987 (dance-twirl 0.964 ->
         0.910).
+    keep_untouched : bool
+        A re-solve after an edit solves the edited point's look-alike group together
+        (Eq. 2); a member it did not edit, whose chosen path comes out the same, keeps
+        its published track instead of being checked and filled again against the
+        edited point's new track. Otherwise a drag moves points the user did not touch:
+        on BADJA dog, 30 drags one at a time (each on the worst labelled frame) moved
+        253 frames of other points, fixing 2 labels and breaking 7; with this none
+        (PCK-T after the 30 drags 0.795 -> 0.825; horsejump-high's groups never met:
+        0 either way). The oracle's figures are unchanged (4.08 / 5.89 edits per point
+        per 100 frames), the limb clip's 4 px oracle 30 -> 29 edits at 1x.
     fill_by_flow : float or None
         With ``fill_hidden``, an unverified frame takes the point's own Lucas-Kanade
         flow from the verified frames on either side, blended in time, where that lies
@@ -259,6 +269,7 @@ class TrackerParams:
     flow_voters: bool = True
     fill_hidden: bool = True
     report_consistent: bool = True
+    keep_untouched: bool = True
     fill_by_flow: float | None = None
     fill_flow_ncc: float = 0.7
     drift_correction: bool = False

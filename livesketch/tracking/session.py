@@ -271,8 +271,29 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             check()
             results.update(self._solve_group(group, snapshot, versions))
         if self.params.verify_visibility and results:
-            results = self._verify(results, snapshot, check)
+            # A member of a re-solved group whose chosen path is the one its published
+            # track came from keeps that track: checking and filling it again against
+            # the dragged point's new track moved points the user did not touch (a
+            # paw's drag moved the dog's tail tip on 55 frames, its path unchanged).
+            kept = {}
+            if self.params.keep_untouched:
+                kept = {pid: self._published[pid] for pid, res in results.items()
+                        if pid not in wanted and self._same_path(pid, res)}
+            fresh = {pid: res for pid, res in results.items() if pid not in kept}
+            checked = self._verify(fresh, snapshot, check) if fresh else {}
+            # Recorded only once checked: a cancelled check leaves the old record with
+            # the old published track.
+            for pid, res in fresh.items():
+                self._points[pid].chosen = res
+            results = {pid: kept[pid] if pid in kept else checked[pid] for pid in results}
         return results
+
+    def _same_path(self, pid: int, res: TrackResult) -> bool:
+        """Whether ``res`` is the path the point's published track was checked from."""
+        before = self._points[pid].chosen
+        return (pid in self._published and before is not None
+                and np.array_equal(before.positions, res.positions)
+                and np.array_equal(before.visible, res.visible))
 
 
 def _cancel_checker(cancel) -> Callable[[], None]:

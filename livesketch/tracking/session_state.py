@@ -82,6 +82,8 @@ class _Point:
     # adds the ones it reports visible on the path's and the neighbours' word: the fill
     # of the other points anchors on these, so what is reported does not move positions.
     verified: np.ndarray | None = None
+    # The path (before the check) that the published track was checked and filled from.
+    chosen: TrackResult | None = None
     # (chain key, target keyframe xy) -> (chain, its drift-corrected copy).
     corrected: dict = field(default_factory=dict)
 
