@@ -46,3 +46,58 @@ def test_without_it_the_check_and_fill_move_the_untouched_point(limbs):
     _, before, after = _drag_and_compare(limbs, keep_untouched=False)
     moved = np.linalg.norm(after.positions - before.positions, axis=1) > 0.01
     assert moved.sum() >= 10
+
+
+# Nine of BADJA's dog joints, as a user would place them: head, neck, paws, tail. The
+# nose, the right ear, the left hind paw and the tail tip come out one look-alike group.
+DOG_JOINTS = ["nose", "right_ear", "neck_lower", "upper_right_3", "upper_left_3",
+              "lower_right_3", "lower_left_3", "tail_0", "tail_6"]
+
+
+def _dog_session(shared_data):
+    import json
+
+    from livesketch.io.video import open_video
+
+    labels = json.loads((shared_data / "joints" / "dog.json").read_text())
+    gt = np.asarray(labels["points_xy"], dtype=float)
+    seen = np.asarray(labels["visible"], dtype=bool)
+    s = TrackerSession(open_video(shared_data / "videos" / "dog.mp4"))
+    for i, name in enumerate(DOG_JOINTS):
+        j = labels["joint_names"].index(name)
+        k = int(np.flatnonzero(seen[:, j])[0])
+        s.add_point(i, {int(labels["frames"][k]): (float(gt[k, j, 0]), float(gt[k, j, 1]))})
+    s.solve()
+    paw = DOG_JOINTS.index("lower_left_3")
+    j = labels["joint_names"].index("lower_left_3")
+    k = labels["frames"].index(55)
+    return s, paw, np.asarray(gt[k, j])
+
+
+@pytest.mark.parametrize("memory", [8, 1])
+def test_a_drag_with_live_previews_leaves_the_untouched_points_as_they_were(
+        shared_data, monkeypatch, memory):
+    """The app's live preview solves the group at each position the drag passes; a
+    member's path changes on the way and comes back. With a memory of one path the
+    member is checked again at the end and moves; with the default it comes back to
+    exactly what it was."""
+    import livesketch.tracking.session as session_module
+
+    monkeypatch.setattr(session_module, "CHECKED_PATHS", memory)
+    s, paw, target = _dog_session(shared_data)
+    before = {i: s.track(i) for i in range(len(DOG_JOINTS))}
+    start = s.track(paw).positions[55].copy()
+    for step in range(1, 7):  # the preview solves during the drag
+        xy = start + (target - start) * step / 6 + [0.37, 0.0]
+        s.set_keyframe(paw, 55, float(xy[0]), float(xy[1]))
+        s.solve(point_ids=[paw])
+    s.set_keyframe(paw, 55, float(target[0]), float(target[1]))
+    s.solve(point_ids=[paw])
+    moved = [DOG_JOINTS[i] for i in range(len(DOG_JOINTS)) if i != paw and not (
+        np.array_equal(s.track(i).positions, before[i].positions)
+        and np.array_equal(s.track(i).visible, before[i].visible))]
+    np.testing.assert_allclose(s.track(paw).positions[55], target)
+    if memory == 8:
+        assert moved == []
+    else:
+        assert "nose" in moved

@@ -185,7 +185,11 @@ class TrackerParams:
         253 frames of other points, fixing 2 labels and breaking 7; with this none
         (PCK-T after the 30 drags 0.795 -> 0.825; horsejump-high's groups never met:
         0 either way). The oracle's figures are unchanged (4.08 / 5.89 edits per point
-        per 100 frames), the limb clip's 4 px oracle 30 -> 29 edits at 1x.
+        per 100 frames), the limb clip's 4 px oracle 30 -> 29 edits at 1x. The last
+        ``session.CHECKED_PATHS`` paths of each point are remembered, so the live
+        previews of a drag, which solve the group at each position passed, leave an
+        untouched member as it was when its path comes back. A member whose path Eq. 2
+        changes is checked again.
     fill_by_flow : float or None
         With ``fill_hidden``, an unverified frame takes the point's own Lucas-Kanade
         flow from the verified frames on either side, blended in time, where that lies

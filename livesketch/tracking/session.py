@@ -48,6 +48,10 @@ from livesketch.tracking.session_verify import VerifyStage
 __all__ = ["TrackResult", "TrackerSession"]
 
 
+#: Paths per point whose checked tracks a re-solve remembers (see ``keep_untouched``).
+CHECKED_PATHS = 8
+
+
 class TrackerSession(CandidateStage, SolveStage, VerifyStage):
     """Interactive tracking of control points through one video.
 
@@ -271,29 +275,38 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             check()
             results.update(self._solve_group(group, snapshot, versions))
         if self.params.verify_visibility and results:
-            # A member of a re-solved group whose chosen path is the one its published
-            # track came from keeps that track: checking and filling it again against
-            # the dragged point's new track moved points the user did not touch (a
-            # paw's drag moved the dog's tail tip on 55 frames, its path unchanged).
+            # A member of a re-solved group whose chosen path is one its track was
+            # checked from keeps the track it got then: checking and filling it again
+            # against the dragged point's new track moved points the user did not touch
+            # (a paw's drag moved the dog's tail tip on 55 frames, its path unchanged).
+            # Several are remembered: the live previews of a drag solve the group with
+            # the drag's passing positions, and a member's path may change and come back.
             kept = {}
             if self.params.keep_untouched:
-                kept = {pid: self._published[pid] for pid, res in results.items()
-                        if pid not in wanted and self._same_path(pid, res)}
+                for pid, res in results.items():
+                    track = (None if pid in wanted else
+                             self._checked_before(pid, res, snapshot[pid]))
+                    if track is not None:
+                        kept[pid] = track
             fresh = {pid: res for pid, res in results.items() if pid not in kept}
             checked = self._verify(fresh, snapshot, check) if fresh else {}
-            # Recorded only once checked: a cancelled check leaves the old record with
-            # the old published track.
+            # Recorded only once checked: a cancelled check records nothing.
             for pid, res in fresh.items():
-                self._points[pid].chosen = res
+                memory = self._points[pid].checked_paths
+                memory.append((dict(snapshot[pid]), res, checked[pid]))
+                del memory[:-CHECKED_PATHS]
             results = {pid: kept[pid] if pid in kept else checked[pid] for pid in results}
         return results
 
-    def _same_path(self, pid: int, res: TrackResult) -> bool:
-        """Whether ``res`` is the path the point's published track was checked from."""
-        before = self._points[pid].chosen
-        return (pid in self._published and before is not None
-                and np.array_equal(before.positions, res.positions)
-                and np.array_equal(before.visible, res.visible))
+    def _checked_before(self, pid: int, res: TrackResult,
+                        keyframes: dict) -> TrackResult | None:
+        """The track the point's path ``res`` was checked and filled into before, with
+        the same ``keyframes``, if it is one of the last ``CHECKED_PATHS``; else None."""
+        for keys, path, track in reversed(self._points[pid].checked_paths):
+            if (keys == keyframes and np.array_equal(path.positions, res.positions)
+                    and np.array_equal(path.visible, res.visible)):
+                return track
+        return None
 
 
 def _cancel_checker(cancel) -> Callable[[], None]:

@@ -82,8 +82,9 @@ class _Point:
     # adds the ones it reports visible on the path's and the neighbours' word: the fill
     # of the other points anchors on these, so what is reported does not move positions.
     verified: np.ndarray | None = None
-    # The path (before the check) that the published track was checked and filled from.
-    chosen: TrackResult | None = None
+    # (keyframes, path before the check, the track it was checked and filled into) of
+    # the last few paths, oldest first (``TrackerParams.keep_untouched``).
+    checked_paths: list = field(default_factory=list)
     # (chain key, target keyframe xy) -> (chain, its drift-corrected copy).
     corrected: dict = field(default_factory=dict)
 
