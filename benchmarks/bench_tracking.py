@@ -27,7 +27,9 @@ points; a point is reported visible where its flow status is 1. In one run:
 - hand-labelled animal joints (BADJA labels of DAVIS ``dog`` and ``horsejump-high``,
   ``../shared/data/joints``; scoring in ``benchmarks/joints_eval.py``): PCK-T with no
   edits, candidate recall within 4 px, 8 px and the PCK-T radius (all sources, then each
-  source alone, then with the optional dense-flow chains), the fraction of labelled
+  source alone, then with the optional dense-flow chains), Eq. 1's own path on each
+  point's candidates beside the cheapest one forced through the candidates near the
+  labels, with both energies by term (``joints_eval.judge``), the fraction of labelled
   visible joints reported visible, the Jaccard of positions and visibility at the PCK-T
   radius (the joints labelled hidden count too; also with ``report_consistent`` off),
   30 drags one at a time (each on the worst label) with what they did to the other
@@ -504,6 +506,16 @@ def joints_section(rows, quick):
             r = _recall(clip, q, s, [src])
             rows.append((label, f"  recall of '{src}' alone, 4 / 8 / radius",
                          f"{r[0]:.3f} / {r[1]:.3f} / {r[2]:.3f}", "", None))
+        # Eq. 1 as the judge: its path against the one forced through the candidates
+        # near the labels, on the same graphs.
+        jd = joints_eval.judge(clip, q, s)
+        rows.append((label, "Eq. 1 alone, right: chosen / forced through the labels' cands",
+                     f"{jd['right'][0] / jd['labels']:.3f} / {jd['right'][1] / jd['labels']:.3f}"
+                     f" ({jd['forced']} of {jd['labels']} forced)", "", None))
+        rows.append((label, "  its energy, chosen -> forced: app. / vel. / update / occl.",
+                     " / ".join(f"{jd['terms'][0][t]:.0f} -> {jd['terms'][1][t]:.0f}"
+                                for t in ("appearance", "velocity", "update", "occlusion")),
+                     "", None))
         # The optional sources (off by default, see TrackerParams): what they would add.
         sf, _ = _labelled_session(video, q, TrackerParams(flow_chains=True))
         r = _recall(clip, q, sf)

@@ -257,6 +257,52 @@ def oracle(clip: LabelledClip, queries, solve, max_rounds: int = 12):
     return edits, rounds, times, pck_t(clip, queries, tracks), tracks
 
 
+def judge(clip: LabelledClip, queries, session) -> dict:
+    """Whether Eq. 1 or the candidates stand between a solved ``session`` and the labels.
+
+    For every joint, Eq. 1's cheapest path on the point's candidate graph (the session's
+    last solve, before Eq. 2 and the visibility check) beside the cheapest path forced
+    through a candidate within the PCK-T radius on each labelled frame that has one (the
+    labels' frames made unskippable, their other candidates removed). Returns the
+    labels scored, those forced, the labels within the radius on each path, and each
+    path's energy summed over the joints by term (``appearance``, ``velocity``,
+    ``update``, ``occlusion``; see :func:`livesketch.tracking.shortest_path.energy_terms`).
+    Where the forced path costs more, Eq. 1 prefers a wrong path to the right one its
+    candidates hold, and the terms say why.
+    """
+    from livesketch.tracking.shortest_path import energy_terms, shortest_paths
+
+    weights = session.energy_weights()
+    out = {"labels": 0, "forced": 0, "right": [0, 0],
+           "terms": [dict.fromkeys(("appearance", "velocity", "update", "occlusion"), 0.0)
+                     for _ in range(2)]}
+    for n, (j, f0, _) in enumerate(queries):
+        pos, desc, node_w, kf = session.graph(n)
+        rows = [(k, int(f)) for k, f in enumerate(clip.frames) if f > f0 and clip.visible[k, j]]
+        forced_w, forced_kf = node_w.copy(), kf.copy()
+        for k, f in rows:
+            near = (np.linalg.norm(pos[f] - clip.gt[k, j], axis=1) <= clip.radius[k]) \
+                & np.isfinite(node_w[f])
+            if near.any():
+                forced_w[f, ~near] = np.inf
+                forced_kf[f] = True
+                out["forced"] += 1
+        out["labels"] += len(rows)
+        for c, (w, key) in enumerate(((node_w, kf), (forced_w, forced_kf))):
+            res = shortest_paths(pos[None], desc[None], w[None], key[None], **weights)
+            nodes = res.nodes[0]
+            at = np.maximum(nodes, 0)
+            picked = np.arange(len(nodes))
+            terms = energy_terms(res.positions[0], res.visible[0], desc[picked, at],
+                                 node_w[picked, at], **weights)
+            for name, value in terms.items():
+                out["terms"][c][name] += value
+            out["right"][c] += sum(
+                bool(np.linalg.norm(res.positions[0][f] - clip.gt[k, j]) <= clip.radius[k])
+                for k, f in rows)
+    return out
+
+
 def single_drags(clip: LabelledClip, queries, drag, tracks, n_drags: int = 30):
     """A user who drags one point at a time: the worst scored label of all, to the
     label, then the next, ``n_drags`` times (or until none is off).

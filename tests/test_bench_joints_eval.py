@@ -117,3 +117,36 @@ def test_single_drags_count_what_each_drag_did_to_the_other_points():
     # Joint 1, then 2 (the first of the equal worst), then 5; joint 5's 5 labels broke
     # and its 30 frames moved on the first drag; nobody else's label was fixed by it.
     assert (drags, fixed, broken, moved, final) == (3, 0, 5, N_FRAMES, 1.0)
+
+
+class _TwoCandidateSession:
+    """A stand-in for a solved session: on every frame the truth, which looks worse
+    (node weight 1), and a far-off position that looks better (0)."""
+
+    def __init__(self, clip):
+        self.truth = _tracks(clip)
+
+    def energy_weights(self):
+        return dict(lambda_d=0.0, lambda_u=0.0, lambda_o=20.0, skip=1, motion_scale=1.0,
+                    reference=None)
+
+    def graph(self, n):
+        pos = np.stack([self.truth[:, n], np.full((N_FRAMES, 2), 500.0)], axis=1)
+        node_w = np.tile([1.0, 0.0], (N_FRAMES, 1))
+        node_w[0] = [0.0, np.inf]  # the keyframe: the truth only
+        keyframes = np.zeros(N_FRAMES, bool)
+        keyframes[0] = True
+        return pos, np.zeros((N_FRAMES, 2, 4), np.float32), node_w, keyframes
+
+
+def test_judge_forces_the_labels_candidates_and_splits_the_energy():
+    clip = _clip()
+    q = clip.queries()
+    out = je.judge(clip, q, _TwoCandidateSession(clip))
+    # 57 visible labels after the query frames, each with the truth among its candidates.
+    assert out["labels"] == out["forced"] == 57
+    assert out["right"] == [0, 57]  # Eq. 1 takes the better-looking far-off position
+    chosen, forced = out["terms"]
+    assert chosen == {"appearance": 0.0, "velocity": 0.0, "update": 0.0, "occlusion": 0.0}
+    # The forced path pays 1 on each forced label and nothing more (no velocity term).
+    assert forced == {"appearance": 57.0, "velocity": 0.0, "update": 0.0, "occlusion": 0.0}

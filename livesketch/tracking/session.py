@@ -191,6 +191,23 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             pos, _, node_w, _ = self._graph(point_id, dict(pt.keyframes), sources)
             return np.where(np.isfinite(node_w)[..., None], pos, np.nan)
 
+    def graph(self, point_id: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The candidate graph of a point's last solve, for judging Eq. 1 itself: pos
+        (T, K, 2), desc (T, K, D), node weights (T, K) (``inf`` where a slot holds no
+        candidate) and the keyframe mask (T,); with :meth:`energy_weights`, the input of
+        :func:`livesketch.tracking.shortest_path.shortest_paths`."""
+        with self._lock:
+            pt = self._require(point_id)
+            if pt.app_pos is None:
+                raise TrackingError(f"point {point_id} has not been solved yet")
+            return self._graph(point_id, dict(pt.keyframes))
+
+    def energy_weights(self) -> dict:
+        """The weights of Eq. 1 the last solve used (``lambda_d``, ``lambda_u``,
+        ``lambda_o``, ``skip``, ``motion_scale``, and the common-motion ``reference``)."""
+        with self._lock:
+            return self._dp_args()
+
     @property
     def dirty(self) -> set[int]:
         """Points whose published track is out of date."""

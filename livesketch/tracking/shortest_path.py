@@ -366,12 +366,39 @@ def path_energy(positions: np.ndarray, visible: np.ndarray, desc: np.ndarray,
     energy : float
         ``inf`` when the trajectory has no visible frame or jumps further than ``skip``.
     """
+    parts = _path_parts(positions, visible, desc, node_w, lambda_d=lambda_d,
+                        lambda_u=lambda_u, lambda_o=lambda_o, skip=skip,
+                        motion_scale=motion_scale, reference=reference)
+    if parts is None:
+        return float("inf")
+    velocity, update, skips, nodes, ends = parts
+    return float((velocity + update + skips).sum() + nodes.sum() + ends.sum())
+
+
+def energy_terms(positions: np.ndarray, visible: np.ndarray, desc: np.ndarray,
+                 node_w: np.ndarray, **weights) -> dict[str, float]:
+    """:func:`path_energy` split by term: ``appearance`` (the node weights ``min_k a``),
+    ``velocity`` (``lambda_d d``), ``update`` (``lambda_u u``, times the span of a skip
+    edge) and ``occlusion`` (``lambda_o`` per skip edge and per hidden end frame); they
+    sum to :func:`path_energy`. All ``inf`` where that is. Arguments as for it."""
+    parts = _path_parts(positions, visible, desc, node_w, **weights)
+    if parts is None:
+        return dict.fromkeys(("appearance", "velocity", "update", "occlusion"), float("inf"))
+    velocity, update, skips, nodes, ends = parts
+    return {"appearance": float(nodes.sum()), "velocity": float(velocity.sum()),
+            "update": float(update.sum()), "occlusion": float(skips.sum() + ends.sum())}
+
+
+def _path_parts(positions, visible, desc, node_w, *, lambda_d, lambda_u, lambda_o, skip,
+                motion_scale, reference=None):
+    """Per-edge velocity, update and skip costs, per-node weights and the hidden ends'
+    costs of a trajectory, or None where it has no visible frame or jumps too far."""
     frames = np.flatnonzero(visible)
     if len(frames) == 0:
-        return float("inf")
+        return None
     span = np.diff(frames)
     if np.any(span > skip):
-        return float("inf")
+        return None
     pos = np.asarray(positions, dtype=np.float64)[frames]
     diff = np.diff(pos, axis=0)
     d = np.sum(diff * diff, axis=1)
@@ -381,8 +408,7 @@ def path_energy(positions: np.ndarray, visible: np.ndarray, desc: np.ndarray,
         d = np.minimum(d, np.sum(rel * rel, axis=-1).min(axis=0))
     dv = np.asarray(desc, dtype=np.float64)[frames]
     u = np.sum(np.diff(dv, axis=0) ** 2, axis=1)
-    edges = (lambda_d * d / float(motion_scale) ** 2 + lambda_u * u * span
-             + np.where(span > 1, lambda_o, 0.0))
     ends = hidden_end_cost(np.array([frames[0], len(visible) - 1 - frames[-1]]), lambda_o)
-    return float(edges.sum() + np.asarray(node_w, dtype=np.float64)[frames].sum()
-                 + ends.sum())
+    return (lambda_d * d / float(motion_scale) ** 2, lambda_u * u * span,
+            np.where(span > 1, lambda_o, 0.0), np.asarray(node_w, dtype=np.float64)[frames],
+            ends)
