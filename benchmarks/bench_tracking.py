@@ -19,6 +19,9 @@ points; a point is reported visible where its flow status is 1. In one run:
   with ``report_consistent`` off), and the edits of the 4 px oracle below (where it
   stops at its limit with frames still off, it says so); the tracker was not tuned on
   it;
+- two look-alike discs that meet and turn back (``synthetic.bounce_clip``, 12
+  configurations of size, length and how far they overlap): whether each keeps its
+  identity, also with ``crossing_by_looks`` off;
 - real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
   ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
   tracked positions inside the mask dilated by 5 px; beside it, the fraction of
@@ -75,7 +78,7 @@ import numpy as np  # noqa: E402
 from livesketch.io.video import ArrayVideo, open_video  # noqa: E402
 from livesketch.tracking import TrackerSession  # noqa: E402
 from livesketch.tracking.params import TrackerParams  # noqa: E402
-from livesketch.tracking.synthetic import limb_clip, object_clip  # noqa: E402
+from livesketch.tracking.synthetic import bounce_clip, limb_clip, object_clip  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 DAVIS = ("blackswan", "goat", "kite-surf", "dance-twirl", "libby")
@@ -685,18 +688,52 @@ def _fmt(v):
     return f"{v:.3f}"
 
 
+def bounce_section(rows, quick):
+    """Two look-alike discs that meet and turn back (``synthetic.bounce_clip``): each
+    must keep its identity (the issue: "a bounce must not swap identities"). Sizes 192x144
+    and 320x240, 36 and 48 frames, the centres 0.5, 1 and 1.5 disc radii apart where they
+    meet; ours, ours with ``crossing_by_looks`` off, and KLT."""
+    configs = [(size, n, gap) for size in ((192, 144), (320, 240)) for n in (36, 48)
+               for gap in (0.5, 1.0, 1.5)]
+    if quick:
+        configs = configs[:3]
+    kept = {"ours": [], "off": [], "klt": []}
+    for (w, h), n, gap in configs:
+        sc = bounce_clip(w, h, n_frames=n, gap=gap)
+        video = ArrayVideo(sc.frames)
+        name = f"{w}x{h}x{n} gap {gap:g}"
+        for key, params in (("ours", None), ("off", TrackerParams(crossing_by_looks=False))):
+            pred, pvis, _, _ = run_ours(video, sc.tracks[0], params)
+            kept[key].append((name, lookalike_outcome(pred, pvis, sc.tracks, (0, 1),
+                                                      sc.visible)))
+        klt, kvis, _ = run_klt(video, sc.tracks[0])
+        kept["klt"].append((name, lookalike_outcome(klt, kvis, sc.tracks, (0, 1), sc.visible)))
+
+    def score(key):
+        return f"{sum(o == 'ok' for _, o in kept[key])} / {len(configs)}"
+
+    label = f"bounce, {len(configs)} clips"
+    rows.append((label, "identities kept (all)", score("ours"), score("klt"),
+                 all(o == "ok" for _, o in kept["ours"])))
+    for name, outcome in kept["ours"]:
+        if outcome != "ok":
+            rows.append((label, f"  {name}", outcome, dict(kept["klt"])[name], None))
+    rows.append((label, "  with crossing_by_looks off: identities kept", score("off"), "",
+                 None))
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller inputs, for a smoke run")
-    ap.add_argument("--only", help="comma-separated sections: synthetic,limbs,lookalike,davis,"
-                                   "joints,oracle,speed,goat,memory")
+    ap.add_argument("--only", help="comma-separated sections: synthetic,limbs,lookalike,"
+                                   "bounce,davis,joints,oracle,speed,goat,memory")
     ap.add_argument("--memory-child", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.memory_child:
         memory_child(args.memory_child)
         return 0
     sections = {"synthetic": synthetic_section, "limbs": limbs_section,
-                "lookalike": lookalike_section,
+                "lookalike": lookalike_section, "bounce": bounce_section,
                 "davis": davis_section, "joints": joints_section,
                 "oracle": oracle_section, "speed": speed_section, "goat": goat_speed_section,
                 "memory": memory_section}

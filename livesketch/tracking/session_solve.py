@@ -193,7 +193,10 @@ class SolveStage:
         """Exchange the tails of two tracks that met and turned back (see
         :func:`livesketch.tracking.ambiguity.crossing_swaps`, an addition to the paper),
         when the exchanged pair's E_tr stays within ``max_cost_ratio`` of the kept one;
-        failing that, each point's cheapest path along its new tail, on the same test."""
+        failing that, each point's cheapest path along its new tail, on the same test.
+        With ``crossing_by_looks`` the exchanged tails must also not look less like
+        their points than the kept ones (:meth:`_look_worse`): two look-alikes that meet
+        and turn back (a bounce) must keep their identities."""
         p = self.params
         tracks = [(out[pid].positions, out[pid].visible) for pid in group]
         for i, j, frame in crossing_swaps(tracks, p.ambiguity_radius):
@@ -209,8 +212,43 @@ class SolveStage:
                 # stretches makes one longer than a skip, or costlier than its own path).
                 new_a = self._follow(group[i], new_a, snapshot[group[i]])
                 new_b = self._follow(group[j], new_b, snapshot[group[j]])
-            if new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
-                out[group[i]], out[group[j]] = new_a, new_b
+            if not new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
+                continue
+            if p.crossing_by_looks and self._look_worse(
+                    frame, [(group[i], a, new_a), (group[j], b, new_b)], snapshot):
+                continue
+            out[group[i]], out[group[j]] = new_a, new_b
+
+    def _look_worse(self, frame: int, pairs: list, snapshot: dict[int, dict]) -> bool:
+        """Whether exchanged tails look less like their points than the kept ones do.
+
+        ``pairs`` holds ``(point, kept track, exchanged track)`` for both points. On each
+        frame from ``frame`` on where a point is seen both ways, ``min_k a`` (appearance
+        against its keyframes) of the exchanged position is compared with the kept one's;
+        the exchange looks worse where more of those frames say so than say otherwise.
+        A vote, not a sum: a kept track a few px off its part on some frames (it lagged
+        into the meeting) must not outweigh every frame on which it sits on its own part.
+        """
+        diffs = []
+        for pid, kept, new in pairs:
+            both = kept.visible & new.visible
+            both[:frame] = False
+            if both.any():
+                diffs.append(self._looks(pid, new, snapshot[pid], both)
+                             - self._looks(pid, kept, snapshot[pid], both))
+        if not diffs:
+            return False
+        diff = np.concatenate(diffs)
+        return int(np.sum(diff > 0)) > int(np.sum(diff < 0))
+
+    def _looks(self, pid: int, track: TrackResult, keyframes: dict[int, tuple],
+               frames: np.ndarray) -> np.ndarray:
+        """``min_k a`` of a track's positions on ``frames`` (T,) bool, (F,)."""
+        pt = self._points[pid]
+        at = np.flatnonzero(frames)
+        desc = appearance_at([self.cache.get(int(f)) for f in at], track.positions[at])
+        q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
+        return squared_distances(desc, q).min(axis=1)
 
     def _follow(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> TrackResult:
         """The point's cheapest path along ``track`` (see

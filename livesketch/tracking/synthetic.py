@@ -83,13 +83,8 @@ def object_clip(width: int = 192, height: int = 144, n_frames: int = 36, n_point
     obj_pts = np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
     ys, xs = np.mgrid[0:height, 0:width].astype(np.float32)
     frames, tracks, visible = [], [], []
-    la_tex = _busiest_patch(texture, 32)
-    # Look-alike, not identical: the second disc has the same texture with a dark mark
-    # in one quadrant of its centre.
-    marked = la_tex.copy()
-    marked[16 - 4:16, 16:16 + 4] *= 0.3
-    la_texs = (la_tex, marked)
-    la_r = 8.0 * max(1.0, min(width, height) / 144.0)
+    la_texs = _lookalike_textures(texture)
+    la_r = _disc_radius(width, height)
     la_start = np.array([[0.55 * width, 0.2 * height], [0.9 * width, 0.2 * height]])
     la_end = np.array([[0.9 * width, 0.2 * height], [0.55 * width, 0.2 * height]])
     bar_w = 0.1 * width
@@ -124,13 +119,7 @@ def object_clip(width: int = 192, height: int = 144, n_frames: int = 36, n_point
             s = t / max(n_frames - 1, 1)
             cs = la_start + (la_end - la_start) * s
             for k in range(2):
-                u = xs - cs[k, 0]
-                v = ys - cs[k, 1]
-                disc = u**2 + v**2 < la_r**2
-                patch = cv2.remap(la_texs[k], (u + 16).astype(np.float32),
-                                  (v + 16).astype(np.float32), cv2.INTER_LINEAR,
-                                  borderMode=cv2.BORDER_REFLECT)
-                img = np.where(disc[..., None], patch, img)
+                img = _draw_disc(img, xs, ys, cs[k], la_r, la_texs[k])
             la_vis = np.array([np.linalg.norm(cs[0] - cs[1]) > 2 * la_r - 4, True])
             all_pts.append(cs)
             all_vis.append(la_vis)
@@ -139,6 +128,63 @@ def object_clip(width: int = 192, height: int = 144, n_frames: int = 36, n_point
         visible.append(np.concatenate(all_vis))
     look = (n_points, n_points + 1) if lookalikes else None
     return Scene(np.array(frames), np.array(tracks), np.array(visible), look)
+
+
+def _lookalike_textures(texture: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two 32 x 32 disc textures, look-alike, not identical: the same busiest crop of
+    ``texture``, the second with a dark mark in one quadrant of its centre."""
+    plain = _busiest_patch(texture, 32)
+    marked = plain.copy()
+    marked[16 - 4:16, 16:16 + 4] *= 0.3
+    return plain, marked
+
+
+def _disc_radius(width: int, height: int) -> float:
+    """The look-alike discs' radius: 8 px at 144 px high, growing with the frame."""
+    return 8.0 * max(1.0, min(width, height) / 144.0)
+
+
+def _draw_disc(img: np.ndarray, xs: np.ndarray, ys: np.ndarray, centre, radius: float,
+               texture: np.ndarray) -> np.ndarray:
+    """``img`` (H, W, 3) float with a disc of ``texture`` (32 x 32) at ``centre``."""
+    u = xs - centre[0]
+    v = ys - centre[1]
+    disc = u**2 + v**2 < radius**2
+    patch = cv2.remap(texture, (u + 16).astype(np.float32), (v + 16).astype(np.float32),
+                      cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+    return np.where(disc[..., None], patch, img)
+
+
+def bounce_clip(width: int = 320, height: int = 240, n_frames: int = 36,
+                gap: float = 1.0) -> Scene:
+    """Two look-alike discs that meet and turn back (a bounce: wing tips, hands).
+
+    The discs of :func:`object_clip` (the second one marked) start at a quarter and three
+    quarters of the width, move toward each other at constant speed until their centres
+    are ``gap`` disc radii apart (at ``gap`` < 2 they overlap, the second in front), and
+    go back the same way, over a still photo. Each must keep its identity: a tracker
+    that reads the meeting as a crossing swaps them. The first disc is hidden where the
+    second covers its centre (the centres within two radii less 4 px, as in
+    :func:`object_clip`). ``lookalike`` is (0, 1).
+    """
+    background = _photo("coffee", width, height).astype(np.float32)
+    textures = _lookalike_textures(_photo("astronaut", 256, 256).astype(np.float32))
+    r = _disc_radius(width, height)
+    y = 0.45 * height
+    start = np.array([[0.25 * width, y], [0.75 * width, y]])
+    meet = np.array([[0.5 * width - 0.5 * gap * r, y], [0.5 * width + 0.5 * gap * r, y]])
+    ys, xs = np.mgrid[0:height, 0:width].astype(np.float32)
+    half = (n_frames - 1) / 2.0
+    frames, tracks, visible = [], [], []
+    for t in range(n_frames):
+        centres = start + (meet - start) * (1.0 - abs(t - half) / half)
+        img = background
+        for k in range(2):
+            img = _draw_disc(img, xs, ys, centres[k], r, textures[k])
+        frames.append(np.clip(img, 0, 255).astype(np.uint8))
+        tracks.append(centres)
+        visible.append([np.linalg.norm(centres[0] - centres[1]) > 2 * r - 4, True])
+    return Scene(np.array(frames), np.array(tracks), np.array(visible, dtype=bool), (0, 1))
 
 
 def translation_clip(width: int = 160, height: int = 120, n_frames: int = 20,
