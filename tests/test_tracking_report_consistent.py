@@ -3,18 +3,12 @@ point and its neighbours' motion agrees (``TrackerParams.report_consistent``).""
 
 import numpy as np
 import pytest
+from test_tracking_visibility import _moving_group
 
 from livesketch.io.video import ArrayVideo
 from livesketch.tracking import TrackerParams, TrackerSession
 from livesketch.tracking.synthetic import limb_clip
 from livesketch.tracking.visibility import neighbour_fill
-
-
-def _moving_group(n_points=5, n_frames=10, velocity=(2.0, -1.0)):
-    """Points in a row, all moving by ``velocity`` per frame: (P, T, 2)."""
-    base = np.column_stack([np.arange(n_points) * 10.0, np.full(n_points, 50.0)])
-    t = np.arange(n_frames)[None, :, None]
-    return base[:, None, :] + t * np.asarray(velocity)[None, None, :]
 
 
 def test_neighbour_fill_says_where_the_neighbours_vouch_for_the_path():
