@@ -99,5 +99,15 @@ def test_a_drag_with_live_previews_leaves_the_untouched_points_as_they_were(
     np.testing.assert_allclose(s.track(paw).positions[55], target)
     if memory == 8:
         assert moved == []
+        # What the point's fill and votes are taken from agrees with its track: the
+        # frames verified and voting when that track was made.
+        for i in range(len(DOG_JOINTS)):
+            pt = s._points[i]
+            made = [e for e in pt.checked_paths
+                    if np.array_equal(e.track.positions, s.track(i).positions)
+                    and np.array_equal(e.track.visible, s.track(i).visible)]
+            assert made, DOG_JOINTS[i]
+            np.testing.assert_array_equal(pt.verified, made[-1].verified)
+            np.testing.assert_array_equal(pt.voter_frames, made[-1].voter_frames)
     else:
         assert "nose" in moved

@@ -82,3 +82,21 @@ def test_after_drags_the_fill_still_anchors_on_verified_frames_only(limbs):
         np.testing.assert_array_equal(pos, pos_off)
         assert np.all(vis >= vis_off)
     assert any((vis & ~vis_off).any() for (_, vis), (_, vis_off) in zip(on, off, strict=True))
+
+
+def test_a_stretch_no_neighbour_was_seen_through_vouches_for_nothing():
+    # The neighbours are verified on the anchor frames 2 and 6 but on no step between
+    # (an occluder over all of them): their "motion" there is none, and a path standing
+    # still agrees with it without any evidence.
+    pos = _moving_group()
+    pos[0, 3:6] = pos[0, 2]
+    verified = np.ones(pos.shape[:2], bool)
+    verified[:, 3:6] = False
+    _, agreed = neighbour_fill(pos, verified, radius=100.0, rows=np.array([0]),
+                               with_agreement=True)
+    assert not agreed.any()
+    # Seen through on every step, the same stretch is vouched for.
+    verified[1:, 3:6] = True
+    _, agreed = neighbour_fill(pos, verified, radius=100.0, rows=np.array([0]),
+                               with_agreement=True)
+    assert agreed[0, 3:6].all()

@@ -170,9 +170,10 @@ class TrackerParams:
         synthetic delta_avg 0.900 -> 0.912.
     report_consistent : bool
         With ``fill_hidden``, a frame the check does not verify is still reported
-        visible where the path put the point on a candidate (Eq. 1 did not skip it)
-        and the neighbours' motion vouches for it (the fill carried an estimate there
-        and kept the path's position, see ``with_agreement`` of
+        visible where the path has a position of its own there (a candidate of Eq. 1,
+        or a bridge's flow position across a skip) and the neighbours' motion vouches
+        for it (the fill carried an estimate from verified neighbour steps and kept the
+        path's position, see ``with_agreement`` of
         :func:`livesketch.tracking.visibility.neighbour_fill`): hidden is then where
         Eq. 1 skipped or the object's motion contradicts the path, as the issue's
         "visibility from evidence" asks, not wherever a run of agreeing flow steps broke
@@ -180,13 +181,13 @@ class TrackerParams:
         it gains nothing (a lone point that vanishes stays hidden). Positions do not
         change: the fill of the other points anchors on the verified frames only.
         TAP-Vid average Jaccard (positions and visibility together), off -> on: BADJA
-        at the PCK-T radius dog 0.289 -> 0.274, horsejump-high 0.161 -> 0.204;
+        at the PCK-T radius dog 0.289 -> 0.274, horsejump-high 0.161 -> 0.201;
         synthetic 0.838 -> 0.838 (occlusion accuracy 0.970 -> 0.971); limb clip 0.436
         -> 0.550, 0.199 -> 0.482, 0.139 -> 0.434 at 1x / 2x / 3x; labelled visible
-        joints reported visible 0.433 -> 0.497 and 0.161 -> 0.221, of them within the
-        radius 0.770 -> 0.671 and 1.000 -> 0.939; DAVIS positions reported visible
-        0.538 -> 0.584, of them inside the mask 0.997 -> 0.987 (dance-twirl 0.964 ->
-        0.910).
+        joints reported visible 0.433 -> 0.497 and 0.161 -> 0.201, of them within the
+        radius 0.770 -> 0.671 and 1.000 -> 1.000; DAVIS positions reported visible
+        0.538 -> 0.557, of them inside the mask 0.997 -> 0.994 (dance-twirl 0.964 ->
+        0.947).
     keep_untouched : bool
         A re-solve after an edit solves the edited point's look-alike group together
         (Eq. 2); a member it did not edit, whose chosen path comes out the same, keeps

@@ -42,7 +42,7 @@ from livesketch.tracking.frame_cache import FrameCache
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.session_candidates import CandidateStage
 from livesketch.tracking.session_solve import SolveStage
-from livesketch.tracking.session_state import TrackResult, _Point
+from livesketch.tracking.session_state import CheckedPath, TrackResult, _Point
 from livesketch.tracking.session_verify import VerifyStage
 
 __all__ = ["TrackResult", "TrackerSession"]
@@ -192,10 +192,11 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             return np.where(np.isfinite(node_w)[..., None], pos, np.nan)
 
     def graph(self, point_id: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The candidate graph of a point's last solve, for judging Eq. 1 itself: pos
-        (T, K, 2), desc (T, K, D), node weights (T, K) (``inf`` where a slot holds no
-        candidate) and the keyframe mask (T,); with :meth:`energy_weights`, the input of
-        :func:`livesketch.tracking.shortest_path.shortest_paths`."""
+        """A point's candidate graph, for judging Eq. 1 itself: pos (T, K, 2), desc
+        (T, K, D), node weights (T, K) (``inf`` where a slot holds no candidate) and the
+        keyframe mask (T,); with :meth:`energy_weights`, the input of
+        :func:`livesketch.tracking.shortest_path.shortest_paths`. Built from the point's
+        keyframes and candidates now: call it after a solve, before the next edit."""
         with self._lock:
             pt = self._require(point_id)
             if pt.app_pos is None:
@@ -206,7 +207,10 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
         """The weights of Eq. 1 the last solve used (``lambda_d``, ``lambda_u``,
         ``lambda_o``, ``skip``, ``motion_scale``, and the common-motion ``reference``)."""
         with self._lock:
-            return self._dp_args()
+            args = self._dp_args()
+            if args["reference"] is not None:
+                args["reference"] = args["reference"].copy()  # not the session's own
+            return args
 
     @property
     def dirty(self) -> set[int]:
@@ -298,32 +302,48 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             # (a paw's drag moved the dog's tail tip on 55 frames, its path unchanged).
             # Several are remembered: the live previews of a drag solve the group with
             # the drag's passing positions, and a member's path may change and come back.
-            kept = {}
+            kept: dict[int, CheckedPath] = {}
             if self.params.keep_untouched:
                 for pid, res in results.items():
-                    track = (None if pid in wanted else
+                    entry = (None if pid in wanted else
                              self._checked_before(pid, res, snapshot[pid]))
-                    if track is not None:
-                        kept[pid] = track
+                    if entry is not None:
+                        kept[pid] = entry
             fresh = {pid: res for pid, res in results.items() if pid not in kept}
-            checked = self._verify(fresh, snapshot, check) if fresh else {}
+            # The others are checked against the kept tracks, not the published ones
+            # these replace.
+            checked = self._verify(fresh, snapshot, check, kept) if fresh else {}
             # Recorded only once checked: a cancelled check records nothing.
+            for pid, entry in kept.items():
+                pt = self._points[pid]
+                pt.verified, pt.voter_frames = entry.verified, entry.voter_frames
             for pid, res in fresh.items():
-                memory = self._points[pid].checked_paths
-                memory.append((dict(snapshot[pid]), res, checked[pid]))
-                del memory[:-CHECKED_PATHS]
-            results = {pid: kept[pid] if pid in kept else checked[pid] for pid in results}
+                pt = self._points[pid]
+                track = checked[pid]
+                # Copies: the arrays are views of whole batches, held for a while.
+                pt.checked_paths.append(CheckedPath(
+                    dict(snapshot[pid]), _copied(res), _copied(track), pt.verified.copy(),
+                    None if pt.voter_frames is None else pt.voter_frames.copy()))
+                del pt.checked_paths[:max(0, len(pt.checked_paths) - CHECKED_PATHS)]
+            results = {pid: TrackResult(kept[pid].track.positions, kept[pid].track.visible,
+                                        res.cost) if pid in kept else checked[pid]
+                       for pid, res in results.items()}
         return results
 
     def _checked_before(self, pid: int, res: TrackResult,
-                        keyframes: dict) -> TrackResult | None:
-        """The track the point's path ``res`` was checked and filled into before, with
-        the same ``keyframes``, if it is one of the last ``CHECKED_PATHS``; else None."""
-        for keys, path, track in reversed(self._points[pid].checked_paths):
-            if (keys == keyframes and np.array_equal(path.positions, res.positions)
-                    and np.array_equal(path.visible, res.visible)):
-                return track
+                        keyframes: dict) -> CheckedPath | None:
+        """The check of the point's path ``res`` made before with the same
+        ``keyframes``, if it is one of the last ``CHECKED_PATHS``; else None."""
+        for entry in reversed(self._points[pid].checked_paths):
+            if (entry.keyframes == keyframes
+                    and np.array_equal(entry.path.positions, res.positions)
+                    and np.array_equal(entry.path.visible, res.visible)):
+                return entry
         return None
+
+
+def _copied(track: TrackResult) -> TrackResult:
+    return TrackResult(track.positions.copy(), track.visible.copy(), track.cost)
 
 
 def _cancel_checker(cancel) -> Callable[[], None]:

@@ -26,6 +26,19 @@ class TrackResult:
 
 
 @dataclass
+class CheckedPath:
+    """A path a point was checked from and what the check made of it: its keyframes
+    then, the path before the check, the track it was checked and filled into, and the
+    frames it verified (T,) and let vote (T,) (``TrackerParams.keep_untouched``)."""
+
+    keyframes: dict
+    path: TrackResult
+    track: TrackResult
+    verified: np.ndarray
+    voter_frames: np.ndarray | None
+
+
+@dataclass
 class _Chain:
     """Lucas-Kanade chain from a keyframe: frames ``frames`` (L,), pos (L, 2), desc (L, D)."""
 
@@ -82,9 +95,8 @@ class _Point:
     # adds the ones it reports visible on the path's and the neighbours' word: the fill
     # of the other points anchors on these, so what is reported does not move positions.
     verified: np.ndarray | None = None
-    # (keyframes, path before the check, the track it was checked and filled into) of
-    # the last few paths, oldest first (``TrackerParams.keep_untouched``).
-    checked_paths: list = field(default_factory=list)
+    # The last few paths checked, oldest first (``TrackerParams.keep_untouched``).
+    checked_paths: list[CheckedPath] = field(default_factory=list)
     # (chain key, target keyframe xy) -> (chain, its drift-corrected copy).
     corrected: dict = field(default_factory=dict)
 

@@ -31,10 +31,14 @@ class VerifyStage:
     (a mixin)."""
 
     def _verify(self, results: dict[int, TrackResult], snapshot: dict[int, dict],
-                check) -> dict[int, TrackResult]:
+                check, kept: dict | None = None) -> dict[int, TrackResult]:
         """Tracks with only the frames the evidence supports visible (see
         :mod:`livesketch.tracking.visibility`); costs are kept (those of the paths, see
         :class:`TrackResult`), positions too unless ``fill_hidden`` moves hidden ones.
+
+        ``kept`` {point: :class:`~livesketch.tracking.session_state.CheckedPath`}: points
+        not re-checked that take back an earlier track (``keep_untouched``); the others
+        are checked against that track and its verified frames, not the published ones.
 
         The flow tests and descriptors of every track position are cached per point, so
         a re-solve computes them only where the track changed; the work left is gathered
@@ -133,18 +137,27 @@ class VerifyStage:
             self._points[pid].voter_frames = first[pid]
         # Every point's track for the neighbour test and the fill: the new ones and the
         # published ones of the points not re-solved.
+        kept = kept or {}
         with self._lock:
             rest = {pid: r for pid, r in self._published.items()
                     if pid not in results and pid in self._points and pid not in self._removed}
+        rest.update({pid: entry.track for pid, entry in kept.items() if pid in rest})
         order = list(results) + list(rest)
         positions = np.stack([results[q].positions if q in results else rest[q].positions
                               for q in order])
+
+        def voters(q):
+            if q in kept and kept[q].voter_frames is not None:
+                return kept[q].voter_frames
+            return self._voter_frames(q, rest[q])
+
+        def verified(q):
+            return kept[q].verified if q in kept else self._verified(q, rest[q])
+
         # The neighbours as verified without the tests; the points not re-solved by their
         # voter frames there, and as published for the fill.
-        checked = np.stack([first[q] if q in results else self._voter_frames(q, rest[q])
-                            for q in order])
-        visible = np.stack([first[q] if q in results else self._verified(q, rest[q])
-                            for q in order])
+        checked = np.stack([first[q] if q in results else voters(q) for q in order])
+        visible = np.stack([first[q] if q in results else verified(q) for q in order])
         radius = (p.coherence_radius or 1.0) * self.motion_scale
         if asked:
             for row, pid in enumerate(results):
@@ -167,12 +180,13 @@ class VerifyStage:
                 positions = self._flow_fill(list(results), positions, visible,
                                             p.fill_by_flow * self.motion_scale, check)
             if p.report_consistent:
-                # A frame the check could not vouch for is still seen where Eq. 1 put
-                # the point on a candidate (no skip) and its neighbours' motion agrees
-                # with it there, so it keeps the path's position (the fills copy the
-                # positions they keep: the equality is exact). Hidden is then where
-                # Eq. 1 skipped or the object's motion contradicts the path, not
-                # wherever a run of agreeing flow steps broke.
+                # A frame the check could not vouch for is still seen where the path
+                # has a position of its own (a candidate of Eq. 1, or a bridge's flow
+                # position across a skip) and its neighbours' motion agrees with it
+                # there, so it keeps that position (the fills copy the positions they
+                # keep: the equality is exact). Hidden is then where Eq. 1 skipped or
+                # the object's motion contradicts the path, not wherever a run of
+                # agreeing flow steps broke.
                 for row, res in enumerate(results.values()):
                     kept = np.all(positions[row] == res.positions, axis=1)
                     reported[row] |= res.visible & agreed[row] & kept

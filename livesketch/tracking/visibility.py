@@ -441,7 +441,6 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
     rows : ndarray of int, optional
         Only these points are filled (a re-solve fills the points it changed; the others
         still carry them); default all.
-
     with_agreement : bool
         Also return where the neighbours' motion vouches for the path.
 
@@ -451,8 +450,10 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
         ``positions`` where verified; a track verified nowhere is left as it is.
     agreed : ndarray of bool, shape (P, T)
         Only with ``with_agreement``: the unverified frames of the filled rows on which
-        an end carried and the path's position lies within ``radius * sqrt(g)`` of the
-        estimate (kept because the neighbours' motion agrees, not for want of it).
+        the path's position lies within ``radius * sqrt(g)`` of the estimate and the
+        estimate is all evidence: each end it comes from carried, and every frame step
+        from that end to the frame had a neighbour verified on both of its frames (a
+        step none had counts as no motion, which vouches for nothing).
     """
     positions = np.asarray(positions, dtype=np.float64)
     verified = np.asarray(verified, dtype=bool)
@@ -462,36 +463,40 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
     both = verified[:, 1:] & verified[:, :-1]  # (P, T-1): step s -> s+1 verified
     steps = np.diff(positions, axis=1)  # (P, T-1, 2)
 
-    def carried(i: int, anchor: int, lo: int, hi: int) -> np.ndarray:
-        """Median neighbour steps over frame steps lo..hi-1, (hi - lo, 2), or None."""
+    def carried(i: int, anchor: int, lo: int, hi: int):
+        """Median neighbour steps over frame steps lo..hi-1, (hi - lo, 2), and whether
+        some neighbour was verified on each step, (hi - lo,); or None."""
         others = np.flatnonzero(verified[:, anchor] & (np.arange(n_points) != i))
         if len(others) < min_neighbours or hi <= lo:
             return None
         gap = np.linalg.norm(positions[others, anchor] - positions[i, anchor], axis=1)
         near = others[np.argsort(gap, kind="stable")[:neighbours]]
         ok = both[near, lo:hi]  # (k, L)
-        return masked_median(steps[near, lo:hi], ok)
+        return masked_median(steps[near, lo:hi], ok), ok.any(axis=0)
 
     for i, start, stop in _unverified_stretches(verified, rows):
         frames = np.arange(start, stop)
         fwd = bwd = None
+        informed = np.ones(stop - start, bool)  # every step to the frame had evidence
         if start > 0:
             a = start - 1
-            steps_a = carried(i, a, a, stop - 1)
-            if steps_a is not None:
-                fwd = positions[i, a] + np.cumsum(steps_a, axis=0)
+            found = carried(i, a, a, stop - 1)
+            if found is not None:
+                fwd = positions[i, a] + np.cumsum(found[0], axis=0)
+                informed &= np.logical_and.accumulate(found[1])
         if stop < n_frames:
             b = stop
-            steps_b = carried(i, b, start, b)  # steps start..b-1
-            if steps_b is not None:
-                bwd = positions[i, b] - np.cumsum(steps_b[::-1], axis=0)[::-1]
+            found = carried(i, b, start, b)  # steps start..b-1
+            if found is not None:
+                bwd = positions[i, b] - np.cumsum(found[0][::-1], axis=0)[::-1]
+                informed &= np.logical_and.accumulate(found[1][::-1])[::-1]
         estimate = _blend_ends(start, stop, fwd, bwd)
         near = _near_end(start, stop, n_frames)
         off = np.linalg.norm(positions[i, frames] - estimate, axis=1)
         # Where neither end carried (NaN) the comparison is False: the path is kept.
         replace = off > radius * np.sqrt(near)
         out[i, frames] = np.where(replace[:, None], estimate, positions[i, frames])
-        agreed[i, frames] = off <= radius * np.sqrt(near)  # False where NaN
+        agreed[i, frames] = (off <= radius * np.sqrt(near)) & informed  # False at NaN
     return (out, agreed) if with_agreement else out
 
 
@@ -572,17 +577,10 @@ def flow_fill(positions: np.ndarray, verified: np.ndarray,
     rows : ndarray of int, optional
         Only these points are filled; default all.
 
-    with_agreement : bool
-        Also return where the neighbours' motion vouches for the path.
-
     Returns
     -------
     filled : ndarray, shape (P, T, 2)
         ``positions`` where verified; a track verified nowhere is left as it is.
-    agreed : ndarray of bool, shape (P, T)
-        Only with ``with_agreement``: the unverified frames of the filled rows on which
-        an end carried and the path's position lies within ``radius * sqrt(g)`` of the
-        estimate (kept because the neighbours' motion agrees, not for want of it).
     """
     positions = np.asarray(positions, dtype=np.float64)
     verified = np.asarray(verified, dtype=bool)
