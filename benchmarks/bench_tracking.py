@@ -15,8 +15,10 @@ points; a point is reported visible where its flow status is 1. In one run:
   after each point's first occlusion, where finding the point again is what counts;
 - a walking body on two look-alike legs that swing 35 degrees either way and cross, at
   one, two and three times the speed (``synthetic.limb_clip``): ``delta_avg`` over all
-  points, the legs and the body, whether the leg tips stay apart, average Jaccard (and
-  with ``report_consistent`` off), and the edits of the 4 px oracle below (where it
+  points, the legs and the body, Eq. 1's own path on the legs beside the one forced
+  through the candidates within 4 px of the truth (``joints_eval.judge_targets``),
+  whether the leg tips stay apart, average Jaccard (and with ``report_consistent``
+  off), and the edits of the 4 px oracle below (where it
   stops at its limit with frames still off, it says so); the tracker was not tuned on
   it;
 - two look-alike discs that meet and turn back (``synthetic.bounce_clip``, 12
@@ -247,6 +249,17 @@ def limbs_section(rows, quick):
                             ("  on the body (6 pts)", ~legs)):
             rows.append((label, what, tapvid(ours, ovis, sc.tracks, sc.visible, where)[0],
                          tapvid(klt, kvis, sc.tracks, sc.visible, where)[0], None))
+        # Eq. 1 as the judge on the legs, with exact truth on every visible frame.
+        jd = joints_eval.judge_targets(session, {
+            i: [(t, sc.tracks[t, i], 4.0) for t in range(1, len(sc.frames))
+                if sc.visible[t, i]] for i in range(len(q) - 4, len(q))})
+        rows.append((label, "  Eq. 1 alone on the legs, within 4 px: chosen / forced",
+                     f"{jd['right'][0] / jd['labels']:.3f} / {jd['right'][1] / jd['labels']:.3f}"
+                     f" ({jd['forced']} of {jd['labels']} forced)", "", None))
+        rows.append((label, "    its energy, chosen -> forced: app. / vel. / update / occl.",
+                     " / ".join(f"{jd['terms'][0][t]:.0f} -> {jd['terms'][1][t]:.0f}"
+                                for t in ("appearance", "velocity", "update", "occlusion")),
+                     "", None))
         rows.append((label, "  leg tips (look-alikes)",
                      lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike, sc.visible),
                      lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike, sc.visible), None))

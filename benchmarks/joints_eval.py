@@ -262,13 +262,26 @@ def judge(clip: LabelledClip, queries, session) -> dict:
 
     For every joint, Eq. 1's cheapest path on the point's candidate graph (the session's
     last solve, before Eq. 2 and the visibility check) beside the cheapest path forced
-    through a candidate within the PCK-T radius on each labelled frame that has one (the
-    labels' frames made unskippable, their other candidates removed). Returns the
-    labels scored, those forced, the labels within the radius on each path, and each
-    path's energy summed over the joints by term (``appearance``, ``velocity``,
-    ``update``, ``occlusion``; see :func:`livesketch.tracking.shortest_path.energy_terms`).
-    Where the forced path costs more, Eq. 1 prefers a wrong path to the right one its
-    candidates hold, and the terms say why.
+    through a candidate within the PCK-T radius on each labelled frame that has one (see
+    :func:`judge_targets`). Where the forced path costs more, Eq. 1 prefers a wrong path
+    to the right one its candidates hold, and the terms say why.
+    """
+    targets = {n: [(int(f), clip.gt[k, j], float(clip.radius[k]))
+                   for k, f in enumerate(clip.frames) if f > f0 and clip.visible[k, j]]
+               for n, (j, f0, _) in enumerate(queries)}
+    return judge_targets(session, targets)
+
+
+def judge_targets(session, targets: dict) -> dict:
+    """Eq. 1's own path against the one forced through the candidates near given truth.
+
+    ``targets`` {point: [(frame, (x, y), radius), ...]}. For each point, the cheapest
+    path on its candidate graph and the cheapest one forced through a candidate within
+    ``radius`` of the truth on each target frame that has one (those frames made
+    unskippable, their other candidates removed). Returns the targets, those forced,
+    the targets within their radius on each path, and each path's energy summed over the
+    points by term (``appearance``, ``velocity``, ``update``, ``occlusion``; see
+    :func:`livesketch.tracking.shortest_path.energy_terms`).
     """
     from livesketch.tracking.shortest_path import energy_terms, shortest_paths
 
@@ -276,13 +289,11 @@ def judge(clip: LabelledClip, queries, session) -> dict:
     out = {"labels": 0, "forced": 0, "right": [0, 0],
            "terms": [dict.fromkeys(("appearance", "velocity", "update", "occlusion"), 0.0)
                      for _ in range(2)]}
-    for n, (j, f0, _) in enumerate(queries):
+    for n, rows in targets.items():
         pos, desc, node_w, kf = session.graph(n)
-        rows = [(k, int(f)) for k, f in enumerate(clip.frames) if f > f0 and clip.visible[k, j]]
         forced_w, forced_kf = node_w.copy(), kf.copy()
-        for k, f in rows:
-            near = (np.linalg.norm(pos[f] - clip.gt[k, j], axis=1) <= clip.radius[k]) \
-                & np.isfinite(node_w[f])
+        for f, xy, radius in rows:
+            near = (np.linalg.norm(pos[f] - xy, axis=1) <= radius) & np.isfinite(node_w[f])
             if near.any():
                 forced_w[f, ~near] = np.inf
                 forced_kf[f] = True
@@ -297,9 +308,8 @@ def judge(clip: LabelledClip, queries, session) -> dict:
                                  node_w[picked, at], **weights)
             for name, value in terms.items():
                 out["terms"][c][name] += value
-            out["right"][c] += sum(
-                bool(np.linalg.norm(res.positions[0][f] - clip.gt[k, j]) <= clip.radius[k])
-                for k, f in rows)
+            out["right"][c] += sum(bool(np.linalg.norm(res.positions[0][f] - xy) <= radius)
+                                   for f, xy, radius in rows)
     return out
 
 
