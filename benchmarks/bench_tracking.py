@@ -232,6 +232,18 @@ def synthetic_section(rows, quick):
                  "", None))
 
 
+def _judge_rows(rows, label, jd, what, indent):
+    """Two rows of a ``joints_eval.judge_targets`` result: the fraction right on Eq. 1's
+    path and on the forced one, then both energies by term (``indent`` before it)."""
+    rows.append((label, what, f"{jd['right'][0] / jd['labels']:.3f} / "
+                 f"{jd['right'][1] / jd['labels']:.3f} ({jd['forced']} of {jd['labels']} forced)",
+                 "", None))
+    rows.append((label, f"{indent}its energy, chosen -> forced: app. / vel. / update / occl.",
+                 " / ".join(f"{jd['terms'][0][t]:.0f} -> {jd['terms'][1][t]:.0f}"
+                            for t in ("appearance", "velocity", "update", "occlusion")),
+                 "", None))
+
+
 def limbs_section(rows, quick):
     """Swinging look-alike legs under a walking body (``synthetic.limb_clip``), at one,
     two and three times the speed: patches that turn by up to 70 degrees, thin parts, a
@@ -253,13 +265,8 @@ def limbs_section(rows, quick):
         jd = joints_eval.judge_targets(session, {
             i: [(t, sc.tracks[t, i], 4.0) for t in range(1, len(sc.frames))
                 if sc.visible[t, i]] for i in range(len(q) - 4, len(q))})
-        rows.append((label, "  Eq. 1 alone on the legs, within 4 px: chosen / forced",
-                     f"{jd['right'][0] / jd['labels']:.3f} / {jd['right'][1] / jd['labels']:.3f}"
-                     f" ({jd['forced']} of {jd['labels']} forced)", "", None))
-        rows.append((label, "    its energy, chosen -> forced: app. / vel. / update / occl.",
-                     " / ".join(f"{jd['terms'][0][t]:.0f} -> {jd['terms'][1][t]:.0f}"
-                                for t in ("appearance", "velocity", "update", "occlusion")),
-                     "", None))
+        _judge_rows(rows, label, jd, "  Eq. 1 alone on the legs, within 4 px: chosen / forced",
+                    "    ")
         rows.append((label, "  leg tips (look-alikes)",
                      lookalike_outcome(ours, ovis, sc.tracks, sc.lookalike, sc.visible),
                      lookalike_outcome(klt, kvis, sc.tracks, sc.lookalike, sc.visible), None))
@@ -525,13 +532,8 @@ def joints_section(rows, quick):
         # Eq. 1 as the judge: its path against the one forced through the candidates
         # near the labels, on the same graphs.
         jd = joints_eval.judge(clip, q, s)
-        rows.append((label, "Eq. 1 alone, right: chosen / forced through the labels' cands",
-                     f"{jd['right'][0] / jd['labels']:.3f} / {jd['right'][1] / jd['labels']:.3f}"
-                     f" ({jd['forced']} of {jd['labels']} forced)", "", None))
-        rows.append((label, "  its energy, chosen -> forced: app. / vel. / update / occl.",
-                     " / ".join(f"{jd['terms'][0][t]:.0f} -> {jd['terms'][1][t]:.0f}"
-                                for t in ("appearance", "velocity", "update", "occlusion")),
-                     "", None))
+        _judge_rows(rows, label, jd,
+                    "Eq. 1 alone, right: chosen / forced through the labels' cands", "  ")
         # The optional sources (off by default, see TrackerParams): what they would add.
         sf, _ = _labelled_session(video, q, TrackerParams(flow_chains=True))
         r = _recall(clip, q, sf)
