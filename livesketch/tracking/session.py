@@ -325,9 +325,11 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
                     dict(snapshot[pid]), _copied(res), _copied(track), pt.verified.copy(),
                     None if pt.voter_frames is None else pt.voter_frames.copy()))
                 del pt.checked_paths[:max(0, len(pt.checked_paths) - CHECKED_PATHS)]
-            results = {pid: TrackResult(kept[pid].track.positions, kept[pid].track.visible,
-                                        res.cost) if pid in kept else checked[pid]
-                       for pid, res in results.items()}
+            # A kept track goes out as a copy, with the cost of its path now: the
+            # remembered arrays must not be changed by whoever holds the result.
+            results = {pid: TrackResult(kept[pid].track.positions.copy(),
+                                        kept[pid].track.visible.copy(), res.cost)
+                       if pid in kept else checked[pid] for pid, res in results.items()}
         return results
 
     def _checked_before(self, pid: int, res: TrackResult,

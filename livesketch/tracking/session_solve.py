@@ -244,11 +244,18 @@ class SolveStage:
     def _looks(self, pid: int, track: TrackResult, keyframes: dict[int, tuple],
                frames: np.ndarray) -> np.ndarray:
         """``min_k a`` of a track's positions on ``frames`` (T,) bool, (F,)."""
+        return self._appearance(pid, track, keyframes, np.flatnonzero(frames))[1]
+
+    def _appearance(self, pid: int, track: TrackResult, keyframes: dict[int, tuple],
+                    at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Descriptors (F, D) of a track's positions on frames ``at`` (F,), and their
+        ``min_k a`` against the point's ``keyframes`` (F,)."""
         pt = self._points[pid]
-        at = np.flatnonzero(frames)
+        if not len(at):
+            return np.zeros((0, APPEARANCE_SIZE), np.float32), np.zeros(0)
         desc = appearance_at([self.cache.get(int(f)) for f in at], track.positions[at])
         q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
-        return squared_distances(desc, q).min(axis=1)
+        return desc, squared_distances(desc, q).min(axis=1)
 
     def _follow(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> TrackResult:
         """The point's cheapest path along ``track`` (see
@@ -260,15 +267,10 @@ class SolveStage:
 
     def _energy(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> float:
         """E_tr of a given track of a point (descriptors read at its visible positions)."""
-        pt = self._points[pid]
         frames = np.flatnonzero(track.visible)
         desc = np.zeros((self.n_frames, APPEARANCE_SIZE), np.float32)
-        if len(frames):
-            desc[frames] = appearance_at([self.cache.get(int(f)) for f in frames],
-                                         track.positions[frames])
-        q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
         node_w = np.zeros(self.n_frames)
-        node_w[frames] = squared_distances(desc[frames], q).min(axis=1)
+        desc[frames], node_w[frames] = self._appearance(pid, track, keyframes, frames)
         return path_energy(track.positions, track.visible, desc, node_w,
                            **self._dp_args())
 

@@ -188,8 +188,8 @@ class VerifyStage:
                 # the object's motion contradicts the path, not wherever a run of
                 # agreeing flow steps broke.
                 for row, res in enumerate(results.values()):
-                    kept = np.all(positions[row] == res.positions, axis=1)
-                    reported[row] |= res.visible & agreed[row] & kept
+                    unmoved = np.all(positions[row] == res.positions, axis=1)
+                    reported[row] |= res.visible & agreed[row] & unmoved
         for row, pid in enumerate(results):
             self._points[pid].verified = visible[row].copy()
         return {pid: TrackResult(positions[row], reported[row], res.cost)

@@ -493,10 +493,12 @@ def neighbour_fill(positions: np.ndarray, verified: np.ndarray, radius: float,
         estimate = _blend_ends(start, stop, fwd, bwd)
         near = _near_end(start, stop, n_frames)
         off = np.linalg.norm(positions[i, frames] - estimate, axis=1)
-        # Where neither end carried (NaN) the comparison is False: the path is kept.
-        replace = off > radius * np.sqrt(near)
+        allowed = radius * np.sqrt(near)
+        # Where neither end carried (NaN) both comparisons are False: the path is kept,
+        # and nothing vouches for it.
+        replace = off > allowed
         out[i, frames] = np.where(replace[:, None], estimate, positions[i, frames])
-        agreed[i, frames] = (off <= radius * np.sqrt(near)) & informed  # False at NaN
+        agreed[i, frames] = (off <= allowed) & informed
     return (out, agreed) if with_agreement else out
 
 
