@@ -41,7 +41,8 @@ points; a point is reported visible where its flow status is 1. In one run:
   points' labels and frames (also with ``keep_untouched`` off), and the oracle user's
   edits per point per 100 frames (drag every point that is off on its worst labelled
   frame, re-solve, repeat; KLT restarted from each drag), also with the optional
-  sources switched on; and 90% bootstrap
+  sources switched on and with no tracker at all (the keyframes linearly interpolated,
+  ``joints_eval.interpolated``: what keyframing by hand costs); and 90% bootstrap
   intervals (joints resampled) of PCK-T and of ours minus KLT, with KLT at 15 and 31 px
   windows and dense-flow tracking (DIS, Farneback) beside it: what these few labels can
   resolve;
@@ -599,6 +600,10 @@ def joints_section(rows, quick):
         rows.append((label, "oracle edits / point / 100 frames (<= 2.0)", e_o, e_k, e_o <= 2.0))
         rows.append((label, "  oracle: rounds; final PCK-T ours / KLT",
                      f"{rounds}; {final:.3f} / {k_final:.3f}", "", None))
+        i_edits = joints_eval.oracle(
+            clip, q, lambda keys, qq=q, nn=n: joints_eval.interpolated(nn, qq, keys))[0]
+        rows.append((label, "  no tracker (keyframes interpolated): oracle edits",
+                     joints_eval.per_100(i_edits, len(q), n), e_k, None))
         for flag in ("drift_correction", "flow_chains"):
             sd, _ = _labelled_session(video, q, TrackerParams(**{flag: True}))
             e_d, _, _, f_d, _ = joints_eval.oracle(clip, q, _session_solver(sd, len(q)))

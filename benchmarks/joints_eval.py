@@ -227,6 +227,23 @@ def run_dense(video, queries, method: str = "dis") -> np.ndarray:
     return out
 
 
+def interpolated(n_frames: int, queries, keyframes=None) -> np.ndarray:
+    """No tracker at all: each point's query and keyframes linearly interpolated in time
+    (held before the first and after the last), (T, P, 2). What a user without a tracker
+    does by hand, keyframing a point on every frame where it is off; beside the oracle, it
+    says how many of those edits the tracker saves."""
+    out = np.zeros((n_frames, len(queries), 2))
+    frames = np.arange(n_frames)
+    for i, (_, f0, xy) in enumerate(queries):
+        keys = {f0: tuple(xy)}
+        keys.update((keyframes or {}).get(i, {}))
+        at = sorted(keys)
+        xy = np.array([keys[f] for f in at], dtype=np.float64)
+        for c in range(2):
+            out[:, i, c] = np.interp(frames, at, xy[:, c])
+    return out
+
+
 def oracle(clip: LabelledClip, queries, solve, max_rounds: int = 12):
     """The oracle user: each round drags every point that is off on its worst frame.
 

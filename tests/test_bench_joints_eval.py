@@ -150,3 +150,26 @@ def test_judge_forces_the_labels_candidates_and_splits_the_energy():
     assert chosen == {"appearance": 0.0, "velocity": 0.0, "update": 0.0, "occlusion": 0.0}
     # The forced path pays 1 on each forced label and nothing more (no velocity term).
     assert forced == {"appearance": 57.0, "velocity": 0.0, "update": 0.0, "occlusion": 0.0}
+
+
+def test_interpolation_goes_through_the_keyframes_and_is_straight_between():
+    q = [(0, 2, np.array([10.0, 20.0])), (1, 0, np.array([0.0, 0.0]))]
+    out = je.interpolated(8, q, {0: {6: (30.0, 0.0)}})
+    # Held before the query, straight from (10, 20) on frame 2 to (30, 0) on frame 6,
+    # held after; a point with no keyframe stands on its query.
+    assert np.allclose(out[:3, 0], [10.0, 20.0])
+    assert np.allclose(out[4, 0], [20.0, 10.0])
+    assert np.allclose(out[6:, 0], [30.0, 0.0])
+    assert np.allclose(out[:, 1], 0.0)
+
+
+def test_the_oracle_keyframes_an_interpolated_point_until_it_is_on_every_label():
+    clip = _clip()
+    q = clip.queries()
+    edits, rounds, _, final, tracks = je.oracle(
+        clip, q, lambda keys: je.interpolated(N_FRAMES, q, keys))
+    # With no keyframe a point stands on its query, 20-200 px from its random labels:
+    # every joint needs a drag, and none more than its scored labels; then all are right.
+    assert final == 1.0
+    assert len(q) <= edits <= len(clip.scored(q))
+    assert rounds >= 1
