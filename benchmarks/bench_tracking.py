@@ -40,8 +40,10 @@ points; a point is reported visible where its flow status is 1. In one run:
   30 drags one at a time (each on the worst label) with what they did to the other
   points' labels and frames (also with ``keep_untouched`` off), and the oracle user's
   edits per point per 100 frames (drag every point that is off on its worst labelled
-  frame, re-solve, repeat; KLT restarted from each drag), also with the optional
-  sources switched on and with no tracker at all (the keyframes linearly interpolated,
+  frame, re-solve, repeat; KLT restarted from each drag), then ten 3 px nudges in that
+  session and in a new one with the same keyframes (a reopened project), with and
+  without the shown tracks adopted, counting the other points they moved; the oracle
+  also with the optional sources switched on and with no tracker at all (the keyframes linearly interpolated,
   ``joints_eval.interpolated``: what keyframing by hand costs); and 90% bootstrap
   intervals (joints resampled) of PCK-T and of ours minus KLT, with KLT at 15 and 31 px
   windows and dense-flow tracking (DIS, Farneback) beside it: what these few labels can
@@ -465,6 +467,29 @@ def _session_tracks(s, n):
     return np.stack([s.track(i).positions for i in range(n)], axis=1)
 
 
+def _nudge_figures(video, s, queries, reopen: bool, adopt: bool = False) -> str:
+    """``joints_eval.nudges`` after the oracle's drags: in the oracle's own session (which
+    they change, so call it last there), or in a new session with the same keyframes (a
+    reopened project), which may first adopt the tracks shown."""
+    n = len(queries)
+    keys = {i: s.keyframes(i) for i in range(n)}
+    shown = _session_tracks(s, n)
+    r = s
+    if reopen:
+        r = TrackerSession(video)
+        for i in range(n):
+            r.add_point(i, keys[i])
+            if adopt:
+                r.adopt(i, s.track(i).positions, s.track(i).visible)
+
+    def nudge(i, f, xy):
+        r.set_keyframe(i, f, *xy)
+        return {j: t.positions for j, t in r.solve(point_ids=[i]).items()}
+
+    count, touched, points, frames = joints_eval.nudges(keys, shown, nudge)
+    return f"{touched} of {count}; {points}; {frames}"
+
+
 def _session_solver(s, n):
     """``solve(keyframes)`` of the oracle on a live session (drags are set, not re-made)."""
     def solve(keys):
@@ -600,6 +625,15 @@ def joints_section(rows, quick):
         rows.append((label, "oracle edits / point / 100 frames (<= 2.0)", e_o, e_k, e_o <= 2.0))
         rows.append((label, "  oracle: rounds; final PCK-T ours / KLT",
                      f"{rounds}; {final:.3f} / {k_final:.3f}", "", None))
+        # Small corrections once the work is done: after reopening (read first, the
+        # oracle's session unchanged), then in the oracle's own session.
+        reopened = [_nudge_figures(video, s, q, True, adopt) for adopt in (False, True)]
+        rows.append((label, "  then 3 px nudges: moved others (nudges; points; frames)",
+                     _nudge_figures(video, s, q, False), "", None))
+        rows.append((label, "  the same after reopening (a new session)", reopened[0], "",
+                     None))
+        rows.append((label, "  the same after reopening, tracks adopted", reopened[1], "",
+                     None))
         i_edits = joints_eval.oracle(
             clip, q, lambda keys, qq=q, nn=n: joints_eval.interpolated(nn, qq, keys))[0]
         rows.append((label, "  no tracker (keyframes interpolated): oracle edits",

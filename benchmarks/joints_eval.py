@@ -363,5 +363,34 @@ def single_drags(clip: LabelledClip, queries, drag, tracks, n_drags: int = 30):
     return drags, fixed, broken, moved, pck_t(clip, queries, now)
 
 
+def nudges(keyframes: dict, shown: np.ndarray, nudge) -> tuple[int, int, int, int]:
+    """A user's small corrections after the work is done: every other point nudged 3 px
+    to the right, one after another, three frames after its last keyframe (on it, when
+    that is the last frame).
+
+    ``keyframes`` {query index: {frame: (x, y)}}; ``shown`` (T, P, 2) the tracks before;
+    ``nudge(query index, frame, (x, y))`` sets the keyframe, re-solves and returns the
+    tracks it changed {query index: (T, 2)} (what the app applies). Returns (nudges,
+    nudges that moved another point, other points moved, their frames moved by more than
+    0.01 px).
+    """
+    now = np.array(shown, dtype=np.float64, copy=True)
+    n_frames, n_points = now.shape[:2]
+    count = touched = points = frames = 0
+    for i in range(0, n_points, 2):
+        f = min(max(keyframes[i]) + 3, n_frames - 1)
+        xy = (float(now[f, i, 0] + 3.0), float(now[f, i, 1]))
+        before = now.copy()
+        for j, track in nudge(i, f, xy).items():
+            now[:, j] = track
+        moved = np.linalg.norm(now - before, axis=-1) > 0.01  # (T, P)
+        moved[:, i] = False
+        count += 1
+        touched += int(moved.any())
+        points += int(moved.any(axis=0).sum())
+        frames += int(moved.sum())
+    return count, touched, points, frames
+
+
 def per_100(edits: int, n_points: int, n_frames: int) -> float:
     return edits / max(n_points, 1) / n_frames * 100.0

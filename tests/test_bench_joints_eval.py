@@ -173,3 +173,25 @@ def test_the_oracle_keyframes_an_interpolated_point_until_it_is_on_every_label()
     assert final == 1.0
     assert len(q) <= edits <= len(clip.scored(q))
     assert rounds >= 1
+
+
+def test_nudges_count_the_other_points_each_nudge_moved():
+    shown = np.zeros((10, 4, 2))
+    keys = {0: {2: (0.0, 0.0)}, 1: {0: (0.0, 0.0)}, 2: {8: (0.0, 0.0)}, 3: {0: (0.0, 0.0)}}
+    calls = []
+
+    def nudge(i, f, xy):
+        calls.append((i, f, xy))
+        moved = np.zeros((10, 2))
+        moved[f] = xy
+        out = {i: moved}
+        if i == 2:  # this nudge also moves point 3 on 4 frames
+            other = np.zeros((10, 2))
+            other[:4] = 1.0
+            out[3] = other
+        return out
+
+    assert je.nudges(keys, shown, nudge) == (2, 1, 1, 4)
+    # Every other point, 3 px right three frames after its last keyframe (the last
+    # frame at most).
+    assert calls == [(0, 5, (3.0, 0.0)), (2, 9, (3.0, 0.0))]

@@ -131,6 +131,29 @@ def _session(qtbot, window, dialogs, tmp_path, clicks, shift=None):
     assert not window2.isWindowModified()
     assert load_project(path).motions[0].points[0].name == motion.points[0].name
 
+    # -- a drag after reopening: the tracker, new to these points, is sent the tracks the
+    # user sees, and keeps those of the points the drag does not reach
+    sent = []
+    submit = window2.runner.submit
+    window2.runner.submit = lambda *a: (sent.append(a), submit(*a))[1]
+    pid = next(iter(reopened))
+    frame = n - 3
+    x, y = reopened[pid][0][frame]
+    window2.workflow.move_point(pid, frame, float(x) + 1.0, float(y))
+    wait_idle(qtbot, window2)
+    (_, _, asked, shown), = sent
+    assert asked == [pid] and set(shown) == set(reopened)
+    for p in reopened:  # the dragged one as shown during the drag: moved on its frame
+        expected = reopened[p][0].copy()
+        if p == pid:
+            expected[frame] = (float(x) + 1.0, float(y))
+        assert np.array_equal(shown[p][0], expected)
+    after = _tracks(window2)
+    assert np.allclose(after[pid][0][frame], (float(x) + 1.0, float(y)))
+    for p in reopened:
+        if p != pid:
+            assert np.array_equal(after[p][0], reopened[p][0])
+
 
 def _track_directly(video_path, keyframes):
     """The tracker run on its own (no app) on the same video and keyframes."""

@@ -35,6 +35,7 @@ from collections.abc import Callable, Iterable
 import numpy as np
 
 from livesketch.core.errors import Cancelled, TrackingError
+from livesketch.tracking.ambiguity import overlap_frames
 from livesketch.tracking.blas_threads import single_blas_thread
 from livesketch.tracking.cv_threads import single_cv_thread
 from livesketch.tracking.dense_flow import FlowFields
@@ -124,6 +125,43 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             self._published.pop(point_id, None)
             self._dirty.discard(point_id)
             self._dirty.update(g for g in group if g != point_id and g not in self._removed)
+
+    def adopt(self, point_id: int, positions: np.ndarray, visible: np.ndarray) -> None:
+        """Publish a track made before for the point's current keyframes, e.g. the one a
+        saved project holds, as if this session had solved it.
+
+        A re-solve of the point's look-alike group after an edit of another member then
+        leaves it as it is, unless the edited point's new path comes within
+        ``overlap_radius`` of it on a frame where both are seen (``keep_untouched``): a
+        reopened project's drag must not move the points the user did not touch, though
+        this session's candidates were found against other keyframes than the ones that
+        made the track. The adopted track stands until the point is solved here, or its
+        keyframes change. Its visible frames count as verified (the anchors of the other
+        points' fill).
+
+        Parameters
+        ----------
+        positions : ndarray, shape (T, 2)
+        visible : ndarray of bool, shape (T,)
+        """
+        positions = np.array(positions, dtype=np.float64)
+        visible = np.array(visible, dtype=bool)
+        if positions.shape != (self.n_frames, 2) or visible.shape != (self.n_frames,):
+            raise TrackingError(
+                f"point {point_id}: a track to adopt needs {self.n_frames} positions and "
+                f"visibility flags, one per frame (got {positions.shape[0]} and "
+                f"{visible.shape[0] if visible.ndim else 0})")
+        if not np.isfinite(positions).all():
+            raise TrackingError(f"point {point_id}: the track to adopt has positions that "
+                                f"are not numbers")
+        with self._lock:
+            pt = self._require(point_id)
+            track = TrackResult(positions, visible, float("nan"))
+            pt.adopted = CheckedPath(dict(pt.keyframes), track, track, visible.copy(),
+                                     visible.copy())
+            pt.verified, pt.voter_frames = visible.copy(), visible.copy()
+            self._published[point_id] = _copied(track)
+            self._dirty.discard(point_id)  # its published track is for these keyframes
 
     def set_keyframe(self, point_id: int, frame: int, x: float, y: float) -> None:
         """Pin ``point_id`` to ``(x, y)`` on ``frame`` (a hard constraint)."""
@@ -304,9 +342,12 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             # the drag's passing positions, and a member's path may change and come back.
             kept: dict[int, CheckedPath] = {}
             if self.params.keep_untouched:
+                asked = {pid: results[pid] for pid in wanted if pid in results}
                 for pid, res in results.items():
-                    entry = (None if pid in wanted else
-                             self._checked_before(pid, res, snapshot[pid]))
+                    if pid in wanted:
+                        continue
+                    entry = (self._checked_before(pid, res, snapshot[pid])
+                             or self._adopted_clear(pid, snapshot[pid], asked))
                     if entry is not None:
                         kept[pid] = entry
             fresh = {pid: res for pid, res in results.items() if pid not in kept}
@@ -319,6 +360,7 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
                 pt.verified, pt.voter_frames = entry.verified, entry.voter_frames
             for pid, res in fresh.items():
                 pt = self._points[pid]
+                pt.adopted = None  # it has a track of this session's own now
                 track = checked[pid]
                 # Copies: the arrays are views of whole batches, held for a while.
                 pt.checked_paths.append(CheckedPath(
@@ -342,6 +384,22 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
                     and np.array_equal(entry.path.visible, res.visible)):
                 return entry
         return None
+
+
+    def _adopted_clear(self, pid: int, keyframes: dict,
+                       asked: dict[int, TrackResult]) -> CheckedPath | None:
+        """The point's adopted track (see :meth:`adopt`) if it was made for
+        ``keyframes`` and none of the ``asked`` points' new paths runs into it (within
+        ``overlap_radius`` on a frame where both are seen); else None."""
+        entry = self._points[pid].adopted
+        if entry is None or entry.keyframes != keyframes:
+            return None
+        track = entry.track
+        for res in asked.values():
+            if overlap_frames(res.positions, res.visible, track.positions, track.visible,
+                              self.params.overlap_radius) > 0:
+                return None
+        return entry
 
 
 def _copied(track: TrackResult) -> TrackResult:

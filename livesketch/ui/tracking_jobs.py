@@ -7,7 +7,7 @@ the UI process only sends keyframe snapshots and receives tracks, and its event 
 never waits for the tracker. :func:`run_job` is the same work in either place.
 
 Protocol (pickles with a length prefix): the app writes ``("video", path)``,
-``("job", id, keyframes, point_ids)``, ``("cancel", id)`` and ``("quit",)``; the helper
+``("job", id, keyframes, point_ids, shown)``, ``("cancel", id)`` and ``("quit",)``; the helper
 writes ``("progress", id, done, total)``, ``("tracks", id, {pid: (positions, visible,
 cost)})`` and ``("finished", id, status, message)``.
 """
@@ -31,6 +31,8 @@ from livesketch.core.model import Track
 
 #: What the app sends the tracker: ``{point_id: {frame: (x, y)}}``.
 Keyframes = dict[int, dict[int, tuple[float, float]]]
+#: The tracks the app shows: ``{point_id: (positions (T, 2), visible (T,))}``.
+Shown = dict[int, tuple[np.ndarray, np.ndarray]]
 
 _HEADER = struct.Struct("<I")
 #: The helper's decoded-frame cache: the tracker keeps its own per-frame features, so a
@@ -51,8 +53,13 @@ class SessionMirror:
         self.session = TrackerSession(video)
         self.synced: Keyframes = {}
 
-    def sync(self, wanted: Keyframes) -> None:
-        """Make the session hold exactly the points and keyframes of ``wanted``."""
+    def sync(self, wanted: Keyframes, shown: Shown | None = None) -> None:
+        """Make the session hold exactly the points and keyframes of ``wanted``.
+
+        A point new to the session takes the track the app shows for it (``shown``) as
+        its published one (:meth:`TrackerSession.adopt`): after a reopened project, or a
+        restart of the helper, a drag must not move the points the user did not touch
+        because this session never saw the edits that made their tracks."""
         s = self.session
         for pid in [p for p in self.synced if p not in wanted]:
             s.remove_point(pid)
@@ -62,6 +69,9 @@ class SessionMirror:
             if have is None:
                 s.add_point(pid, dict(keys))
                 have = self.synced[pid] = dict(keys)
+                track = (shown or {}).get(pid)
+                if track is not None and len(track[0]) == s.n_frames:
+                    s.adopt(pid, track[0], track[1])
             for frame, xy in keys.items():
                 if have.get(frame) != xy:
                     s.set_keyframe(pid, frame, *xy)
@@ -83,7 +93,7 @@ class SessionMirror:
 def run_job(mirror: SessionMirror, keyframes: Keyframes, point_ids: list[int],
             progress: Callable[[int, int], None],
             deliver: Callable[[dict[int, Track]], None],
-            cancelled: Callable[[], bool]) -> None:
+            cancelled: Callable[[], bool], shown: Shown | None = None) -> None:
     """Track ``point_ids`` together in one solve, as ``livesketch track`` does.
 
     One solve, not one per point: the session's common motion, the visibility check's
@@ -107,8 +117,11 @@ def run_job(mirror: SessionMirror, keyframes: Keyframes, point_ids: list[int],
     cancelled : callable
         True when the job should stop; :class:`Cancelled` is raised then and nothing is
         delivered.
+    shown : dict, optional
+        The tracks the app shows ``{point_id: (positions, visible)}``, taken by the
+        points new to the session (see :meth:`SessionMirror.sync`).
     """
-    mirror.sync(keyframes)
+    mirror.sync(keyframes, shown)
     todo = [pid for pid in point_ids if pid in keyframes]
     if not todo:
         return
@@ -192,7 +205,7 @@ def serve(inbox: BinaryIO, outbox: BinaryIO) -> None:
                     # Opened now, while the user clicks points.
                     video = open_video(path, cache_bytes=HELPER_VIDEO_CACHE_BYTES)
             continue
-        _, job_id, keyframes, point_ids = message
+        _, job_id, keyframes, point_ids, shown = message
         try:
             if job_id in cancelled:
                 raise Cancelled("tracking was cancelled")
@@ -206,7 +219,7 @@ def serve(inbox: BinaryIO, outbox: BinaryIO) -> None:
                     lambda d, t, job_id=job_id: send(("progress", job_id, d, t)),
                     lambda tracks, job_id=job_id: send(("tracks", job_id, {
                         p: (t.positions, t.visible, t.cost) for p, t in tracks.items()})),
-                    lambda job_id=job_id: job_id in cancelled)
+                    lambda job_id=job_id: job_id in cancelled, shown)
         except Cancelled:
             send(("finished", job_id, "cancelled", ""))
         except LiveSketchError as exc:

@@ -31,6 +31,7 @@ from livesketch.core.model import Track
 from livesketch.ui.tracking_jobs import (
     Keyframes,
     SessionMirror,
+    Shown,
     read_message,
     run_job,
     write_message,
@@ -48,6 +49,7 @@ class Job:
     point_ids: list[int]
     id: int = 0
     cancel: threading.Event = field(default_factory=threading.Event)
+    shown: Shown = field(default_factory=dict)
 
 
 class _Helper:
@@ -145,9 +147,12 @@ class TrackingRunner(QObject):
         path = getattr(video, "path", None)
         return str(path) if (self.use_process and path is not None) else None
 
-    def submit(self, kind: str, keyframes: Keyframes, point_ids: list[int]) -> int:
-        """Queue a job; returns its id. A preview replaces the pending preview, if any."""
-        job = Job(kind, keyframes, list(point_ids), next(self._ids))
+    def submit(self, kind: str, keyframes: Keyframes, point_ids: list[int],
+               shown: Shown | None = None) -> int:
+        """Queue a job; returns its id. A preview replaces the pending preview, if any.
+        ``shown``: the tracks the app shows, for a session that has not seen the points
+        yet (see :meth:`SessionMirror.sync`)."""
+        job = Job(kind, keyframes, list(point_ids), next(self._ids), shown=dict(shown or {}))
         with self._lock:
             if self._pending_preview is not None:
                 self._pending_preview.cancel.set()
@@ -263,7 +268,7 @@ class TrackingRunner(QObject):
         run_job(mirror, job.keyframes, job.point_ids,
                 lambda d, t: self.progress.emit(job.id, d, t),
                 lambda tracks: self.tracks_ready.emit(job.kind, job.id, tracks, job.keyframes),
-                job.cancel.is_set)
+                job.cancel.is_set, job.shown)
 
     def _ensure_helper(self, path: str) -> _Helper:
         helper = self._helper
@@ -279,7 +284,7 @@ class TrackingRunner(QObject):
 
     def _run_in_helper(self, job: Job, path: str) -> None:
         helper = self._ensure_helper(path)
-        if not helper.send(("job", job.id, job.keyframes, job.point_ids)):
+        if not helper.send(("job", job.id, job.keyframes, job.point_ids, job.shown)):
             self._helper = None
             raise LiveSketchError("the tracking process stopped; try again")
         if job.cancel.is_set():

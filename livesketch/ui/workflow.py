@@ -28,13 +28,21 @@ from livesketch.tracking.frame_cache import to_gray
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
 from livesketch.ui.notes import TRACKING, shown_notes
-from livesketch.ui.tracking_jobs import Keyframes
+from livesketch.ui.tracking_jobs import Keyframes, Shown
 from livesketch.ui.tracking_runner import PREVIEW, RESOLVE, TRACK, TrackingRunner
 
 
 def keyframe_snapshot(motion: Motion) -> Keyframes:
     """``{point_id: {frame: (x, y)}}`` of every point: what the tracker is given."""
     return {p.id: {k.frame: (k.x, k.y) for k in p.keyframes.values()} for p in motion.points}
+
+
+def shown_tracks(motion: Motion) -> Shown:
+    """``{point_id: (positions, visible)}`` of every point with a track: what the user
+    sees, which a tracker session new to the points keeps for those a drag does not
+    reach (copies: the session holds them while the model may change)."""
+    return {p.id: (p.track.positions.copy(), p.track.visible.copy())
+            for p in motion.points if p.track is not None}
 
 
 class PointWorkflow(QObject):
@@ -161,7 +169,7 @@ class PointWorkflow(QObject):
         keys = keyframe_snapshot(motion)
         keys[point_id] = {**keys[point_id], frame: (float(x), float(y))}
         self.preview_point = point_id
-        self.preview_job = self.runner.submit(PREVIEW, keys, [point_id])
+        self.preview_job = self.runner.submit(PREVIEW, keys, [point_id], shown_tracks(motion))
 
     def end_preview(self) -> None:
         if self.preview_job is not None:
@@ -237,7 +245,8 @@ class PointWorkflow(QObject):
         self.applied = []
         self.track_text = (f"Track {len(ids)} points" if len(ids) > 1
                            else f"Track point {ids[0] + 1}")
-        self.track_job = self.runner.submit(TRACK, keyframe_snapshot(motion), ids)
+        self.track_job = self.runner.submit(TRACK, keyframe_snapshot(motion), ids,
+                                            shown_tracks(motion))
         self.tracking_started.emit(self.track_text)
 
     def cancel_tracking(self) -> None:
@@ -248,7 +257,8 @@ class PointWorkflow(QObject):
         motion = self.motion()
         if motion is None or self.window.video is None:
             return
-        job = self.runner.submit(RESOLVE, keyframe_snapshot(motion), [point_id])
+        job = self.runner.submit(RESOLVE, keyframe_snapshot(motion), [point_id],
+                                 shown_tracks(motion))
         self.resolve_jobs[job] = point_id
         self.window.status(f"Re-tracking point {point_id + 1}…")
 

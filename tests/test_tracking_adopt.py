@@ -1,0 +1,119 @@
+"""A session new to a project's points takes the tracks the user sees (``adopt``): a drag
+after reopening moves no point it does not run into, though this session never saw the
+edits that made those tracks."""
+
+import numpy as np
+import pytest
+
+from livesketch.core.errors import TrackingError
+from livesketch.io.video import ArrayVideo
+from livesketch.tracking import TrackerSession
+from livesketch.tracking.synthetic import limb_clip
+from livesketch.ui.tracking_jobs import SessionMirror, run_job
+
+# The limb clip's legs carry one texture: the middle points of the two legs (6 and 8)
+# are one look-alike group. The second drag is a user's small nudge after reopening.
+DRAGGED, OTHER, NUDGE = 6, 8, 33
+
+
+@pytest.fixture(scope="module")
+def edited():
+    """The limb clip tracked, then both legs' middle points dragged once (as saved)."""
+    scene = limb_clip(320, 240, n_frames=48, speed=2.0)
+    video = ArrayVideo(scene.frames)
+    s = TrackerSession(video)
+    for i, xy in enumerate(scene.tracks[0]):
+        s.add_point(i, {0: (float(xy[0]), float(xy[1]))})
+    s.solve()
+    for pid, frame in ((DRAGGED, 27), (OTHER, 40)):
+        s.set_keyframe(pid, frame, *map(float, scene.tracks[frame, pid]))
+        s.solve()
+    keys = {i: s.keyframes(i) for i in range(len(scene.tracks[0]))}
+    saved = {i: s.track(i) for i in keys}
+    nudge = tuple(map(float, scene.tracks[NUDGE, DRAGGED] + [0.5, 0.0]))
+    return video, keys, saved, nudge
+
+
+def _reopened(edited, adopt=None):
+    video, keys, saved, nudge = edited
+    s = TrackerSession(video)
+    for pid, k in keys.items():
+        s.add_point(pid, k)
+        if adopt is not None:
+            s.adopt(pid, *adopt(pid))
+    s.set_keyframe(DRAGGED, NUDGE, *nudge)
+    solved = s.solve(point_ids=[DRAGGED])
+    assert OTHER in solved  # the look-alike group was solved again
+    return s
+
+
+def test_a_reopened_drag_leaves_the_adopted_look_alike_exactly_as_it_was(edited):
+    saved = edited[2]
+    s = _reopened(edited, lambda pid: (saved[pid].positions, saved[pid].visible))
+    np.testing.assert_array_equal(s.track(OTHER).positions, saved[OTHER].positions)
+    np.testing.assert_array_equal(s.track(OTHER).visible, saved[OTHER].visible)
+    np.testing.assert_allclose(s.track(DRAGGED).positions[NUDGE], edited[3])
+
+
+def test_without_the_adopted_tracks_the_reopened_drag_moves_the_look_alike(edited):
+    # The effect adopting stops: this session's candidates were found against the final
+    # keyframes, not in the order the edits came, and the group's re-solve differs.
+    saved = edited[2]
+    s = _reopened(edited)
+    moved = np.linalg.norm(s.track(OTHER).positions - saved[OTHER].positions, axis=1)
+    assert (moved > 0.01).sum() >= 10
+
+
+def test_an_adopted_track_the_drag_runs_into_is_solved_again(edited):
+    # The other leg's point shown on the dragged point's own part: the drag's new path
+    # runs into it, so the group's joint solution (Eq. 2) decides it again.
+    saved = edited[2]
+    on_dragged = (saved[DRAGGED].positions, saved[DRAGGED].visible)
+    s = _reopened(edited, lambda pid: on_dragged if pid == OTHER else
+                  (saved[pid].positions, saved[pid].visible))
+    assert not np.array_equal(s.track(OTHER).positions, on_dragged[0])
+
+
+def test_a_keyframe_added_after_adopting_gets_a_track_of_its_own(edited):
+    video, keys, saved, _ = edited
+    s = TrackerSession(video)
+    for pid, k in keys.items():
+        s.add_point(pid, k)
+        s.adopt(pid, saved[pid].positions, saved[pid].visible)
+    assert s.dirty == set()  # adopted tracks are up to date for their keyframes
+    target = (float(saved[OTHER].positions[20, 0] + 6.0), float(saved[OTHER].positions[20, 1]))
+    s.set_keyframe(OTHER, 20, *target)
+    s.solve()
+    np.testing.assert_allclose(s.track(OTHER).positions[20], target)
+    assert s._points[OTHER].adopted is None
+
+
+def test_a_track_that_does_not_fit_is_refused_and_nothing_changes(edited):
+    video, keys, saved, _ = edited
+    s = TrackerSession(video)
+    s.add_point(OTHER, keys[OTHER])
+    with pytest.raises(TrackingError, match="48 positions"):
+        s.adopt(OTHER, saved[OTHER].positions[:-1], saved[OTHER].visible[:-1])
+    bad = saved[OTHER].positions.copy()
+    bad[5] = np.nan
+    with pytest.raises(TrackingError, match="not numbers"):
+        s.adopt(OTHER, bad, saved[OTHER].visible)
+    with pytest.raises(TrackingError, match="point 99"):
+        s.adopt(99, saved[OTHER].positions, saved[OTHER].visible)
+    assert s.track(OTHER) is None and s.dirty == {OTHER}
+
+
+def test_a_new_tracking_session_in_the_app_keeps_the_tracks_it_is_shown(edited):
+    # The helper process starts a new session after a reopened project (or a restart):
+    # the drag's job carries the shown tracks, and the untouched look-alike comes back
+    # exactly as shown.
+    video, keys, saved, nudge = edited
+    wanted = {pid: dict(k) for pid, k in keys.items()}
+    wanted[DRAGGED][NUDGE] = nudge
+    shown = {pid: (t.positions, t.visible) for pid, t in saved.items()}
+    delivered = []
+    run_job(SessionMirror(video), wanted, [DRAGGED], lambda d, t: None, delivered.append,
+            lambda: False, shown)
+    assert OTHER in delivered[0]
+    np.testing.assert_array_equal(delivered[0][OTHER].positions, saved[OTHER].positions)
+    np.testing.assert_array_equal(delivered[0][OTHER].visible, saved[OTHER].visible)
