@@ -43,8 +43,9 @@ points; a point is reported visible where its flow status is 1. In one run:
   frame, re-solve, repeat; KLT restarted from each drag), then ten 3 px nudges in that
   session and in a new one with the same keyframes (a reopened project), with and
   without the shown tracks adopted, counting the other points they moved; the oracle
-  also with the optional sources switched on and with no tracker at all (the keyframes linearly interpolated,
-  ``joints_eval.interpolated``: what keyframing by hand costs); and 90% bootstrap
+  also with the optional sources switched on and with no tracker at all (the keyframes
+  linearly interpolated, ``joints_eval.interpolated``: what keyframing by hand costs);
+  and 90% bootstrap
   intervals (joints resampled) of PCK-T and of ours minus KLT, with KLT at 15 and 31 px
   windows and dense-flow tracking (DIS, Farneback) beside it: what these few labels can
   resolve;

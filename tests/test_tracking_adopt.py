@@ -72,6 +72,27 @@ def test_an_adopted_track_the_drag_runs_into_is_solved_again(edited):
     s = _reopened(edited, lambda pid: on_dragged if pid == OTHER else
                   (saved[pid].positions, saved[pid].visible))
     assert not np.array_equal(s.track(OTHER).positions, on_dragged[0])
+    # It stays adopted for the next re-solve (a live preview passes over points and
+    # leaves them), until it is solved for its own sake.
+    assert s._points[OTHER].adopted is not None
+    s.solve(point_ids=[OTHER])
+    assert s._points[OTHER].adopted is None
+
+
+def test_a_path_that_passes_by_on_one_frame_does_not_run_into_it(edited):
+    # The other point shown where the drag's new path is on one frame: a pass, not the
+    # same trajectory (Eq. 2's alternatives share at most max_overlap_fraction).
+    saved = edited[2]
+    first = _reopened(edited, lambda pid: (saved[pid].positions, saved[pid].visible))
+    path = first.track(DRAGGED)
+    frame = int(np.flatnonzero(first._points[DRAGGED].verified
+                               & saved[OTHER].visible)[-1])
+    passing = saved[OTHER].positions.copy()
+    passing[frame] = path.positions[frame]
+    s = _reopened(edited, lambda pid: (passing, saved[pid].visible) if pid == OTHER else
+                  (saved[pid].positions, saved[pid].visible))
+    np.testing.assert_array_equal(s.track(DRAGGED).positions[frame], path.positions[frame])
+    np.testing.assert_array_equal(s.track(OTHER).positions, passing)
 
 
 def test_a_keyframe_added_after_adopting_gets_a_track_of_its_own(edited):

@@ -131,13 +131,15 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
         saved project holds, as if this session had solved it.
 
         A re-solve of the point's look-alike group after an edit of another member then
-        leaves it as it is, unless the edited point's new path comes within
-        ``overlap_radius`` of it on a frame where both are seen (``keep_untouched``): a
+        leaves it as it is, unless the edited point's new path runs into it (see
+        :meth:`_adopted_clear`; ``keep_untouched``): a
         reopened project's drag must not move the points the user did not touch, though
         this session's candidates were found against other keyframes than the ones that
-        made the track. The adopted track stands until the point is solved here, or its
-        keyframes change. Its visible frames count as verified (the anchors of the other
-        points' fill).
+        made the track. The adopted track stands until the point itself is solved here
+        (asked for), or its keyframes change; a re-solve because a path ran into it
+        publishes another track, but the next one that does not run into it takes the
+        adopted one back (a live preview passes over points and leaves them). Its
+        visible frames count as verified (the anchors of the other points' fill).
 
         Parameters
         ----------
@@ -360,7 +362,11 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
                 pt.verified, pt.voter_frames = entry.verified, entry.voter_frames
             for pid, res in fresh.items():
                 pt = self._points[pid]
-                pt.adopted = None  # it has a track of this session's own now
+                if pid in wanted:
+                    # Solved for its own sake: the track is this session's now. A member
+                    # re-solved because a drag ran into it keeps its adopted track for
+                    # the next solve (a live preview passes over points it then leaves).
+                    pt.adopted = None
                 track = checked[pid]
                 # Copies: the arrays are views of whole batches, held for a while.
                 pt.checked_paths.append(CheckedPath(
@@ -389,15 +395,25 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
     def _adopted_clear(self, pid: int, keyframes: dict,
                        asked: dict[int, TrackResult]) -> CheckedPath | None:
         """The point's adopted track (see :meth:`adopt`) if it was made for
-        ``keyframes`` and none of the ``asked`` points' new paths runs into it (within
-        ``overlap_radius`` on a frame where both are seen); else None."""
+        ``keyframes`` and none of the ``asked`` points' new paths runs into it; else None.
+
+        A path runs into the track when the two come within ``overlap_radius`` (both
+        seen) on more than ``max_overlap_fraction`` of the frames the track is seen on:
+        the share beyond which Eq. 2's alternatives of one point count as the same
+        trajectory (:func:`~livesketch.tracking.ambiguity.alternative_paths`), so the
+        dragged point has taken the other's place. A path passing near it on a frame or
+        two has not (on BADJA dog, after reopening, a hind paw's drag passed within 4 px
+        of the other hind paw on one frame of 60, and re-solving moved that paw on 42
+        frames by up to 71 px).
+        """
         entry = self._points[pid].adopted
         if entry is None or entry.keyframes != keyframes:
             return None
         track = entry.track
         for res in asked.values():
-            if overlap_frames(res.positions, res.visible, track.positions, track.visible,
-                              self.params.overlap_radius) > 0:
+            shared = overlap_frames(res.positions, res.visible, track.positions,
+                                    track.visible, self.params.overlap_radius)
+            if shared > self.params.max_overlap_fraction * int(np.sum(track.visible)):
                 return None
         return entry
 
