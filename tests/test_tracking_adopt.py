@@ -8,6 +8,7 @@ import pytest
 from livesketch.core.errors import TrackingError
 from livesketch.io.video import ArrayVideo
 from livesketch.tracking import TrackerSession
+from livesketch.tracking.session_keep import given_for
 from livesketch.tracking.synthetic import limb_clip
 from livesketch.ui.tracking_jobs import SessionMirror, run_job
 
@@ -72,11 +73,14 @@ def test_an_adopted_track_the_drag_runs_into_is_solved_again(edited):
     s = _reopened(edited, lambda pid: on_dragged if pid == OTHER else
                   (saved[pid].positions, saved[pid].visible))
     assert not np.array_equal(s.track(OTHER).positions, on_dragged[0])
-    # It stays adopted for the next re-solve (a live preview passes over points and
-    # leaves them), until it is solved for its own sake.
-    assert s._points[OTHER].adopted is not None
+    # It stays the track given for its keyframes for the next re-solve (a live preview
+    # passes over points and leaves them), until it is solved for its own sake.
+    given = given_for(s._points[OTHER], s.keyframes(OTHER))
+    np.testing.assert_array_equal(given.track.positions, on_dragged[0])
     s.solve(point_ids=[OTHER])
-    assert s._points[OTHER].adopted is None
+    given = given_for(s._points[OTHER], s.keyframes(OTHER))
+    np.testing.assert_array_equal(given.track.positions, s.track(OTHER).positions)
+    assert not np.array_equal(given.track.positions, on_dragged[0])
 
 
 def test_a_path_that_passes_by_on_one_frame_does_not_run_into_it(edited):
@@ -106,7 +110,8 @@ def test_a_keyframe_added_after_adopting_gets_a_track_of_its_own(edited):
     s.set_keyframe(OTHER, 20, *target)
     s.solve()
     np.testing.assert_allclose(s.track(OTHER).positions[20], target)
-    assert s._points[OTHER].adopted is None
+    # The adopted track was given for the keyframes before: the drag is solved afresh.
+    assert not np.allclose(s.track(OTHER).positions, saved[OTHER].positions)
 
 
 def test_a_track_that_does_not_fit_is_refused_and_nothing_changes(edited):
@@ -138,3 +143,29 @@ def test_a_new_tracking_session_in_the_app_keeps_the_tracks_it_is_shown(edited):
     assert OTHER in delivered[0]
     np.testing.assert_array_equal(delivered[0][OTHER].positions, saved[OTHER].positions)
     np.testing.assert_array_equal(delivered[0][OTHER].visible, saved[OTHER].visible)
+
+
+def test_the_app_session_adopts_only_points_new_to_it_and_skips_tracks_that_do_not_fit(
+        edited):
+    video, keys, saved, nudge = edited
+    wanted = {pid: dict(k) for pid, k in keys.items()}
+    bad = saved[OTHER].positions.copy()
+    bad[3] = np.nan
+    shown = {pid: (t.positions, t.visible) for pid, t in saved.items()}
+    shown[OTHER] = (bad, saved[OTHER].visible)  # not numbers: not adopted, no failure
+    shown[0] = (saved[0].positions[:-1], saved[0].visible[:-1])  # a frame short
+    mirror = SessionMirror(video)
+    delivered = []
+    run_job(mirror, wanted, [DRAGGED], lambda d, t: None, delivered.append, lambda: False,
+            shown)
+    s = mirror.session
+    assert given_for(s._points[OTHER], keys[OTHER]) is not None  # its own, solved here
+    assert not np.isnan(s.track(OTHER).positions).any()
+    np.testing.assert_array_equal(s.track(3).positions, saved[3].positions)  # adopted
+    assert s.track(0) is None  # the short one was not, and no solve was asked of it
+    # A point the session knows already is not adopted again: what it made stands.
+    own = s.track(3).positions.copy()
+    shown[3] = (saved[3].positions + 5.0, saved[3].visible)
+    run_job(mirror, wanted, [DRAGGED], lambda d, t: None, delivered.append, lambda: False,
+            shown)
+    np.testing.assert_array_equal(s.track(3).positions, own)

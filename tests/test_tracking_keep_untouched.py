@@ -74,16 +74,21 @@ def _dog_session(shared_data):
     return s, paw, np.asarray(gt[k, j])
 
 
-@pytest.mark.parametrize("memory", [8, 1])
+@pytest.mark.parametrize(("memory", "given"), [(8, True), (1, True), (0, True), (1, False)])
 def test_a_drag_with_live_previews_leaves_the_untouched_points_as_they_were(
-        shared_data, monkeypatch, memory):
+        shared_data, monkeypatch, memory, given):
     """The app's live preview solves the group at each position the drag passes; a
-    member's path changes on the way and comes back. With a memory of one path the
-    member is checked again at the end and moves; with the default it comes back to
-    exactly what it was."""
+    member's path changes on the way and comes back. The member comes back to exactly
+    the track it had: by its remembered path, or (with fewer paths remembered, none at
+    all) as the track it was given for its keyframes, which the drag never ran into.
+    Without either, the nose moved (with one path remembered and no given track)."""
     import livesketch.tracking.session as session_module
 
     monkeypatch.setattr(session_module, "CHECKED_PATHS", memory)
+    if not given:
+        import livesketch.tracking.session_keep as keep_module
+
+        monkeypatch.setattr(keep_module, "given_for", lambda pt, keyframes: None)
     s, paw, target = _dog_session(shared_data)
     before = {i: s.track(i) for i in range(len(DOG_JOINTS))}
     start = s.track(paw).positions[55].copy()
@@ -97,8 +102,11 @@ def test_a_drag_with_live_previews_leaves_the_untouched_points_as_they_were(
         np.array_equal(s.track(i).positions, before[i].positions)
         and np.array_equal(s.track(i).visible, before[i].visible))]
     np.testing.assert_allclose(s.track(paw).positions[55], target)
+    if not given:
+        assert "nose" in moved
+        return
+    assert moved == []
     if memory == 8:
-        assert moved == []
         # What the point's fill and votes are taken from agrees with its track: the
         # frames verified and voting when that track was made.
         for i in range(len(DOG_JOINTS)):
@@ -109,5 +117,3 @@ def test_a_drag_with_live_previews_leaves_the_untouched_points_as_they_were(
             assert made, DOG_JOINTS[i]
             np.testing.assert_array_equal(pt.verified, made[-1].verified)
             np.testing.assert_array_equal(pt.voter_frames, made[-1].voter_frames)
-    else:
-        assert "nose" in moved

@@ -142,12 +142,10 @@ def _session(qtbot, window, dialogs, tmp_path, clicks, shift=None):
     window2.workflow.move_point(pid, frame, float(x) + 1.0, float(y))
     wait_idle(qtbot, window2)
     (_, _, asked, shown), = sent
-    assert asked == [pid] and set(shown) == set(reopened)
-    for p in reopened:  # the dragged one as shown during the drag: moved on its frame
-        expected = reopened[p][0].copy()
-        if p == pid:
-            expected[frame] = (float(x) + 1.0, float(y))
-        assert np.array_equal(shown[p][0], expected)
+    # Not the dragged one: its track, patched at the drag, was made for other keyframes.
+    assert asked == [pid] and set(shown) == set(reopened) - {pid}
+    for p in shown:
+        assert np.array_equal(shown[p][0], reopened[p][0])
     after = _tracks(window2)
     assert np.allclose(after[pid][0][frame], (float(x) + 1.0, float(y)))
     for p in reopened:

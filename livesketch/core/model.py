@@ -74,6 +74,12 @@ class Track:
     positions: np.ndarray
     visible: np.ndarray
     cost: float = 0.0
+    #: The keyframes ``{frame: (x, y)}`` it was made for: those the tracker solved it
+    #: for, or a project file's keyframes of its point; None where unknown. Not saved,
+    #: not compared: a track patched at a drag, or restored by an undo, keeps the
+    #: keyframes it was made for, so the app can tell it from one made for the keyframes
+    #: its point has now.
+    solved_for: dict | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         self.positions = np.asarray(self.positions, dtype=np.float64).reshape(-1, 2)

@@ -289,6 +289,9 @@ def _read_point(r: _Reader, n_frames: int) -> ControlPoint:
         if n_frames and len(positions) != n_frames:
             raise r["track"].fail(f"expected {n_frames} positions, one per video frame")
         track = Track(positions, np.array(visible, dtype=bool), r.get("cost", 0.0).float())
+        # Saved with the point's keyframes: taken as made for them (a drag patches a copy,
+        # which then says it was made for others).
+        track.solved_for = {k.frame: (k.x, k.y) for k in keyframes.values()}
     return ControlPoint(pid, name=r.get("name", "").str(), color=_color(r.get("color", "")),
                         keyframes=keyframes, track=track)
 

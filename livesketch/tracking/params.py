@@ -201,7 +201,10 @@ class TrackerParams:
         ``session.CHECKED_PATHS`` paths of each point are remembered, so the live
         previews of a drag, which solve the group at each position passed, leave an
         untouched member as it was when its path comes back. A member whose path Eq. 2
-        changes is checked again.
+        changes keeps the track it was last given for its keyframes (solved for its own
+        sake, or adopted from a saved project, ``TrackerSession.adopt``) unless another
+        member's path or track runs into it (see
+        :mod:`livesketch.tracking.session_keep`); else it is checked again.
     fill_by_flow : float or None
         With ``fill_hidden``, an unverified frame takes the point's own Lucas-Kanade
         flow from the verified frames on either side, blended in time, where that lies

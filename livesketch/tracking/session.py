@@ -35,13 +35,13 @@ from collections.abc import Callable, Iterable
 import numpy as np
 
 from livesketch.core.errors import Cancelled, TrackingError
-from livesketch.tracking.ambiguity import overlap_frames
 from livesketch.tracking.blas_threads import single_blas_thread
 from livesketch.tracking.cv_threads import single_cv_thread
 from livesketch.tracking.dense_flow import FlowFields
 from livesketch.tracking.frame_cache import FrameCache
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.session_candidates import CandidateStage
+from livesketch.tracking.session_keep import give, remember, untouched_keeps
 from livesketch.tracking.session_solve import SolveStage
 from livesketch.tracking.session_state import CheckedPath, TrackResult, _Point
 from livesketch.tracking.session_verify import VerifyStage
@@ -130,16 +130,14 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
         """Publish a track made before for the point's current keyframes, e.g. the one a
         saved project holds, as if this session had solved it.
 
-        A re-solve of the point's look-alike group after an edit of another member then
-        leaves it as it is, unless the edited point's new path runs into it (see
-        :meth:`_adopted_clear`; ``keep_untouched``): a
-        reopened project's drag must not move the points the user did not touch, though
-        this session's candidates were found against other keyframes than the ones that
-        made the track. The adopted track stands until the point itself is solved here
-        (asked for), or its keyframes change; a re-solve because a path ran into it
-        publishes another track, but the next one that does not run into it takes the
-        adopted one back (a live preview passes over points and leaves them). Its
-        visible frames count as verified (the anchors of the other points' fill).
+        It becomes the track the point was given for those keyframes: a re-solve of its
+        look-alike group after an edit of another member leaves it as it is, unless
+        another member's path runs into it (:mod:`livesketch.tracking.session_keep`;
+        with ``keep_untouched`` and ``verify_visibility``). A reopened project's drag
+        must not move the points the user did not touch, though this session's
+        candidates were found against other keyframes than the ones that made the
+        track. Its visible frames count as verified (the anchors of the other points'
+        fill). Not while a solve runs.
 
         Parameters
         ----------
@@ -150,17 +148,20 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
         visible = np.array(visible, dtype=bool)
         if positions.shape != (self.n_frames, 2) or visible.shape != (self.n_frames,):
             raise TrackingError(
-                f"point {point_id}: a track to adopt needs {self.n_frames} positions and "
-                f"visibility flags, one per frame (got {positions.shape[0]} and "
-                f"{visible.shape[0] if visible.ndim else 0})")
+                f"point {point_id}: a track to adopt needs {self.n_frames} positions (x, y) "
+                f"and as many visibility flags, one per frame (got positions of shape "
+                f"{positions.shape} and flags of shape {visible.shape})")
         if not np.isfinite(positions).all():
             raise TrackingError(f"point {point_id}: the track to adopt has positions that "
                                 f"are not numbers")
         with self._lock:
             pt = self._require(point_id)
+            if self._solve_lock.locked():
+                raise TrackingError(f"point {point_id}: a track cannot be adopted while "
+                                    f"the tracker is solving")
             track = TrackResult(positions, visible, float("nan"))
-            pt.adopted = CheckedPath(dict(pt.keyframes), track, track, visible.copy(),
-                                     visible.copy())
+            give(pt, CheckedPath(dict(pt.keyframes), track, track, visible.copy(),
+                                 visible.copy()), CHECKED_PATHS)
             pt.verified, pt.voter_frames = visible.copy(), visible.copy()
             self._published[point_id] = _copied(track)
             self._dirty.discard(point_id)  # its published track is for these keyframes
@@ -336,22 +337,17 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             check()
             results.update(self._solve_group(group, snapshot, versions))
         if self.params.verify_visibility and results:
-            # A member of a re-solved group whose chosen path is one its track was
-            # checked from keeps the track it got then: checking and filling it again
-            # against the dragged point's new track moved points the user did not touch
-            # (a paw's drag moved the dog's tail tip on 55 frames, its path unchanged).
-            # Several are remembered: the live previews of a drag solve the group with
-            # the drag's passing positions, and a member's path may change and come back.
+            # A member the user did not touch keeps its track (session_keep): checking
+            # and filling it again against the dragged point's new track moved points
+            # the user did not touch (a paw's drag moved the dog's tail tip on 55
+            # frames, its path unchanged), and so did Eq. 2's choosing another path for
+            # it where the drag had not come near it (a drag on a hind paw moved the
+            # nose and the right ear in an app trial).
             kept: dict[int, CheckedPath] = {}
             if self.params.keep_untouched:
-                asked = {pid: results[pid] for pid in wanted if pid in results}
-                for pid, res in results.items():
-                    if pid in wanted:
-                        continue
-                    entry = (self._checked_before(pid, res, snapshot[pid])
-                             or self._adopted_clear(pid, snapshot[pid], asked))
-                    if entry is not None:
-                        kept[pid] = entry
+                kept = untouched_keeps(self._points, results, wanted, snapshot,
+                                       self.params.overlap_radius,
+                                       self.params.max_overlap_fraction)
             fresh = {pid: res for pid, res in results.items() if pid not in kept}
             # The others are checked against the kept tracks, not the published ones
             # these replace.
@@ -361,61 +357,14 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
                 pt = self._points[pid]
                 pt.verified, pt.voter_frames = entry.verified, entry.voter_frames
             for pid, res in fresh.items():
-                pt = self._points[pid]
-                if pid in wanted:
-                    # Solved for its own sake: the track is this session's now. A member
-                    # re-solved because a drag ran into it keeps its adopted track for
-                    # the next solve (a live preview passes over points it then leaves).
-                    pt.adopted = None
-                track = checked[pid]
-                # Copies: the arrays are views of whole batches, held for a while.
-                pt.checked_paths.append(CheckedPath(
-                    dict(snapshot[pid]), _copied(res), _copied(track), pt.verified.copy(),
-                    None if pt.voter_frames is None else pt.voter_frames.copy()))
-                del pt.checked_paths[:max(0, len(pt.checked_paths) - CHECKED_PATHS)]
+                remember(self._points[pid], snapshot[pid], res, checked[pid],
+                         pid in wanted, CHECKED_PATHS)
             # A kept track goes out as a copy, with the cost of its path now: the
             # remembered arrays must not be changed by whoever holds the result.
             results = {pid: TrackResult(kept[pid].track.positions.copy(),
                                         kept[pid].track.visible.copy(), res.cost)
                        if pid in kept else checked[pid] for pid, res in results.items()}
         return results
-
-    def _checked_before(self, pid: int, res: TrackResult,
-                        keyframes: dict) -> CheckedPath | None:
-        """The check of the point's path ``res`` made before with the same
-        ``keyframes``, if it is one of the last ``CHECKED_PATHS``; else None."""
-        for entry in reversed(self._points[pid].checked_paths):
-            if (entry.keyframes == keyframes
-                    and np.array_equal(entry.path.positions, res.positions)
-                    and np.array_equal(entry.path.visible, res.visible)):
-                return entry
-        return None
-
-
-    def _adopted_clear(self, pid: int, keyframes: dict,
-                       asked: dict[int, TrackResult]) -> CheckedPath | None:
-        """The point's adopted track (see :meth:`adopt`) if it was made for
-        ``keyframes`` and none of the ``asked`` points' new paths runs into it; else None.
-
-        A path runs into the track when the two come within ``overlap_radius`` (both
-        seen) on more than ``max_overlap_fraction`` of the frames the track is seen on:
-        the share beyond which Eq. 2's alternatives of one point count as the same
-        trajectory (:func:`~livesketch.tracking.ambiguity.alternative_paths`), so the
-        dragged point has taken the other's place. A path passing near it on a frame or
-        two has not (on BADJA dog, after reopening, a hind paw's drag passed within 4 px
-        of the other hind paw on one frame of 60, and re-solving moved that paw on 42
-        frames by up to 71 px).
-        """
-        entry = self._points[pid].adopted
-        if entry is None or entry.keyframes != keyframes:
-            return None
-        track = entry.track
-        for res in asked.values():
-            shared = overlap_frames(res.positions, res.visible, track.positions,
-                                    track.visible, self.params.overlap_radius)
-            if shared > self.params.max_overlap_fraction * int(np.sum(track.visible)):
-                return None
-        return entry
 
 
 def _copied(track: TrackResult) -> TrackResult:

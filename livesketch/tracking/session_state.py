@@ -97,9 +97,9 @@ class _Point:
     verified: np.ndarray | None = None
     # The last few paths checked, oldest first (``TrackerParams.keep_untouched``).
     checked_paths: list[CheckedPath] = field(default_factory=list)
-    # A track made elsewhere for these keyframes (a saved project's, see
-    # ``TrackerSession.adopt``), until the point gets a track of this session's own.
-    adopted: CheckedPath | None = None
+    # The last track the point was given for each keyframe set it had, oldest first
+    # (solved for its own sake, or adopted; see ``session_keep``).
+    given: list[CheckedPath] = field(default_factory=list)
     # (chain key, target keyframe xy) -> (chain, its drift-corrected copy).
     corrected: dict = field(default_factory=dict)
 

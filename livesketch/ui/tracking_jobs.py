@@ -26,7 +26,7 @@ from typing import BinaryIO
 
 import numpy as np
 
-from livesketch.core.errors import Cancelled, LiveSketchError
+from livesketch.core.errors import Cancelled, LiveSketchError, TrackingError
 from livesketch.core.model import Track
 
 #: What the app sends the tracker: ``{point_id: {frame: (x, y)}}``.
@@ -71,7 +71,10 @@ class SessionMirror:
                 have = self.synced[pid] = dict(keys)
                 track = (shown or {}).get(pid)
                 if track is not None and len(track[0]) == s.n_frames:
-                    s.adopt(pid, track[0], track[1])
+                    # A track that does not fit is not adopted, and fails nothing: the
+                    # point is solved afresh with its group, as any point new here.
+                    with contextlib.suppress(TrackingError):
+                        s.adopt(pid, track[0], track[1])
             for frame, xy in keys.items():
                 if have.get(frame) != xy:
                     s.set_keyframe(pid, frame, *xy)
@@ -194,8 +197,8 @@ def serve(inbox: BinaryIO, outbox: BinaryIO) -> None:
             return
         if message[0] == "video":
             path = message[1]
+            mirror = None  # a new document: a new session, even on the same file
             if path != video_path:
-                mirror = None
                 if video is not None:
                     video.close()
                 video, video_path = None, path

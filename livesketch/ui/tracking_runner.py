@@ -63,6 +63,9 @@ class _Helper:
             [sys.executable, "-m", "livesketch.ui.tracking_jobs"], stdin=subprocess.PIPE,
             stdout=subprocess.PIPE, env=env)
         self.video_path: str | None = None
+        # The runner's video generation the helper's session belongs to: a new document
+        # on the same video file must not find the old document's session there.
+        self.video_generation = -1
         self._lock = threading.Lock()
 
     def alive(self) -> bool:
@@ -236,12 +239,12 @@ class TrackingRunner(QObject):
                 path = self._video_path(video)
                 if job.kind == "video":
                     if path is not None:
-                        self._ensure_helper(path)
+                        self._ensure_helper(path, video_generation)
                     continue
                 if video is None:
                     raise LiveSketchError("there is no video to track in; open one first")
                 if path is not None:
-                    self._run_in_helper(job, path)
+                    self._run_in_helper(job, path, video_generation)
                 else:
                     if mirror is None or generation != video_generation:
                         mirror = SessionMirror(video)
@@ -270,20 +273,21 @@ class TrackingRunner(QObject):
                 lambda tracks: self.tracks_ready.emit(job.kind, job.id, tracks, job.keyframes),
                 job.cancel.is_set, job.shown)
 
-    def _ensure_helper(self, path: str) -> _Helper:
+    def _ensure_helper(self, path: str, generation: int) -> _Helper:
         helper = self._helper
         if helper is None or not helper.alive():
             try:
                 helper = self._helper = _Helper()
             except OSError as exc:
                 raise LiveSketchError(f"could not start the tracking process ({exc})") from None
-        if helper.video_path != path:
+        if helper.video_path != path or helper.video_generation != generation:
+            # A new session there (the same file reopened too), as in this process.
             helper.send(("video", path))
-            helper.video_path = path
+            helper.video_path, helper.video_generation = path, generation
         return helper
 
-    def _run_in_helper(self, job: Job, path: str) -> None:
-        helper = self._ensure_helper(path)
+    def _run_in_helper(self, job: Job, path: str, generation: int) -> None:
+        helper = self._ensure_helper(path, generation)
         if not helper.send(("job", job.id, job.keyframes, job.point_ids, job.shown)):
             self._helper = None
             raise LiveSketchError("the tracking process stopped; try again")

@@ -8,6 +8,8 @@ come back (only when the point's keyframes still match the ones tracked).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 from PySide6.QtCore import QObject, QPointF, Signal
 from PySide6.QtWidgets import QMenu
@@ -37,12 +39,17 @@ def keyframe_snapshot(motion: Motion) -> Keyframes:
     return {p.id: {k.frame: (k.x, k.y) for k in p.keyframes.values()} for p in motion.points}
 
 
-def shown_tracks(motion: Motion) -> Shown:
-    """``{point_id: (positions, visible)}`` of every point with a track: what the user
-    sees, which a tracker session new to the points keeps for those a drag does not
-    reach (copies: the session holds them while the model may change)."""
+def shown_tracks(motion: Motion, skip: Iterable[int] = ()) -> Shown:
+    """``{point_id: (positions, visible)}`` of the points whose track was made for the
+    keyframes they have (or read from a file): what the user sees, which a tracker
+    session new to the points keeps for those a drag does not reach. A track patched at
+    a drag, restored by an undo or left by a failed re-solve is not sent, nor those of
+    ``skip`` (copies: the session holds them while the model may change)."""
+    keys = keyframe_snapshot(motion)
+    skip = set(skip)
     return {p.id: (p.track.positions.copy(), p.track.visible.copy())
-            for p in motion.points if p.track is not None}
+            for p in motion.points if p.track is not None and p.id not in skip
+            and p.track.solved_for in (None, keys[p.id])}
 
 
 class PointWorkflow(QObject):
@@ -169,7 +176,8 @@ class PointWorkflow(QObject):
         keys = keyframe_snapshot(motion)
         keys[point_id] = {**keys[point_id], frame: (float(x), float(y))}
         self.preview_point = point_id
-        self.preview_job = self.runner.submit(PREVIEW, keys, [point_id], shown_tracks(motion))
+        self.preview_job = self.runner.submit(PREVIEW, keys, [point_id],
+                                              shown_tracks(motion, skip=[point_id]))
 
     def end_preview(self) -> None:
         if self.preview_job is not None:
@@ -298,6 +306,8 @@ class PointWorkflow(QObject):
         fresh = {pid: t for pid, t in tracks.items() if self._still_current(pid, keyframes)}
         if not fresh:
             return
+        for pid, t in fresh.items():
+            t.solved_for = dict(keyframes[pid])
         commands = [SetTrack(pid, t, motion_id=motion.id) for pid, t in sorted(fresh.items())]
         if kind == TRACK and job_id == self.track_job:
             for command in commands:

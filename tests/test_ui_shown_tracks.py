@@ -1,0 +1,68 @@
+"""The tracks the app sends a tracker session with each job (``workflow.shown_tracks``):
+only those made for the keyframes their points have now."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from livesketch.core.commands import AddPoint, RemoveKeyframe, SetKeyframe, SetTrack
+from livesketch.core.document import Document
+from livesketch.core.model import Motion, Project, Sketch, Stroke, Track, VideoRef
+from livesketch.ui.workflow import keyframe_snapshot, shown_tracks
+
+N_FRAMES = 10
+
+
+def _document() -> Document:
+    sketch = Sketch(100, 80, [Stroke(0, [[0, 0], [10, 10]])])
+    doc = Document(Project([Motion(0, VideoRef("/clip.mp4", 24.0, 64, 48, N_FRAMES))],
+                           sketch))
+    for x in (10.0, 30.0, 50.0):
+        AddPoint(0, x, 20.0).do(doc)
+    return doc
+
+
+def _solved(doc, pid, shift=0.0) -> SetTrack:
+    """A tracker result for the point's keyframes now, as the workflow stamps it."""
+    motion = doc.project.motions[0]
+    track = Track(np.full((N_FRAMES, 2), 20.0 + shift), np.ones(N_FRAMES, bool))
+    track.solved_for = dict(keyframe_snapshot(motion)[pid])
+    command = SetTrack(pid, track)
+    command.do(doc)
+    return command
+
+
+def test_only_tracks_made_for_the_keyframes_now_are_sent():
+    doc = _document()
+    motion = doc.project.motions[0]
+    for pid in (0, 1, 2):
+        _solved(doc, pid)
+    assert sorted(shown_tracks(motion)) == [0, 1, 2]
+    assert sorted(shown_tracks(motion, skip=[1])) == [0, 2]
+    # A drag patches point 0's track at once; its re-solve has not come back.
+    SetKeyframe(0, 5, 12.0, 22.0).do(doc)
+    assert sorted(shown_tracks(motion)) == [1, 2]
+    # Re-solved: sent again; the re-solve undone alone brings the patched one back.
+    resolve = _solved(doc, 0, shift=1.0)
+    assert sorted(shown_tracks(motion)) == [0, 1, 2]
+    np.testing.assert_array_equal(shown_tracks(motion)[0][0], np.full((N_FRAMES, 2), 21.0))
+    resolve.undo(doc)
+    assert 0 not in shown_tracks(motion)
+    resolve.do(doc)
+    # A removed keyframe leaves a track made with it: not sent until it is back.
+    remove = RemoveKeyframe(0, 5)
+    remove.do(doc)
+    assert 0 not in shown_tracks(motion)
+    remove.undo(doc)
+    assert 0 in shown_tracks(motion)
+    track = Track(np.zeros((N_FRAMES, 2)), np.ones(N_FRAMES, bool))  # made elsewhere
+    SetTrack(2, track).do(doc)
+    assert 2 in shown_tracks(motion)  # unknown: taken as shown
+
+
+def test_the_sent_tracks_are_copies():
+    doc = _document()
+    _solved(doc, 0)
+    sent = shown_tracks(doc.project.motions[0])
+    sent[0][0][:] = -1.0
+    assert doc.project.motions[0].points[0].track.positions[0, 0] == 20.0
