@@ -73,6 +73,8 @@ def _saved_dict(tmp_path) -> dict:
          r"motions\[0\]\.points\[0\]\.visible: expected 5 entries"),
         (lambda d: d["motions"][0]["points"][0].__setitem__("color", "red"),
          r"motions\[0\]\.points\[0\]\.color: expected a colour like #rrggbb"),
+        (lambda d: d["motions"][0]["points"][0].__setitem__("stale", "yes"),
+         r"motions\[0\]\.points\[0\]\.stale: expected true or false"),
         (lambda d: d["bindings"][0].__setitem__("point_id", 7),
          r"bindings\[0\]\.point_id: motion 0 has no control point 7"),
         (lambda d: d["joints"][0].__setitem__("layer_b", 3),
@@ -159,3 +161,25 @@ def test_points_and_layers_without_a_colour_get_their_palette_colours(tmp_path):
     project = load_project(path)
     assert [p.color for p in project.motions[0].points] == list(POINT_COLORS[:2])
     assert [la.color for la in project.sketch.layers] == list(LAYER_COLORS[:2])
+
+
+def test_a_track_saved_before_its_drag_was_re_solved_reads_back_as_made_for_none(tmp_path):
+    from livesketch.core.commands import SetKeyframe
+    from livesketch.core.document import Document
+
+    project = make_project()
+    project.motions[0].video.path = str(tmp_path / "clip.mp4")
+    path = tmp_path / "fish.livesketch"
+    save_project(project, path)
+    head = load_project(path).motions[0].points[0]
+    # Read back: made for the keyframes it was saved with.
+    assert head.track.solved_for == {0: (10.0, 30.0)}
+    assert "stale" not in path.read_text()
+    # A drag patches the track; saved before its re-solve comes, it says so.
+    doc = Document(project)
+    SetKeyframe(0, 2, 14.0, 31.0).do(doc)
+    save_project(project, path)
+    assert json.loads(path.read_text())["motions"][0]["points"][0]["stale"] is True
+    loaded = load_project(path)
+    assert loaded.motions[0].points[0].track.solved_for == {}
+    assert loaded == project  # the same model otherwise

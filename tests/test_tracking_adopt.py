@@ -35,7 +35,7 @@ def edited():
     return video, keys, saved, nudge
 
 
-def _reopened(edited, adopt=None):
+def _reopened(edited, adopt=None, provisional=False):
     video, keys, saved, nudge = edited
     s = TrackerSession(video)
     for pid, k in keys.items():
@@ -43,7 +43,7 @@ def _reopened(edited, adopt=None):
         if adopt is not None:
             s.adopt(pid, *adopt(pid))
     s.set_keyframe(DRAGGED, NUDGE, *nudge)
-    solved = s.solve(point_ids=[DRAGGED])
+    solved = s.solve(point_ids=[DRAGGED], provisional=provisional)
     assert OTHER in solved  # the look-alike group was solved again
     return s
 
@@ -71,13 +71,15 @@ def test_an_adopted_track_the_drag_runs_into_is_solved_again(edited):
     saved = edited[2]
     on_dragged = (saved[DRAGGED].positions, saved[DRAGGED].visible)
     s = _reopened(edited, lambda pid: on_dragged if pid == OTHER else
-                  (saved[pid].positions, saved[pid].visible))
+                  (saved[pid].positions, saved[pid].visible), provisional=True)
     assert not np.array_equal(s.track(OTHER).positions, on_dragged[0])
-    # It stays the track given for its keyframes for the next re-solve (a live preview
-    # passes over points and leaves them), until it is solved for its own sake.
+    # A live preview's solve: it stays the track given for its keyframes (a drag passes
+    # over points and leaves them) ...
     given = given_for(s._points[OTHER], s.keyframes(OTHER))
     np.testing.assert_array_equal(given.track.positions, on_dragged[0])
-    s.solve(point_ids=[OTHER])
+    # ... the released drag's solve gives it the new one, which the user is shown.
+    s.set_keyframe(DRAGGED, NUDGE, *edited[3])
+    s.solve(point_ids=[DRAGGED])
     given = given_for(s._points[OTHER], s.keyframes(OTHER))
     np.testing.assert_array_equal(given.track.positions, s.track(OTHER).positions)
     assert not np.array_equal(given.track.positions, on_dragged[0])
@@ -136,7 +138,7 @@ def test_a_new_tracking_session_in_the_app_keeps_the_tracks_it_is_shown(edited):
     video, keys, saved, nudge = edited
     wanted = {pid: dict(k) for pid, k in keys.items()}
     wanted[DRAGGED][NUDGE] = nudge
-    shown = {pid: (t.positions, t.visible) for pid, t in saved.items()}
+    shown = {pid: (t.positions, t.visible, keys[pid]) for pid, t in saved.items()}
     delivered = []
     run_job(SessionMirror(video), wanted, [DRAGGED], lambda d, t: None, delivered.append,
             lambda: False, shown)
@@ -151,9 +153,9 @@ def test_the_app_session_adopts_only_points_new_to_it_and_skips_tracks_that_do_n
     wanted = {pid: dict(k) for pid, k in keys.items()}
     bad = saved[OTHER].positions.copy()
     bad[3] = np.nan
-    shown = {pid: (t.positions, t.visible) for pid, t in saved.items()}
-    shown[OTHER] = (bad, saved[OTHER].visible)  # not numbers: not adopted, no failure
-    shown[0] = (saved[0].positions[:-1], saved[0].visible[:-1])  # a frame short
+    shown = {pid: (t.positions, t.visible, keys[pid]) for pid, t in saved.items()}
+    shown[OTHER] = (bad, saved[OTHER].visible, keys[OTHER])  # not numbers: not adopted
+    shown[0] = (saved[0].positions[:-1], saved[0].visible[:-1], keys[0])  # a frame short
     mirror = SessionMirror(video)
     delivered = []
     run_job(mirror, wanted, [DRAGGED], lambda d, t: None, delivered.append, lambda: False,
@@ -165,7 +167,62 @@ def test_the_app_session_adopts_only_points_new_to_it_and_skips_tracks_that_do_n
     assert s.track(0) is None  # the short one was not, and no solve was asked of it
     # A point the session knows already is not adopted again: what it made stands.
     own = s.track(3).positions.copy()
-    shown[3] = (saved[3].positions + 5.0, saved[3].visible)
+    shown[3] = (saved[3].positions + 5.0, saved[3].visible, keys[3])
     run_job(mirror, wanted, [DRAGGED], lambda d, t: None, delivered.append, lambda: False,
             shown)
     np.testing.assert_array_equal(s.track(3).positions, own)
+
+
+def _nudge_other(run, keys, saved):
+    """Undo the drag (its keyframe gone), then nudge the other leg's point."""
+    wanted = {pid: dict(k) for pid, k in keys.items()}
+    x, y = saved[OTHER].positions[30]
+    wanted[OTHER][30] = (float(x) + 0.5, float(y))
+    return run(wanted, [OTHER])
+
+
+def test_after_reopening_an_undone_drag_brings_back_the_saved_track(edited):
+    # The app's jobs: the drag's live preview (with the dragged point's track, made for
+    # its keyframes before the drag), the released drag, then its undo and a nudge of
+    # the other leg. The dragged point comes back exactly as saved.
+    video, keys, saved, nudge = edited
+    mirror = SessionMirror(video)
+    shown = {pid: (t.positions, t.visible, keys[pid]) for pid, t in saved.items()}
+
+    def run(wanted, asked, provisional=False, shown=shown):
+        out = []
+        run_job(mirror, wanted, asked, lambda d, t: None, out.append, lambda: False,
+                shown, provisional)
+        return out[0]
+
+    preview = {pid: dict(k) for pid, k in keys.items()}
+    preview[DRAGGED][NUDGE] = (nudge[0] + 3.0, nudge[1])
+    run(preview, [DRAGGED], provisional=True)
+    released = {pid: dict(k) for pid, k in keys.items()}
+    released[DRAGGED][NUDGE] = nudge
+    run(released, [DRAGGED], shown={p: v for p, v in shown.items() if p != DRAGGED})
+    assert not np.array_equal(mirror.session.track(DRAGGED).positions,
+                              saved[DRAGGED].positions)
+    _nudge_other(run, keys, saved)
+    np.testing.assert_array_equal(mirror.session.track(DRAGGED).positions,
+                                  saved[DRAGGED].positions)
+
+
+def test_a_long_dragged_preview_does_not_push_out_the_track_an_undo_brings_back(edited):
+    video, keys, saved, nudge = edited
+    s = TrackerSession(video)
+    for pid, k in keys.items():
+        s.add_point(pid, k)
+    s.solve()
+    before = s.track(DRAGGED)
+    for step in range(12):  # more passing positions than paths are remembered
+        s.set_keyframe(DRAGGED, NUDGE, nudge[0] + 0.4 * step, nudge[1])
+        s.solve(point_ids=[DRAGGED], provisional=True)
+    s.set_keyframe(DRAGGED, NUDGE, *nudge)
+    s.solve(point_ids=[DRAGGED])
+    s.remove_keyframe(DRAGGED, NUDGE)  # the undo
+    x, y = saved[OTHER].positions[30]
+    s.set_keyframe(OTHER, 30, float(x) + 0.5, float(y))
+    s.solve(point_ids=[OTHER])
+    np.testing.assert_array_equal(s.track(DRAGGED).positions, before.positions)
+    np.testing.assert_array_equal(s.track(DRAGGED).visible, before.visible)

@@ -54,16 +54,16 @@ def test_a_remembered_path_keeps_its_track_before_the_given_one():
     pt = _point(_track(30.0))
     path, checked = _track(40.0), _track(41.0)
     pt.verified, pt.voter_frames = path.visible, None
-    remember(pt, KEYS, path, checked, asked=False, limit=8)
-    # Not asked, and it had a given track: that stays the given one.
+    remember(pt, KEYS, path, checked, final=False, asked=False, limit=8)
+    # A preview's solve, and it had a given track: that stays the given one.
     kept = untouched_keeps({0: _point(), 1: pt}, {0: _track(90.0), 1: path}, {0},
                            {0: KEYS, 1: KEYS}, 4.5, 0.25)
     np.testing.assert_array_equal(kept[1].track.positions, checked.positions)
     other = untouched_keeps({0: _point(), 1: pt}, {0: _track(90.0), 1: _track(70.0)}, {0},
                             {0: KEYS, 1: KEYS}, 4.5, 0.25)
     np.testing.assert_array_equal(other[1].track.positions, _track(30.0).positions)
-    # Asked, its new track becomes the given one.
-    remember(pt, KEYS, path, checked, asked=True, limit=8)
+    # A final solve's track becomes the given one.
+    remember(pt, KEYS, path, checked, final=True, asked=False, limit=8)
     again = untouched_keeps({0: _point(), 1: pt}, {0: _track(90.0), 1: _track(70.0)}, {0},
                             {0: KEYS, 1: KEYS}, 4.5, 0.25)
     np.testing.assert_array_equal(again[1].track.positions, checked.positions)

@@ -1,5 +1,5 @@
-"""The tracks the app sends a tracker session with each job (``workflow.shown_tracks``):
-only those made for the keyframes their points have now."""
+"""The tracks the app sends a tracker session with each job (``workflow.shown_tracks``),
+each with the keyframes it was made for."""
 
 from __future__ import annotations
 
@@ -32,32 +32,38 @@ def _solved(doc, pid, shift=0.0) -> SetTrack:
     return command
 
 
-def test_only_tracks_made_for_the_keyframes_now_are_sent():
+def test_tracks_go_with_the_keyframes_they_were_made_for():
     doc = _document()
     motion = doc.project.motions[0]
     for pid in (0, 1, 2):
         _solved(doc, pid)
+    before = keyframe_snapshot(motion)
     assert sorted(shown_tracks(motion)) == [0, 1, 2]
     assert sorted(shown_tracks(motion, skip=[1])) == [0, 2]
-    # A drag patches point 0's track at once; its re-solve has not come back.
-    SetKeyframe(0, 5, 12.0, 22.0).do(doc)
+    assert all(shown_tracks(motion)[p][2] == before[p] for p in (0, 1, 2))
+    # A drag patches point 0's track at once: made for no keyframes, it is not sent
+    # until its re-solve comes; an undo of the drag brings back the one made before.
+    drag = SetKeyframe(0, 5, 12.0, 22.0)
+    drag.do(doc)
     assert sorted(shown_tracks(motion)) == [1, 2]
-    # Re-solved: sent again; the re-solve undone alone brings the patched one back.
+    drag.undo(doc)
+    assert shown_tracks(motion)[0][2] == before[0]
+    drag.do(doc)
+    # Re-solved: sent for the new keyframes; the re-solve undone alone, not sent.
     resolve = _solved(doc, 0, shift=1.0)
-    assert sorted(shown_tracks(motion)) == [0, 1, 2]
+    assert shown_tracks(motion)[0][2] == keyframe_snapshot(motion)[0] != before[0]
     np.testing.assert_array_equal(shown_tracks(motion)[0][0], np.full((N_FRAMES, 2), 21.0))
     resolve.undo(doc)
     assert 0 not in shown_tracks(motion)
     resolve.do(doc)
-    # A removed keyframe leaves a track made with it: not sent until it is back.
+    # A removed keyframe: the track goes with the keyframes it was made for (an undo
+    # brings them back), not with the point's now.
     remove = RemoveKeyframe(0, 5)
     remove.do(doc)
-    assert 0 not in shown_tracks(motion)
-    remove.undo(doc)
-    assert 0 in shown_tracks(motion)
+    assert 5 in shown_tracks(motion)[0][2] and 5 not in keyframe_snapshot(motion)[0]
     track = Track(np.zeros((N_FRAMES, 2)), np.ones(N_FRAMES, bool))  # made elsewhere
     SetTrack(2, track).do(doc)
-    assert 2 in shown_tracks(motion)  # unknown: taken as shown
+    assert shown_tracks(motion)[2][2] == keyframe_snapshot(motion)[2]  # taken as now
 
 
 def test_the_sent_tracks_are_copies():

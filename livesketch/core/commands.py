@@ -158,6 +158,7 @@ class SetKeyframe(Command):
             patched = copy.deepcopy(point.track)
             patched.positions[self.frame] = (self.x, self.y)
             patched.visible[self.frame] = True
+            patched.solved_for = {}  # made for no keyframes: neither the old nor the new
             point.track = patched
         doc.events.emit("keyframes", (self.point_id,), motion_id=self.motion_id, frame=self.frame)
 

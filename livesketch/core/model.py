@@ -75,10 +75,11 @@ class Track:
     visible: np.ndarray
     cost: float = 0.0
     #: The keyframes ``{frame: (x, y)}`` it was made for: those the tracker solved it
-    #: for, or a project file's keyframes of its point; None where unknown. Not saved,
-    #: not compared: a track patched at a drag, or restored by an undo, keeps the
-    #: keyframes it was made for, so the app can tell it from one made for the keyframes
-    #: its point has now.
+    #: for, or a project file's keyframes of its point; None where unknown (taken as its
+    #: point's keyframes now), ``{}`` for none (a track patched at a drag until its
+    #: re-solve comes; saved so, it reads back so). Not compared: a track restored by an
+    #: undo keeps the keyframes it was made for, so the app can tell it from one made
+    #: for the keyframes its point has now.
     solved_for: dict | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:

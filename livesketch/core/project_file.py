@@ -92,6 +92,10 @@ def project_to_dict(project: Project, project_path: Path | None = None) -> dict[
                 entry["track"] = _round(p.track.positions)
                 entry["visible"] = p.track.visible.tolist()
                 entry["cost"] = float(p.track.cost)
+                made_for = p.track.solved_for
+                if made_for is not None and made_for != {
+                        k.frame: (k.x, k.y) for k in p.keyframes.values()}:
+                    entry["stale"] = True  # not made for these keyframes (a drag pending)
             points.append(entry)
         v = m.video
         entry = {
@@ -289,9 +293,10 @@ def _read_point(r: _Reader, n_frames: int) -> ControlPoint:
         if n_frames and len(positions) != n_frames:
             raise r["track"].fail(f"expected {n_frames} positions, one per video frame")
         track = Track(positions, np.array(visible, dtype=bool), r.get("cost", 0.0).float())
-        # Saved with the point's keyframes: taken as made for them (a drag patches a copy,
-        # which then says it was made for others).
-        track.solved_for = {k.frame: (k.x, k.y) for k in keyframes.values()}
+        # Made for the point's keyframes saved with it, unless it was saved stale (a
+        # drag's patch whose re-solve had not come): then for none.
+        stale = r.get("stale", False).bool()
+        track.solved_for = {} if stale else {k.frame: (k.x, k.y) for k in keyframes.values()}
     return ControlPoint(pid, name=r.get("name", "").str(), color=_color(r.get("color", "")),
                         keyframes=keyframes, track=track)
 

@@ -126,23 +126,28 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             self._dirty.discard(point_id)
             self._dirty.update(g for g in group if g != point_id and g not in self._removed)
 
-    def adopt(self, point_id: int, positions: np.ndarray, visible: np.ndarray) -> None:
-        """Publish a track made before for the point's current keyframes, e.g. the one a
-        saved project holds, as if this session had solved it.
+    def adopt(self, point_id: int, positions: np.ndarray, visible: np.ndarray,
+              keyframes: dict[int, tuple[float, float]] | None = None) -> None:
+        """Take a track made before, e.g. the one a saved project holds, as the track
+        the point was given for ``keyframes`` (default: its current ones), as if this
+        session had solved it.
 
-        It becomes the track the point was given for those keyframes: a re-solve of its
-        look-alike group after an edit of another member leaves it as it is, unless
-        another member's path runs into it (:mod:`livesketch.tracking.session_keep`;
-        with ``keep_untouched`` and ``verify_visibility``). A reopened project's drag
-        must not move the points the user did not touch, though this session's
-        candidates were found against other keyframes than the ones that made the
-        track. Its visible frames count as verified (the anchors of the other points'
-        fill). Not while a solve runs.
+        A re-solve of its look-alike group after an edit of another member then leaves
+        it as it is, unless another member's path or track runs into it
+        (:mod:`livesketch.tracking.session_keep`; with ``keep_untouched`` and
+        ``verify_visibility``): a reopened project's drag must not move the points the
+        user did not touch, though this session's candidates were found against other
+        keyframes than the ones that made the track. Made for the current keyframes, it
+        is published (its visible frames count as verified, the anchors of the other
+        points' fill); made for others (a drag not yet re-solved), it is kept for them,
+        which an undo brings back. Not while a solve runs.
 
         Parameters
         ----------
         positions : ndarray, shape (T, 2)
         visible : ndarray of bool, shape (T,)
+        keyframes : dict, optional
+            ``{frame: (x, y)}`` the track was made for.
         """
         positions = np.array(positions, dtype=np.float64)
         visible = np.array(visible, dtype=bool)
@@ -159,12 +164,14 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             if self._solve_lock.locked():
                 raise TrackingError(f"point {point_id}: a track cannot be adopted while "
                                     f"the tracker is solving")
+            made_for = dict(pt.keyframes if keyframes is None else keyframes)
             track = TrackResult(positions, visible, float("nan"))
-            give(pt, CheckedPath(dict(pt.keyframes), track, track, visible.copy(),
-                                 visible.copy()), CHECKED_PATHS)
-            pt.verified, pt.voter_frames = visible.copy(), visible.copy()
-            self._published[point_id] = _copied(track)
-            self._dirty.discard(point_id)  # its published track is for these keyframes
+            give(pt, CheckedPath(made_for, track, track, visible.copy(), visible.copy()),
+                 CHECKED_PATHS)
+            if made_for == pt.keyframes:
+                pt.verified, pt.voter_frames = visible.copy(), visible.copy()
+                self._published[point_id] = _copied(track)
+                self._dirty.discard(point_id)  # its published track is for these keyframes
 
     def set_keyframe(self, point_id: int, frame: int, x: float, y: float) -> None:
         """Pin ``point_id`` to ``(x, y)`` on ``frame`` (a hard constraint)."""
@@ -263,7 +270,7 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
     def solve(self, point_ids: Iterable[int] | None = None,
               progress: Callable[[float, float], None] | None = None,
               cancel: Callable[[], bool] | threading.Event | None = None,
-              ) -> dict[int, TrackResult]:
+              provisional: bool = False) -> dict[int, TrackResult]:
         """Bring tracks up to date: the given points (default: every changed point) and
         their ambiguity groups.
 
@@ -274,6 +281,11 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
         cancel : callable returning True, or threading.Event, optional
             Checked every frame; when set, :class:`Cancelled` is raised and the published
             tracks stay as they were.
+        provisional : bool
+            A live preview's solve (the drag not yet released): its tracks are not the
+            ones the points are given for their keyframes (see
+            :mod:`livesketch.tracking.session_keep`), so a long drag does not push out
+            those the points had before it, which an undo brings back.
 
         Returns
         -------
@@ -283,14 +295,15 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
         check = _cancel_checker(cancel)
         try:
             with self._solve_lock, single_blas_thread():
-                return self._solve_locked(point_ids, progress, check)
+                return self._solve_locked(point_ids, progress, check, provisional)
         finally:
             with self._lock:
                 for pid in self._removed:
                     self._points.pop(pid, None)
                 self._removed.clear()
 
-    def _solve_locked(self, point_ids, progress, check) -> dict[int, TrackResult]:
+    def _solve_locked(self, point_ids, progress, check,
+                      provisional: bool = False) -> dict[int, TrackResult]:
         with self._lock:
             wanted = set(self._dirty) if point_ids is None else set(point_ids)
             for pid in wanted:
@@ -311,7 +324,7 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
         # livesketch.tracking.cv_threads); the first pass above keeps OpenCV's threads
         # for its whole-frame searches.
         with single_cv_thread():
-            results = self._update_and_solve(wanted, snapshot, versions, check)
+            results = self._update_and_solve(wanted, snapshot, versions, check, provisional)
         with self._lock:
             for pid, res in results.items():
                 pt = self._points.get(pid)
@@ -324,7 +337,8 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
         return results
 
     def _update_and_solve(self, wanted: set[int], snapshot: dict[int, dict],
-                          versions: dict[int, int], check) -> dict[int, TrackResult]:
+                          versions: dict[int, int], check,
+                          provisional: bool = False) -> dict[int, TrackResult]:
         """Chains to the keyframes, Eq. 1 and the ambiguity selection of the groups of
         ``wanted``, and the visibility check: the re-solved tracks."""
         for pid in sorted(snapshot):
@@ -356,9 +370,11 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             for pid, entry in kept.items():
                 pt = self._points[pid]
                 pt.verified, pt.voter_frames = entry.verified, entry.voter_frames
+                if not provisional:  # what the user is shown and keeps now
+                    give(pt, entry, CHECKED_PATHS)
             for pid, res in fresh.items():
                 remember(self._points[pid], snapshot[pid], res, checked[pid],
-                         pid in wanted, CHECKED_PATHS)
+                         not provisional, pid in wanted, CHECKED_PATHS)
             # A kept track goes out as a copy, with the cost of its path now: the
             # remembered arrays must not be changed by whoever holds the result.
             results = {pid: TrackResult(kept[pid].track.positions.copy(),

@@ -8,14 +8,14 @@ touch keeps its track:
   keyframes (the last few paths are remembered per point: the app's live preview solves
   the group at each position a drag passes, and a path can change on the way and come
   back);
-- else, the last track it was given for its keyframes (solved for its own sake, or
-  adopted from a saved project, see ``TrackerSession.adopt``), unless a path or track
-  of another member now runs into it: the dragged point has taken its place, and Eq. 2
-  must decide it again.
+- else, the last track it was given for its keyframes (by a final solve, not a live
+  preview's, or adopted from a saved project, see ``TrackerSession.adopt``), unless a
+  path or track of another member now runs into it: the dragged point has taken its
+  place, and Eq. 2 must decide it again.
 
 A path that passes near a track on a frame or two has not taken its place: it runs into
 the track only where the two share (come within ``overlap_radius``, both seen) more than
-``max_overlap_fraction`` of the frames the track is seen on, the share beyond which
+``max_overlap_fraction`` of the frames either is seen on, the share beyond which
 Eq. 2's alternatives of one point count as one trajectory
 (:func:`~livesketch.tracking.ambiguity.alternative_paths`). On BADJA dog, after
 reopening, a hind paw's drag passed within 4 px of the other hind paw on one frame of 60;
@@ -31,11 +31,13 @@ from livesketch.tracking.session_state import CheckedPath, TrackResult, _Point
 
 
 def runs_into(path: TrackResult, track: TrackResult, radius: float, fraction: float) -> bool:
-    """Whether ``path`` shares more than ``fraction`` of the frames ``track`` is seen on
-    (within ``radius`` px, both seen)."""
+    """Whether ``path`` and ``track`` share (within ``radius`` px, both seen) more than
+    ``fraction`` of the frames either is seen on: a short path sitting on a long track
+    has taken its place as much as a long one does."""
     shared = overlap_frames(path.positions, path.visible, track.positions, track.visible,
                             radius)
-    return bool(shared > fraction * int(np.sum(track.visible)))
+    seen = min(int(np.sum(path.visible)), int(np.sum(track.visible)))
+    return bool(shared > fraction * seen)
 
 
 def checked_before(pt: _Point, path: TrackResult, keyframes: dict) -> CheckedPath | None:
@@ -92,17 +94,19 @@ def untouched_keeps(points: dict[int, _Point], results: dict[int, TrackResult],
 
 
 def remember(pt: _Point, keyframes: dict, path: TrackResult, track: TrackResult,
-             asked: bool, limit: int) -> None:
+             final: bool, asked: bool, limit: int) -> None:
     """Record a point's checked path and track (copies: the arrays are views of whole
     batches, held for a while). The track becomes the one given for ``keyframes`` when
-    the point was solved for its own sake (``asked``), or when it has none for them yet;
-    a member re-solved because another ran into it keeps the one it was given (a live
-    preview passes over points it then leaves). At most ``limit`` of each are kept."""
+    the solve is ``final`` (what the user is shown and keeps: a member re-solved because
+    a drag ran into it has this track now), or when the point has none for them yet and
+    was not ``asked`` for. A live preview's solve is not final: a drag passes over
+    points and leaves them, and the dragged point's passing keyframes would push out
+    the tracks an undo brings back. At most ``limit`` of each are kept."""
     entry = CheckedPath(dict(keyframes), _copied(path), _copied(track), pt.verified.copy(),
                         None if pt.voter_frames is None else pt.voter_frames.copy())
     pt.checked_paths.append(entry)
     del pt.checked_paths[:max(0, len(pt.checked_paths) - limit)]
-    if asked or given_for(pt, keyframes) is None:
+    if final or (not asked and given_for(pt, keyframes) is None):
         give(pt, entry, limit)
 
 

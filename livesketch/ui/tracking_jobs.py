@@ -7,7 +7,8 @@ the UI process only sends keyframe snapshots and receives tracks, and its event 
 never waits for the tracker. :func:`run_job` is the same work in either place.
 
 Protocol (pickles with a length prefix): the app writes ``("video", path)``,
-``("job", id, keyframes, point_ids, shown)``, ``("cancel", id)`` and ``("quit",)``; the helper
+``("job", id, keyframes, point_ids, shown, provisional)``, ``("cancel", id)`` and
+``("quit",)``; the helper
 writes ``("progress", id, done, total)``, ``("tracks", id, {pid: (positions, visible,
 cost)})`` and ``("finished", id, status, message)``.
 """
@@ -31,8 +32,9 @@ from livesketch.core.model import Track
 
 #: What the app sends the tracker: ``{point_id: {frame: (x, y)}}``.
 Keyframes = dict[int, dict[int, tuple[float, float]]]
-#: The tracks the app shows: ``{point_id: (positions (T, 2), visible (T,))}``.
-Shown = dict[int, tuple[np.ndarray, np.ndarray]]
+#: The tracks the app shows: ``{point_id: (positions (T, 2), visible (T,), keyframes
+#: they were made for)}``.
+Shown = dict[int, tuple[np.ndarray, np.ndarray, dict]]
 
 _HEADER = struct.Struct("<I")
 #: The helper's decoded-frame cache: the tracker keeps its own per-frame features, so a
@@ -57,9 +59,11 @@ class SessionMirror:
         """Make the session hold exactly the points and keyframes of ``wanted``.
 
         A point new to the session takes the track the app shows for it (``shown``) as
-        its published one (:meth:`TrackerSession.adopt`): after a reopened project, or a
-        restart of the helper, a drag must not move the points the user did not touch
-        because this session never saw the edits that made their tracks."""
+        the one it was given for the keyframes that track was made for
+        (:meth:`TrackerSession.adopt`): after a reopened project, or a restart of the
+        helper, a drag must not move the points the user did not touch because this
+        session never saw the edits that made their tracks; and an undo of a drag made
+        since brings back a track it knows."""
         s = self.session
         for pid in [p for p in self.synced if p not in wanted]:
             s.remove_point(pid)
@@ -74,7 +78,7 @@ class SessionMirror:
                     # A track that does not fit is not adopted, and fails nothing: the
                     # point is solved afresh with its group, as any point new here.
                     with contextlib.suppress(TrackingError):
-                        s.adopt(pid, track[0], track[1])
+                        s.adopt(pid, track[0], track[1], track[2])
             for frame, xy in keys.items():
                 if have.get(frame) != xy:
                     s.set_keyframe(pid, frame, *xy)
@@ -84,10 +88,12 @@ class SessionMirror:
                 del have[frame]
 
     def solve(self, point_ids: list[int], progress: Callable[[float, float], None],
-              cancel: Callable[[], bool]) -> dict[int, Track]:
+              cancel: Callable[[], bool], provisional: bool = False) -> dict[int, Track]:
         """Solve ``point_ids`` (and whatever the session re-solves with them, e.g. their
-        ambiguity group); returns the tracks by point id."""
-        results = self.session.solve(point_ids=point_ids, progress=progress, cancel=cancel)
+        ambiguity group); returns the tracks by point id. ``provisional``: a live
+        preview's solve (see :meth:`TrackerSession.solve`)."""
+        results = self.session.solve(point_ids=point_ids, progress=progress, cancel=cancel,
+                                     provisional=provisional)
         return {int(pid): Track(np.asarray(r.positions, dtype=np.float64),
                                 np.asarray(r.visible, dtype=bool), float(r.cost))
                 for pid, r in results.items()}
@@ -96,7 +102,8 @@ class SessionMirror:
 def run_job(mirror: SessionMirror, keyframes: Keyframes, point_ids: list[int],
             progress: Callable[[int, int], None],
             deliver: Callable[[dict[int, Track]], None],
-            cancelled: Callable[[], bool], shown: Shown | None = None) -> None:
+            cancelled: Callable[[], bool], shown: Shown | None = None,
+            provisional: bool = False) -> None:
     """Track ``point_ids`` together in one solve, as ``livesketch track`` does.
 
     One solve, not one per point: the session's common motion, the visibility check's
@@ -121,8 +128,11 @@ def run_job(mirror: SessionMirror, keyframes: Keyframes, point_ids: list[int],
         True when the job should stop; :class:`Cancelled` is raised then and nothing is
         delivered.
     shown : dict, optional
-        The tracks the app shows ``{point_id: (positions, visible)}``, taken by the
-        points new to the session (see :meth:`SessionMirror.sync`).
+        The tracks the app shows ``{point_id: (positions, visible, keyframes they were
+        made for)}``, taken by the points new to the session (see
+        :meth:`SessionMirror.sync`).
+    provisional : bool
+        A live preview's solve (see :meth:`TrackerSession.solve`).
     """
     mirror.sync(keyframes, shown)
     todo = [pid for pid in point_ids if pid in keyframes]
@@ -135,7 +145,7 @@ def run_job(mirror: SessionMirror, keyframes: Keyframes, point_ids: list[int],
     def solve_progress(d: float, t: float) -> None:
         progress(int(total * d / max(t, 1e-9)), total)
 
-    tracks = mirror.solve(todo, solve_progress, cancelled)
+    tracks = mirror.solve(todo, solve_progress, cancelled, provisional)
     progress(total, total)
     fresh = {p: t for p, t in tracks.items() if p in keyframes}
     if fresh:
@@ -208,7 +218,7 @@ def serve(inbox: BinaryIO, outbox: BinaryIO) -> None:
                     # Opened now, while the user clicks points.
                     video = open_video(path, cache_bytes=HELPER_VIDEO_CACHE_BYTES)
             continue
-        _, job_id, keyframes, point_ids, shown = message
+        _, job_id, keyframes, point_ids, shown, provisional = message
         try:
             if job_id in cancelled:
                 raise Cancelled("tracking was cancelled")
@@ -222,7 +232,7 @@ def serve(inbox: BinaryIO, outbox: BinaryIO) -> None:
                     lambda d, t, job_id=job_id: send(("progress", job_id, d, t)),
                     lambda tracks, job_id=job_id: send(("tracks", job_id, {
                         p: (t.positions, t.visible, t.cost) for p, t in tracks.items()})),
-                    lambda job_id=job_id: job_id in cancelled, shown)
+                    lambda job_id=job_id: job_id in cancelled, shown, provisional)
         except Cancelled:
             send(("finished", job_id, "cancelled", ""))
         except LiveSketchError as exc:

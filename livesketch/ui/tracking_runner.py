@@ -271,7 +271,7 @@ class TrackingRunner(QObject):
         run_job(mirror, job.keyframes, job.point_ids,
                 lambda d, t: self.progress.emit(job.id, d, t),
                 lambda tracks: self.tracks_ready.emit(job.kind, job.id, tracks, job.keyframes),
-                job.cancel.is_set, job.shown)
+                job.cancel.is_set, job.shown, job.kind == PREVIEW)
 
     def _ensure_helper(self, path: str, generation: int) -> _Helper:
         helper = self._helper
@@ -288,7 +288,8 @@ class TrackingRunner(QObject):
 
     def _run_in_helper(self, job: Job, path: str, generation: int) -> None:
         helper = self._ensure_helper(path, generation)
-        if not helper.send(("job", job.id, job.keyframes, job.point_ids, job.shown)):
+        if not helper.send(("job", job.id, job.keyframes, job.point_ids, job.shown,
+                            job.kind == PREVIEW)):
             self._helper = None
             raise LiveSketchError("the tracking process stopped; try again")
         if job.cancel.is_set():

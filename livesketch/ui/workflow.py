@@ -40,16 +40,19 @@ def keyframe_snapshot(motion: Motion) -> Keyframes:
 
 
 def shown_tracks(motion: Motion, skip: Iterable[int] = ()) -> Shown:
-    """``{point_id: (positions, visible)}`` of the points whose track was made for the
-    keyframes they have (or read from a file): what the user sees, which a tracker
-    session new to the points keeps for those a drag does not reach. A track patched at
-    a drag, restored by an undo or left by a failed re-solve is not sent, nor those of
-    ``skip`` (copies: the session holds them while the model may change)."""
+    """``{point_id: (positions, visible, keyframes it was made for)}`` of every point
+    with a track but those of ``skip``: what the user sees, which a tracker session new
+    to the points keeps for the keyframes it was made for (those a drag does not
+    reach, and those an undo brings back). A track whose keyframes are not known
+    (``Track.solved_for`` None) is taken as made for its point's keyframes now; one made
+    for none (patched at a drag until its re-solve comes, or left so by a failed one)
+    is not sent. Copies: the session holds them while the model may change."""
     keys = keyframe_snapshot(motion)
     skip = set(skip)
-    return {p.id: (p.track.positions.copy(), p.track.visible.copy())
+    return {p.id: (p.track.positions.copy(), p.track.visible.copy(),
+                   dict(keys[p.id] if p.track.solved_for is None else p.track.solved_for))
             for p in motion.points if p.track is not None and p.id not in skip
-            and p.track.solved_for in (None, keys[p.id])}
+            and p.track.solved_for != {}}
 
 
 class PointWorkflow(QObject):
@@ -176,8 +179,9 @@ class PointWorkflow(QObject):
         keys = keyframe_snapshot(motion)
         keys[point_id] = {**keys[point_id], frame: (float(x), float(y))}
         self.preview_point = point_id
-        self.preview_job = self.runner.submit(PREVIEW, keys, [point_id],
-                                              shown_tracks(motion, skip=[point_id]))
+        # The dragged point's track too: made for its keyframes before the drag, which
+        # an undo brings back.
+        self.preview_job = self.runner.submit(PREVIEW, keys, [point_id], shown_tracks(motion))
 
     def end_preview(self) -> None:
         if self.preview_job is not None:
