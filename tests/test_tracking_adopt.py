@@ -226,3 +226,31 @@ def test_a_long_dragged_preview_does_not_push_out_the_track_an_undo_brings_back(
     s.solve(point_ids=[OTHER])
     np.testing.assert_array_equal(s.track(DRAGGED).positions, before.positions)
     np.testing.assert_array_equal(s.track(DRAGGED).visible, before.visible)
+
+
+def test_a_new_point_with_a_deleted_ones_id_is_tracked_afresh():
+    # The last point deleted and a new one added (it takes the same id) before the next
+    # job: the app's session must not track the new one against the old one's looks.
+    scene = limb_clip(320, 240, n_frames=48, speed=1.0)
+    video = ArrayVideo(scene.frames)
+    keys = {i: {0: tuple(map(float, xy))} for i, xy in enumerate(scene.tracks[0])}
+    serials = {i: 100 + i for i in keys}
+    mirror = SessionMirror(video)
+    run_job(mirror, keys, list(keys), lambda d, t: None, lambda t: None, lambda: False,
+            None, False, serials)
+    body = 2
+    new = dict(keys)
+    new[9] = {10: tuple(map(float, scene.tracks[10, body]))}
+    got = {}
+    run_job(mirror, new, [9], lambda d, t: None, got.update, lambda: False, None, False,
+            {**serials, 9: 999})
+    err = np.linalg.norm(got[9].positions - scene.tracks[:, body], axis=1)
+    assert np.median(err) < 1.0  # with the old point's candidates: 10.5 px
+    # The same id with the same serial is the same point: its keyframes are synced.
+    point = mirror.session._points[9]
+    again = {}
+    moved = {**new, 9: {**new[9], 20: tuple(map(float, scene.tracks[20, body] + [1.0, 0.0]))}}
+    run_job(mirror, moved, [9], lambda d, t: None, again.update, lambda: False, None, False,
+            {**serials, 9: 999})
+    assert mirror.session.keyframes(9) == moved[9]
+    assert mirror.session._points[9] is point  # its candidates kept, not made again

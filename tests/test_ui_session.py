@@ -141,7 +141,7 @@ def _session(qtbot, window, dialogs, tmp_path, clicks, shift=None):
     x, y = reopened[pid][0][frame]
     window2.workflow.move_point(pid, frame, float(x) + 1.0, float(y))
     wait_idle(qtbot, window2)
-    (_, _, asked, shown), = sent
+    (_, _, asked, shown, _), = sent
     # Not the dragged one: its track, patched at the drag, was made for other keyframes.
     assert asked == [pid] and set(shown) == set(reopened) - {pid}
     for p in shown:

@@ -72,3 +72,25 @@ def test_the_sent_tracks_are_copies():
     sent = shown_tracks(doc.project.motions[0])
     sent[0][0][:] = -1.0
     assert doc.project.motions[0].points[0].track.positions[0, 0] == 20.0
+
+
+def test_a_new_point_with_a_deleted_ones_id_has_another_serial():
+    import copy
+
+    from livesketch.core.commands import DeletePoint
+    from livesketch.ui.workflow import point_serials
+
+    doc = _document()
+    motion = doc.project.motions[0]
+    first = point_serials(motion)
+    delete = DeletePoint(2)
+    delete.do(doc)
+    AddPoint(0, 70.0, 20.0).do(doc)
+    assert motion.points[-1].id == 2 and point_serials(motion)[2] != first[2]
+    assert point_serials(motion)[0] == first[0]
+    # A copy is the same point; serials are not compared.
+    same = copy.deepcopy(motion.points[0])
+    assert same.serial == motion.points[0].serial and same == motion.points[0]
+    other = copy.deepcopy(same)
+    other.serial = -1
+    assert other == same

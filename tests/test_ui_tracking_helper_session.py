@@ -48,7 +48,7 @@ def test_the_helper_starts_a_new_session_at_each_video_message(tmp_path, monkeyp
             made.append(self)
 
     def fake_run_job(mirror, keyframes, point_ids, progress, deliver, cancelled, shown,
-                     provisional):
+                     provisional, serials):
         deliver({})
 
     from livesketch.ui import tracking_jobs
@@ -57,9 +57,9 @@ def test_the_helper_starts_a_new_session_at_each_video_message(tmp_path, monkeyp
     monkeypatch.setattr(tracking_jobs, "run_job", fake_run_job)
     monkeypatch.setattr("livesketch.io.video.open_video", lambda path, **kw: object())
     inbox = io.BytesIO()
-    for message in (("video", "/clip.mp4"), ("job", 1, {}, [], {}, False),
-                    ("job", 2, {}, [], {}, True), ("video", "/clip.mp4"),
-                    ("job", 3, {}, [], {}, False), ("quit",)):
+    for message in (("video", "/clip.mp4"), ("job", 1, {}, [], {}, False, {}),
+                    ("job", 2, {}, [], {}, True, {}), ("video", "/clip.mp4"),
+                    ("job", 3, {}, [], {}, False, {}), ("quit",)):
         write_message(inbox, message)
     inbox.seek(0)
     outbox = io.BytesIO()

@@ -12,6 +12,7 @@ while other edits reorder or delete things.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -98,15 +99,26 @@ class Track:
         )
 
 
+#: Serial numbers of the control points made in this run of the program.
+_POINT_SERIALS = itertools.count()
+
+
 @dataclass
 class ControlPoint:
-    """A point the user clicked on the moving object, with its keyframes and track."""
+    """A point the user clicked on the moving object, with its keyframes and track.
+
+    ``serial`` tells this point from another made later with the same ``id`` (the last
+    point deleted, a new one added): a tracker session that knew the first must not take
+    the second for it. Not saved, not compared; a copy keeps it (it is the same point).
+    """
 
     id: int
     name: str = ""
     color: str = ""
     keyframes: dict[int, Keyframe] = field(default_factory=dict)
     track: Track | None = None
+    serial: int = field(default_factory=lambda: next(_POINT_SERIALS), compare=False,
+                        repr=False)
 
     def __post_init__(self) -> None:
         if not self.color:

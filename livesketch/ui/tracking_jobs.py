@@ -7,8 +7,8 @@ the UI process only sends keyframe snapshots and receives tracks, and its event 
 never waits for the tracker. :func:`run_job` is the same work in either place.
 
 Protocol (pickles with a length prefix): the app writes ``("video", path)``,
-``("job", id, keyframes, point_ids, shown, provisional)``, ``("cancel", id)`` and
-``("quit",)``; the helper
+``("job", id, keyframes, point_ids, shown, provisional, serials)``, ``("cancel", id)``
+and ``("quit",)``; the helper
 writes ``("progress", id, done, total)``, ``("tracks", id, {pid: (positions, visible,
 cost)})`` and ``("finished", id, status, message)``.
 """
@@ -35,6 +35,8 @@ Keyframes = dict[int, dict[int, tuple[float, float]]]
 #: The tracks the app shows: ``{point_id: (positions (T, 2), visible (T,), keyframes
 #: they were made for)}``.
 Shown = dict[int, tuple[np.ndarray, np.ndarray, dict]]
+#: Which point each id is: ``{point_id: ControlPoint.serial}``.
+Serials = dict[int, int]
 
 _HEADER = struct.Struct("<I")
 #: The helper's decoded-frame cache: the tracker keeps its own per-frame features, so a
@@ -54,8 +56,10 @@ class SessionMirror:
 
         self.session = TrackerSession(video)
         self.synced: Keyframes = {}
+        self.serials: Serials = {}
 
-    def sync(self, wanted: Keyframes, shown: Shown | None = None) -> None:
+    def sync(self, wanted: Keyframes, shown: Shown | None = None,
+             serials: Serials | None = None) -> None:
         """Make the session hold exactly the points and keyframes of ``wanted``.
 
         A point new to the session takes the track the app shows for it (``shown``) as
@@ -63,16 +67,27 @@ class SessionMirror:
         (:meth:`TrackerSession.adopt`): after a reopened project, or a restart of the
         helper, a drag must not move the points the user did not touch because this
         session never saw the edits that made their tracks; and an undo of a drag made
-        since brings back a track it knows."""
+        since brings back a track it knows.
+
+        A point whose ``serials`` entry differs from the one it came with is another
+        point with the same id (the last one deleted, a new one added): the session
+        drops the old one's candidates and chains and starts the new one afresh (it had
+        tracked the new point against the old one's appearance: 10.5 px from the truth
+        in the median on the limb clip, 0.1 px afresh)."""
         s = self.session
-        for pid in [p for p in self.synced if p not in wanted]:
+        serials = serials or {}
+        for pid in [p for p in self.synced if p not in wanted or (
+                p in serials and self.serials.get(p, serials[p]) != serials[p])]:
             s.remove_point(pid)
             del self.synced[pid]
+            self.serials.pop(pid, None)
         for pid, keys in wanted.items():
             have = self.synced.get(pid)
             if have is None:
                 s.add_point(pid, dict(keys))
                 have = self.synced[pid] = dict(keys)
+                if pid in serials:
+                    self.serials[pid] = serials[pid]
                 track = (shown or {}).get(pid)
                 if track is not None and len(track[0]) == s.n_frames:
                     # A track that does not fit is not adopted, and fails nothing: the
@@ -103,7 +118,7 @@ def run_job(mirror: SessionMirror, keyframes: Keyframes, point_ids: list[int],
             progress: Callable[[int, int], None],
             deliver: Callable[[dict[int, Track]], None],
             cancelled: Callable[[], bool], shown: Shown | None = None,
-            provisional: bool = False) -> None:
+            provisional: bool = False, serials: Serials | None = None) -> None:
     """Track ``point_ids`` together in one solve, as ``livesketch track`` does.
 
     One solve, not one per point: the session's common motion, the visibility check's
@@ -133,8 +148,10 @@ def run_job(mirror: SessionMirror, keyframes: Keyframes, point_ids: list[int],
         :meth:`SessionMirror.sync`).
     provisional : bool
         A live preview's solve (see :meth:`TrackerSession.solve`).
+    serials : dict, optional
+        ``{point_id: ControlPoint.serial}`` (see :meth:`SessionMirror.sync`).
     """
-    mirror.sync(keyframes, shown)
+    mirror.sync(keyframes, shown, serials)
     todo = [pid for pid in point_ids if pid in keyframes]
     if not todo:
         return
@@ -218,7 +235,7 @@ def serve(inbox: BinaryIO, outbox: BinaryIO) -> None:
                     # Opened now, while the user clicks points.
                     video = open_video(path, cache_bytes=HELPER_VIDEO_CACHE_BYTES)
             continue
-        _, job_id, keyframes, point_ids, shown, provisional = message
+        _, job_id, keyframes, point_ids, shown, provisional, serials = message
         try:
             if job_id in cancelled:
                 raise Cancelled("tracking was cancelled")
@@ -232,7 +249,7 @@ def serve(inbox: BinaryIO, outbox: BinaryIO) -> None:
                     lambda d, t, job_id=job_id: send(("progress", job_id, d, t)),
                     lambda tracks, job_id=job_id: send(("tracks", job_id, {
                         p: (t.positions, t.visible, t.cost) for p, t in tracks.items()})),
-                    lambda job_id=job_id: job_id in cancelled, shown, provisional)
+                    lambda job_id=job_id: job_id in cancelled, shown, provisional, serials)
         except Cancelled:
             send(("finished", job_id, "cancelled", ""))
         except LiveSketchError as exc:

@@ -30,6 +30,7 @@ from livesketch.core.errors import Cancelled, LiveSketchError
 from livesketch.core.model import Track
 from livesketch.ui.tracking_jobs import (
     Keyframes,
+    Serials,
     SessionMirror,
     Shown,
     read_message,
@@ -50,6 +51,7 @@ class Job:
     id: int = 0
     cancel: threading.Event = field(default_factory=threading.Event)
     shown: Shown = field(default_factory=dict)
+    serials: Serials = field(default_factory=dict)
 
 
 class _Helper:
@@ -151,11 +153,12 @@ class TrackingRunner(QObject):
         return str(path) if (self.use_process and path is not None) else None
 
     def submit(self, kind: str, keyframes: Keyframes, point_ids: list[int],
-               shown: Shown | None = None) -> int:
+               shown: Shown | None = None, serials: Serials | None = None) -> int:
         """Queue a job; returns its id. A preview replaces the pending preview, if any.
         ``shown``: the tracks the app shows, for a session that has not seen the points
-        yet (see :meth:`SessionMirror.sync`)."""
-        job = Job(kind, keyframes, list(point_ids), next(self._ids), shown=dict(shown or {}))
+        yet; ``serials``: which point each id is (see :meth:`SessionMirror.sync`)."""
+        job = Job(kind, keyframes, list(point_ids), next(self._ids), shown=dict(shown or {}),
+                  serials=dict(serials or {}))
         with self._lock:
             if self._pending_preview is not None:
                 self._pending_preview.cancel.set()
@@ -271,7 +274,7 @@ class TrackingRunner(QObject):
         run_job(mirror, job.keyframes, job.point_ids,
                 lambda d, t: self.progress.emit(job.id, d, t),
                 lambda tracks: self.tracks_ready.emit(job.kind, job.id, tracks, job.keyframes),
-                job.cancel.is_set, job.shown, job.kind == PREVIEW)
+                job.cancel.is_set, job.shown, job.kind == PREVIEW, job.serials)
 
     def _ensure_helper(self, path: str, generation: int) -> _Helper:
         helper = self._helper
@@ -289,7 +292,7 @@ class TrackingRunner(QObject):
     def _run_in_helper(self, job: Job, path: str, generation: int) -> None:
         helper = self._ensure_helper(path, generation)
         if not helper.send(("job", job.id, job.keyframes, job.point_ids, job.shown,
-                            job.kind == PREVIEW)):
+                            job.kind == PREVIEW, job.serials)):
             self._helper = None
             raise LiveSketchError("the tracking process stopped; try again")
         if job.cancel.is_set():

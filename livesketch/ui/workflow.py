@@ -30,13 +30,19 @@ from livesketch.tracking.frame_cache import to_gray
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
 from livesketch.ui.notes import TRACKING, shown_notes
-from livesketch.ui.tracking_jobs import Keyframes, Shown
+from livesketch.ui.tracking_jobs import Keyframes, Serials, Shown
 from livesketch.ui.tracking_runner import PREVIEW, RESOLVE, TRACK, TrackingRunner
 
 
 def keyframe_snapshot(motion: Motion) -> Keyframes:
     """``{point_id: {frame: (x, y)}}`` of every point: what the tracker is given."""
     return {p.id: {k.frame: (k.x, k.y) for k in p.keyframes.values()} for p in motion.points}
+
+
+def point_serials(motion: Motion) -> Serials:
+    """``{point_id: serial}``: which point each id is, so a tracker session tells a new
+    point from a deleted one with the same id."""
+    return {p.id: p.serial for p in motion.points}
 
 
 def shown_tracks(motion: Motion, skip: Iterable[int] = ()) -> Shown:
@@ -181,7 +187,8 @@ class PointWorkflow(QObject):
         self.preview_point = point_id
         # The dragged point's track too: made for its keyframes before the drag, which
         # an undo brings back.
-        self.preview_job = self.runner.submit(PREVIEW, keys, [point_id], shown_tracks(motion))
+        self.preview_job = self.runner.submit(PREVIEW, keys, [point_id], shown_tracks(motion),
+                                              point_serials(motion))
 
     def end_preview(self) -> None:
         if self.preview_job is not None:
@@ -258,7 +265,7 @@ class PointWorkflow(QObject):
         self.track_text = (f"Track {len(ids)} points" if len(ids) > 1
                            else f"Track point {ids[0] + 1}")
         self.track_job = self.runner.submit(TRACK, keyframe_snapshot(motion), ids,
-                                            shown_tracks(motion))
+                                            shown_tracks(motion), point_serials(motion))
         self.tracking_started.emit(self.track_text)
 
     def cancel_tracking(self) -> None:
@@ -270,7 +277,7 @@ class PointWorkflow(QObject):
         if motion is None or self.window.video is None:
             return
         job = self.runner.submit(RESOLVE, keyframe_snapshot(motion), [point_id],
-                                 shown_tracks(motion))
+                                 shown_tracks(motion), point_serials(motion))
         self.resolve_jobs[job] = point_id
         self.window.status(f"Re-tracking point {point_id + 1}…")
 
