@@ -171,7 +171,7 @@ def track_motion(motion: Motion, progress: Progress = None,
                 raise TransferError(
                     f"control point {p.label} ({p.name}) has no keyframe to track from"
                 )
-            session.add_point(p.id, {k.frame: (k.x, k.y) for k in p.keyframes.values()},
+            session.add_point(p.id, p.keyframe_xy(),
                               name=p.name)
         session.solve(todo, progress=progress, cancel=cancel)
         tracks = session.tracks()

@@ -131,6 +131,11 @@ class ControlPoint:
         """The number shown beside the point in both panes."""
         return str(self.id + 1)
 
+    def keyframe_xy(self) -> dict[int, tuple[float, float]]:
+        """``{frame: (x, y)}`` of its keyframes: what the tracker is given, and what a
+        track says it was made for (``Track.solved_for``)."""
+        return {k.frame: (k.x, k.y) for k in self.keyframes.values()}
+
 
 @dataclass
 class Motion:

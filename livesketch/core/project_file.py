@@ -92,9 +92,7 @@ def project_to_dict(project: Project, project_path: Path | None = None) -> dict[
                 entry["track"] = _round(p.track.positions)
                 entry["visible"] = p.track.visible.tolist()
                 entry["cost"] = float(p.track.cost)
-                made_for = p.track.solved_for
-                if made_for is not None and made_for != {
-                        k.frame: (k.x, k.y) for k in p.keyframes.values()}:
+                if p.track.solved_for not in (None, p.keyframe_xy()):
                     entry["stale"] = True  # not made for these keyframes (a drag pending)
             points.append(entry)
         v = m.video
@@ -293,12 +291,13 @@ def _read_point(r: _Reader, n_frames: int) -> ControlPoint:
         if n_frames and len(positions) != n_frames:
             raise r["track"].fail(f"expected {n_frames} positions, one per video frame")
         track = Track(positions, np.array(visible, dtype=bool), r.get("cost", 0.0).float())
+    point = ControlPoint(pid, name=r.get("name", "").str(), color=_color(r.get("color", "")),
+                         keyframes=keyframes, track=track)
+    if track is not None:
         # Made for the point's keyframes saved with it, unless it was saved stale (a
         # drag's patch whose re-solve had not come): then for none.
-        stale = r.get("stale", False).bool()
-        track.solved_for = {} if stale else {k.frame: (k.x, k.y) for k in keyframes.values()}
-    return ControlPoint(pid, name=r.get("name", "").str(), color=_color(r.get("color", "")),
-                        keyframes=keyframes, track=track)
+        track.solved_for = {} if r.get("stale", False).bool() else point.keyframe_xy()
+    return point
 
 
 def _unique(ids: list[int], r: _Reader, what: str) -> None:

@@ -170,7 +170,7 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
                  CHECKED_PATHS)
             if made_for == pt.keyframes:
                 pt.verified, pt.voter_frames = visible.copy(), visible.copy()
-                self._published[point_id] = _copied(track)
+                self._published[point_id] = track  # track() hands out copies
                 self._dirty.discard(point_id)  # its published track is for these keyframes
 
     def set_keyframe(self, point_id: int, frame: int, x: float, y: float) -> None:
@@ -221,7 +221,7 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
             res = self._published.get(point_id)
             if res is None:
                 return None
-            return TrackResult(res.positions.copy(), res.visible.copy(), res.cost)
+            return res.copy()
 
     def tracks(self) -> dict[int, TrackResult]:
         with self._lock:
@@ -381,10 +381,6 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
                                         kept[pid].track.visible.copy(), res.cost)
                        if pid in kept else checked[pid] for pid, res in results.items()}
         return results
-
-
-def _copied(track: TrackResult) -> TrackResult:
-    return TrackResult(track.positions.copy(), track.visible.copy(), track.cost)
 
 
 def _cancel_checker(cancel) -> Callable[[], None]:

@@ -102,7 +102,7 @@ def remember(pt: _Point, keyframes: dict, path: TrackResult, track: TrackResult,
     was not ``asked`` for. A live preview's solve is not final: a drag passes over
     points and leaves them, and the dragged point's passing keyframes would push out
     the tracks an undo brings back. At most ``limit`` of each are kept."""
-    entry = CheckedPath(dict(keyframes), _copied(path), _copied(track), pt.verified.copy(),
+    entry = CheckedPath(dict(keyframes), path.copy(), track.copy(), pt.verified.copy(),
                         None if pt.voter_frames is None else pt.voter_frames.copy())
     pt.checked_paths.append(entry)
     del pt.checked_paths[:max(0, len(pt.checked_paths) - limit)]
@@ -114,7 +114,3 @@ def give(pt: _Point, entry: CheckedPath, limit: int) -> None:
     """Make ``entry`` the track given for its keyframes (replacing the one before)."""
     pt.given = [e for e in pt.given if e.keyframes != entry.keyframes] + [entry]
     del pt.given[:max(0, len(pt.given) - max(limit, 1))]
-
-
-def _copied(track: TrackResult) -> TrackResult:
-    return TrackResult(track.positions.copy(), track.visible.copy(), track.cost)

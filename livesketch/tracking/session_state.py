@@ -24,6 +24,10 @@ class TrackResult:
     visible: np.ndarray
     cost: float
 
+    def copy(self) -> TrackResult:
+        """The same track in arrays of its own."""
+        return TrackResult(self.positions.copy(), self.visible.copy(), self.cost)
+
 
 @dataclass
 class CheckedPath:

@@ -89,7 +89,7 @@ class SessionMirror:
                 if pid in serials:
                     self.serials[pid] = serials[pid]
                 track = (shown or {}).get(pid)
-                if track is not None and len(track[0]) == s.n_frames:
+                if track is not None:
                     # A track that does not fit is not adopted, and fails nothing: the
                     # point is solved afresh with its group, as any point new here.
                     with contextlib.suppress(TrackingError):

@@ -36,7 +36,7 @@ from livesketch.ui.tracking_runner import PREVIEW, RESOLVE, TRACK, TrackingRunne
 
 def keyframe_snapshot(motion: Motion) -> Keyframes:
     """``{point_id: {frame: (x, y)}}`` of every point: what the tracker is given."""
-    return {p.id: {k.frame: (k.x, k.y) for k in p.keyframes.values()} for p in motion.points}
+    return {p.id: p.keyframe_xy() for p in motion.points}
 
 
 def point_serials(motion: Motion) -> Serials:
