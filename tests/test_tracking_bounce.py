@@ -21,8 +21,8 @@ def test_the_discs_go_to_the_meeting_and_back_the_same_way():
     assert sc.visible[:, 1].all()
 
 
-def _ends_on_own_disc(params):
-    sc = bounce_clip(320, 240, n_frames=36, gap=1.0)
+def _ends_on_own_disc(params, size=(320, 240), gap=1.0):
+    sc = bounce_clip(*size, n_frames=36, gap=gap)
     s = TrackerSession(ArrayVideo(sc.frames), params)
     for i, xy in enumerate(sc.tracks[0]):
         s.add_point(i, {0: (float(xy[0]), float(xy[1]))})
@@ -42,3 +42,11 @@ def test_without_the_looks_the_crossing_check_swaps_them():
     # The motion alone reads the meeting as a crossing (the smaller change of velocity).
     own, other = _ends_on_own_disc(TrackerParams(crossing_by_looks=False))
     assert np.all(other < 3.0)
+
+
+def test_tails_that_lag_their_discs_are_judged_by_the_disc_they_are_on():
+    # At 192x144 with the centres half a radius apart at the meeting both tracks skip
+    # it and lag their discs by 5 px of an 8 px radius after it: read at the tracks'
+    # own positions, the exchanged tails looked better on every frame, and swapped.
+    own, other = _ends_on_own_disc(TrackerParams(), size=(192, 144), gap=0.5)
+    assert np.all(own < 3.0) and np.all(other > 50.0)

@@ -86,9 +86,12 @@ class TrackerParams:
         smaller change of velocity) and its cost test allows 4x the kept pair's E_tr,
         so two look-alikes that met and turned back (a bounce: wing tips, hands) were
         exchanged: on the benchmark's bounce clips (``synthetic.bounce_clip``, 12
-        configurations) 6 swapped identities, 2 with this (both at 192x144 where the
-        discs overlap by three quarters of their width); the six look-alike crossing
-        configurations stay right (the exchanged tails look better on most frames).
+        configurations) 6 swapped identities, none with this; the six look-alike
+        crossing configurations stay right (the exchanged tails look better on most
+        frames). Each frame reads the part a tail is on, not its position alone (the
+        best look within ``ambiguity_radius``): read at the positions, the two bounces
+        at 192x144 with the centres half a radius apart still swapped, their tails
+        lagging the discs by 5 px of an 8 px radius.
     coherent_motion : bool
         Measure the velocity term relative to the median motion of all points' local
         tracker chains (an addition to the paper, see

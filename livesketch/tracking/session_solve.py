@@ -223,9 +223,9 @@ class SolveStage:
         """Whether exchanged tails look less like their points than the kept ones do.
 
         ``pairs`` holds ``(point, kept track, exchanged track)`` for both points. On each
-        frame from ``frame`` on where a point is seen both ways, ``min_k a`` (appearance
-        against its keyframes) of the exchanged position is compared with the kept one's;
-        the exchange looks worse where more of those frames say so than say otherwise.
+        frame from ``frame`` on where a point is seen both ways, the look of the part
+        each tail is on (:meth:`_part_looks`) is compared, exchanged against kept; the
+        exchange looks worse where more of those frames say so than say otherwise.
         A vote, not a sum: a kept track a few px off its part on some frames (it lagged
         into the meeting) must not outweigh every frame on which it sits on its own part.
         """
@@ -234,17 +234,33 @@ class SolveStage:
             both = kept.visible & new.visible
             both[:frame] = False
             if both.any():
-                diffs.append(self._looks(pid, new, snapshot[pid], both)
-                             - self._looks(pid, kept, snapshot[pid], both))
+                graph = self._graph(pid, snapshot[pid])
+                diffs.append(self._part_looks(pid, new, snapshot[pid], both, graph)
+                             - self._part_looks(pid, kept, snapshot[pid], both, graph))
         if not diffs:
             return False
         diff = np.concatenate(diffs)
         return int(np.sum(diff > 0)) > int(np.sum(diff < 0))
 
-    def _looks(self, pid: int, track: TrackResult, keyframes: dict[int, tuple],
-               frames: np.ndarray) -> np.ndarray:
-        """``min_k a`` of a track's positions on ``frames`` (T,) bool, (F,)."""
-        return self._appearance(pid, track, keyframes, np.flatnonzero(frames))[1]
+    def _part_looks(self, pid: int, track: TrackResult, keyframes: dict[int, tuple],
+                    frames: np.ndarray, graph: tuple) -> np.ndarray:
+        """How much the part a track is on looks like the point, on ``frames`` (T,) bool:
+        the least ``min_k a`` of the track's own position and of the point's candidates
+        (``graph``, see :meth:`_graph`) within ``ambiguity_radius`` of it, (F,).
+
+        Not the track's position alone: Eq. 1's velocity term holds a fast point back,
+        so both tails of a meeting can lag their parts by most of a part's radius, and
+        then the look at the position says more about the lag than about the part
+        (bounce clip at 192x144, the discs' centres half a radius apart at the meeting:
+        the tails lag 5 px of an 8 px radius, and the exchanged ones looked better on
+        every frame after the meeting although they sit on the other disc).
+        """
+        at = np.flatnonzero(frames)
+        own = self._appearance(pid, track, keyframes, at)[1]
+        pos, node_w = graph[0][at], graph[2][at]  # node_w is inf on empty slots
+        r = self.params.ambiguity_radius
+        near = np.sum((pos - track.positions[at, None]) ** 2, axis=-1) <= r * r
+        return np.minimum(own, np.where(near, node_w, np.inf).min(axis=1, initial=np.inf))
 
     def _appearance(self, pid: int, track: TrackResult, keyframes: dict[int, tuple],
                     at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
