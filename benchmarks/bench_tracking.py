@@ -24,6 +24,9 @@ points; a point is reported visible where its flow status is 1. In one run:
 - two look-alike discs that meet and turn back (``synthetic.bounce_clip``, 12
   configurations of size, length and how far they overlap): whether each keeps its
   identity, also with ``crossing_by_looks`` off;
+- the same look-alike pairs (36) and bounces (24) at sizes, lengths and seeds the
+  crossing rules were not written against (``variants``): how many keep their
+  identities without collapsing, and what the others did;
 - real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
   ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
   tracked positions inside the mask dilated by 5 px; beside it, the fraction of
@@ -777,11 +780,59 @@ def bounce_section(rows, quick):
                  None))
 
 
+def variants_section(rows, quick):
+    """The look-alike pairs and bounces at sizes, lengths and seeds the tracker was not
+    tuned on: 160x120, 256x192 and 400x300; pairs (``object_clip``) on 30, 40 and 60
+    frames, seeds 1 and 2, alone and with the bar and eight body points; bounces
+    (``bounce_clip``) on 30 and 60 frames, the centres 0.25, 0.75, 1.25 and 2 radii apart
+    at the meeting. The rows above are the configurations the crossing rules were
+    written against; these say whether the rules hold off them. Ours and KLT."""
+    sizes = ((160, 120), (256, 192), (400, 300))
+    pairs = [(size, n, seed, bar) for size in sizes for n in (30, 40, 60) for seed in (1, 2)
+             for bar in (False, True)]
+    bounces = [(size, n, gap) for size in sizes for n in (30, 60)
+               for gap in (0.25, 0.75, 1.25, 2.0)]
+    if quick:
+        pairs, bounces = pairs[:2], bounces[:2]
+    kinds = ("collapse", "on the other disc", "swap")
+    for label, configs in ((f"look-alike pairs, {len(pairs)} variants", pairs),
+                           (f"bounces, {len(bounces)} variants", bounces)):
+        ok = {"ours": 0, "klt": 0}
+        failed = {"ours": dict.fromkeys(kinds, 0), "klt": dict.fromkeys(kinds, 0)}
+        for config in configs:
+            if len(config) == 4:
+                (w, h), n, seed, bar = config
+                sc = object_clip(w, h, n_frames=n, n_points=8 if bar else 2, occluder=bar,
+                                 seed=seed)
+                pair = list(sc.lookalike)
+                q = sc.tracks[0] if bar else sc.tracks[0, pair]
+            else:
+                (w, h), n, gap = config
+                sc = bounce_clip(w, h, n_frames=n, gap=gap)
+                pair, q = [0, 1], sc.tracks[0]
+            video = ArrayVideo(sc.frames)
+            keep = pair if len(q) > len(pair) else [0, 1]
+            ours, ovis, _, _ = run_ours(video, q)
+            klt, kvis, _ = run_klt(video, q)
+            gt, gt_vis = sc.tracks[:, pair], sc.visible[:, pair]
+            for key, pred, vis in (("ours", ours, ovis), ("klt", klt, kvis)):
+                outcome = lookalike_outcome(pred[:, keep], vis[:, keep], gt, (0, 1), gt_vis)
+                ok[key] += outcome == "ok"
+                for kind in kinds:
+                    failed[key][kind] += kind in outcome
+        rows.append((label, "identities kept, never collapsed",
+                     f"{ok['ours']} / {len(configs)}", f"{ok['klt']} / {len(configs)}", None))
+        rows.append((label, "  failed by: collapse / on the other disc / swap",
+                     " / ".join(str(failed["ours"][k]) for k in kinds),
+                     " / ".join(str(failed["klt"][k]) for k in kinds), None))
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller inputs, for a smoke run")
     ap.add_argument("--only", help="comma-separated sections: synthetic,limbs,lookalike,"
-                                   "bounce,davis,joints,oracle,speed,goat,memory")
+                                   "bounce,variants,davis,joints,oracle,speed,goat,"
+                                   "memory")
     ap.add_argument("--memory-child", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.memory_child:
@@ -789,6 +840,7 @@ def main() -> int:
         return 0
     sections = {"synthetic": synthetic_section, "limbs": limbs_section,
                 "lookalike": lookalike_section, "bounce": bounce_section,
+                "variants": variants_section,
                 "davis": davis_section, "joints": joints_section,
                 "oracle": oracle_section, "speed": speed_section, "goat": goat_speed_section,
                 "memory": memory_section}
