@@ -91,7 +91,7 @@ def test_lookalike_pair_crossing_in_a_small_clip_is_not_swapped():
 
 
 @pytest.mark.parametrize("size", [(320, 240, 48), (320, 240, 60), (160, 120, 30),
-                                  (384, 288, 48)])
+                                  (384, 288, 48), (160, 120, 60, 1)])
 def test_lookalike_pair_never_jumps_onto_the_other_disc(size):
     # The benchmark's 320x240x48 pair: one disc passes behind the other for 10 frames.
     # Point 0 used to follow the front disc from frame 24 to the end, 3.4-3.8 px from
@@ -102,9 +102,11 @@ def test_lookalike_pair_never_jumps_onto_the_other_disc(size):
     # At 160x120x30 and 384x288x48 the two came back turned from hiding together, and
     # the tails exchanged as they were cost too much (Eq. 1 charges a skip the square of
     # its whole displacement) or were hidden for longer than a skip: each point's own
-    # path along its new tail is taken instead.
-    width, height, n_frames = size
-    sc = object_clip(width, height, n_frames=n_frames, n_points=2, occluder=False, seed=0)
+    # path along its new tail is taken instead. At 160x120x60 (seed 1) both tracks lagged
+    # their discs into the crossing and turned back 8.1 px apart at the closest: the
+    # crossing check's meeting radius was the 8 px ambiguity radius, and they swapped.
+    width, height, n_frames, seed = (*size, 0)[:4]
+    sc = object_clip(width, height, n_frames=n_frames, n_points=2, occluder=False, seed=seed)
     pair = list(sc.lookalike)
     gt, gt_vis = sc.tracks[:, pair], sc.visible[:, pair]
     s = TrackerSession(ArrayVideo(sc.frames))

@@ -103,7 +103,11 @@ class TrackerParams:
     untangle_crossings : bool
         After the joint selection, exchange the tails of two tracks of a group that meet
         and turn back (an addition to the paper, see
-        :func:`livesketch.tracking.ambiguity.crossing_swaps`).
+        :func:`livesketch.tracking.ambiguity.crossing_swaps`). Two tracks meet within
+        half ``lk_window`` (where their Lucas-Kanade windows share most pixels), not
+        ``ambiguity_radius``: tracks that lag their parts turn back farther apart (the
+        benchmark's look-alike pair variants: 12 -> 14 of 36 kept, 4 -> 0 swapped;
+        every other row unchanged but the limb clip at 3x, delta_avg 0.652 -> 0.656).
     verify_visibility : bool
         Report a frame visible only where the evidence supports the path's position (an
         addition to the paper, see :mod:`livesketch.tracking.visibility`): a run of

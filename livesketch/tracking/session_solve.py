@@ -199,7 +199,12 @@ class SolveStage:
         and turn back (a bounce) must keep their identities."""
         p = self.params
         tracks = [(out[pid].positions, out[pid].visible) for pid in group]
-        for i, j, frame in crossing_swaps(tracks, p.ambiguity_radius):
+        # Two tracks meet where their Lucas-Kanade windows share most of their pixels
+        # (within half a window, as in _chain_motion): there the local tracker cannot
+        # tell the two parts apart. Both tracks can lag their parts into a meeting and
+        # turn back without coming within ambiguity_radius (a 160x120 look-alike pair,
+        # discs of 6.7 px radius: 8.1 px at the closest, then swapped).
+        for i, j, frame in crossing_swaps(tracks, 0.5 * p.lk_window):
             if max(snapshot[group[i]]) >= frame or max(snapshot[group[j]]) >= frame:
                 continue  # a keyframe after the meeting already decides the tails
             a, b = out[group[i]], out[group[j]]
