@@ -90,9 +90,10 @@ def test_lookalike_pair_crossing_in_a_small_clip_is_not_swapped():
         assert end < 8.0, (i, end)
 
 
-@pytest.mark.parametrize("size", [(320, 240, 48), (320, 240, 60), (160, 120, 30),
-                                  (384, 288, 48), (160, 120, 60, 1)])
-def test_lookalike_pair_never_jumps_onto_the_other_disc(size):
+@pytest.mark.parametrize(("size", "seed"), [((320, 240, 48), 0), ((320, 240, 60), 0),
+                                            ((160, 120, 30), 0), ((384, 288, 48), 0),
+                                            ((160, 120, 60), 1)])
+def test_lookalike_pair_never_jumps_onto_the_other_disc(size, seed):
     # The benchmark's 320x240x48 pair: one disc passes behind the other for 10 frames.
     # Point 0 used to follow the front disc from frame 24 to the end, 3.4-3.8 px from
     # point 1 (the common motion of the two points' chains was then the front disc's,
@@ -105,7 +106,7 @@ def test_lookalike_pair_never_jumps_onto_the_other_disc(size):
     # path along its new tail is taken instead. At 160x120x60 (seed 1) both tracks lagged
     # their discs into the crossing and turned back 8.1 px apart at the closest: the
     # crossing check's meeting radius was the 8 px ambiguity radius, and they swapped.
-    width, height, n_frames, seed = (*size, 0)[:4]
+    width, height, n_frames = size
     sc = object_clip(width, height, n_frames=n_frames, n_points=2, occluder=False, seed=seed)
     pair = list(sc.lookalike)
     gt, gt_vis = sc.tracks[:, pair], sc.visible[:, pair]
