@@ -139,9 +139,19 @@ def needs_tracking(motion: Motion) -> list[int]:
             if p.track is None or (n and len(p.track.positions) != n)]
 
 
+def stale_tracks(motion: Motion) -> list[int]:
+    """Ids of the motion's points whose track was made for no keyframes: patched at a
+    drag whose re-solve had not come when the project was saved (``Track.solved_for``
+    ``{}``, ``"stale"`` in the file). The app shows such a track until it re-solves the
+    point; the pipeline re-tracks it rather than render the drag's one-frame jump."""
+    return [p.id for p in motion.points
+            if p.track is not None and p.track.solved_for == {}]
+
+
 def track_motion(motion: Motion, progress: Progress = None,
                  cancel: Cancel = None) -> str | None:
-    """Track the motion's untracked points through its video; tracks go into the model.
+    """Track the motion's untracked points, and those with a stale track
+    (:func:`stale_tracks`), through its video; tracks go into the model.
 
     Returns
     -------
@@ -159,7 +169,7 @@ def track_motion(motion: Motion, progress: Progress = None,
     from livesketch.tracking.frame_cache import to_gray
     from livesketch.tracking.trackability import smooth_hint, smooth_keyframes
 
-    todo = needs_tracking(motion)
+    todo = sorted(set(needs_tracking(motion)) | set(stale_tracks(motion)))
     if not todo:
         if progress is not None:
             progress(1.0, 1.0)

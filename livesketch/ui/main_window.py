@@ -237,6 +237,7 @@ class MainWindow(WindowActions, QMainWindow):
             self._close_when_idle(old)
         if video is not old:
             self.sketch_flow.video_changed()  # a located video lets stored places preview
+            self.workflow.resolve_stale()  # a drag saved before its re-solve came
         self._update_actions()
 
     def _close_when_idle(self, video) -> None:

@@ -25,7 +25,7 @@ from livesketch.core.commands import (
 )
 from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Motion
-from livesketch.pipeline import fold_item, needs_tracking
+from livesketch.pipeline import fold_item, needs_tracking, stale_tracks
 from livesketch.tracking.frame_cache import to_gray
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
@@ -280,6 +280,16 @@ class PointWorkflow(QObject):
                                  shown_tracks(motion), point_serials(motion))
         self.resolve_jobs[job] = point_id
         self.window.status(f"Re-tracking point {point_id + 1}…")
+
+    def resolve_stale(self) -> None:
+        """Re-solve the points whose tracks were saved before their drag's re-solve came
+        (:func:`livesketch.pipeline.stale_tracks`): until then the project shows the
+        drag's one-frame jump, and its export would carry it."""
+        motion = self.motion()
+        if motion is None or self.window.video is None:
+            return
+        for pid in stale_tracks(motion):
+            self.resolve(pid)
 
     def forget_jobs(self) -> None:
         """A new document: results of earlier jobs no longer apply."""
