@@ -28,6 +28,21 @@ def test_tracks_that_meet_and_turn_back_are_exchanged_at_the_closest_approach():
     assert crossing_swaps([(bounce_a, vis), (bounce_b, vis)], radius=8.0) == [(0, 1, 11)]
 
 
+def test_a_meeting_after_an_earlier_one_at_the_clip_edge_is_still_checked():
+    # Two points clicked 9.5 px apart on frame 0 part, then meet and turn back at t = 23:
+    # the first run of near frames touches the clip's start and says nothing, the
+    # second is the meeting (only the first run was looked at, and nothing was found).
+    t = np.arange(61, dtype=np.float64)
+    p = np.column_stack([np.interp(t, [0, 10, 60], [50.0, 30.0, 130.0]), np.full(61, 50.0)])
+    q = np.column_stack([np.interp(t, [0, 10, 60], [59.5, 79.5, -20.5]), np.full(61, 51.0)])
+    turned_a = np.concatenate([p[:23], q[23:]])
+    turned_b = np.concatenate([q[:23], p[23:]])
+    vis = np.ones(61, bool)
+    assert crossing_swaps([(turned_a, vis), (turned_b, vis)], radius=10.5) == [(0, 1, 23)]
+    # The right pair, straight through the crossing: kept.
+    assert crossing_swaps([(p, vis), (q, vis)], radius=10.5) == []
+
+
 def test_tracks_that_cross_straight_are_kept():
     right, left = _lines()
     vis = np.ones(T, bool)

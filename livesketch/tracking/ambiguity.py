@@ -261,26 +261,28 @@ def crossing_swaps(tracks: list[tuple[np.ndarray, np.ndarray]], radius: float,
             near = np.flatnonzero(gap < radius)
             if len(near) == 0:
                 continue
-            # The first run of frames where they are near: the meeting.
-            a = int(near[0])
-            run_end = np.flatnonzero(np.diff(near) > 1)
-            b = int(near[run_end[0]]) if len(run_end) else int(near[-1])
-            closest = a + int(np.argmin(gap[a:b + 1]))
-            if unseen[a:b + 1].any():
-                # Met out of sight: widened to the frames where both are seen.
-                seen = np.flatnonzero(tracks[i][1] & tracks[j][1])
-                before, after = seen[seen <= a], seen[seen >= b]
-                if len(before) == 0 or len(after) == 0:
-                    continue
-                a, b = int(before[-1]), int(after[0])
-            lo, hi = a - reach, b + reach
-            if lo < 0 or hi >= n_frames:
-                continue  # met at the clip's edge: no before or after to compare
-            window = (lo, a, b, hi)
-            kept = _turn(pi, pi, window) + _turn(pj, pj, window)
-            exchanged = _turn(pi, pj, window) + _turn(pj, pi, window)
-            if exchanged < kept:
-                out.append((i, j, closest + 1))
+            # Each run of frames where they are near is a meeting: the first one may be
+            # two points clicked close together, or a near pass, and a later one the
+            # crossing.
+            breaks = np.flatnonzero(np.diff(near) > 1)
+            for run in np.split(near, breaks + 1):
+                a, b = int(run[0]), int(run[-1])
+                closest = a + int(np.argmin(gap[a:b + 1]))
+                if unseen[a:b + 1].any():
+                    # Met out of sight: widened to the frames where both are seen.
+                    seen = np.flatnonzero(tracks[i][1] & tracks[j][1])
+                    before, after = seen[seen <= a], seen[seen >= b]
+                    if len(before) == 0 or len(after) == 0:
+                        continue
+                    a, b = int(before[-1]), int(after[0])
+                lo, hi = a - reach, b + reach
+                if lo < 0 or hi >= n_frames:
+                    continue  # met at the clip's edge: no before or after to compare
+                window = (lo, a, b, hi)
+                kept = _turn(pi, pi, window) + _turn(pj, pj, window)
+                exchanged = _turn(pi, pj, window) + _turn(pj, pi, window)
+                if exchanged < kept:
+                    out.append((i, j, closest + 1))
     return sorted(out, key=lambda s: s[2])
 
 
