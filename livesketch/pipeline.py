@@ -25,6 +25,7 @@ loops).
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import os
 import sys
@@ -36,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from livesketch.core.animation import AnimationGeometry, fit_canvas
-from livesketch.core.errors import Cancelled, TransferError
+from livesketch.core.errors import Cancelled, TrackingError, TransferError
 from livesketch.core.model import ROLE_DECORATION, Binding, Motion, Project, Track
 from livesketch.core.stroke_chains import stroke_continues
 from livesketch.transfer.folds import fold_report
@@ -140,12 +141,11 @@ def needs_tracking(motion: Motion) -> list[int]:
 
 
 def stale_tracks(motion: Motion) -> list[int]:
-    """Ids of the motion's points whose track was made for no keyframes: patched at a
-    drag whose re-solve had not come when the project was saved (``Track.solved_for``
-    ``{}``, ``"stale"`` in the file). The app shows such a track until it re-solves the
-    point; the pipeline re-tracks it rather than render the drag's one-frame jump."""
-    return [p.id for p in motion.points
-            if p.track is not None and p.track.solved_for == {}]
+    """Ids of the motion's points whose track was made for other keyframes than they
+    have (:meth:`ControlPoint.track_is_stale`; ``"stale"`` in the project file: saved
+    before a drag's re-solve came). The app re-solves them when the video opens; the
+    pipeline tracks them again rather than render the drag's one-frame jump."""
+    return [p.id for p in motion.points if p.track_is_stale()]
 
 
 def track_motion(motion: Motion, progress: Progress = None,
@@ -183,6 +183,14 @@ def track_motion(motion: Motion, progress: Progress = None,
                 )
             session.add_point(p.id, p.keyframe_xy(),
                               name=p.name)
+        for p in motion.points:
+            if p.id not in todo and p.track is not None:
+                # The tracks kept are the ones the points were given, as the app's
+                # session takes them (TrackerSession.adopt): a re-tracked point of their
+                # look-alike group is solved beside them, and the two agree. A track that
+                # does not fit is not adopted and fails nothing.
+                with contextlib.suppress(TrackingError):
+                    session.adopt(p.id, p.track.positions, p.track.visible)
         session.solve(todo, progress=progress, cancel=cancel)
         tracks = session.tracks()
         smooth = smooth_keyframes(lambda k: to_gray(video.frame(k)),

@@ -136,6 +136,14 @@ class ControlPoint:
         track says it was made for (``Track.solved_for``)."""
         return {k.frame: (k.x, k.y) for k in self.keyframes.values()}
 
+    def track_is_stale(self) -> bool:
+        """Whether its track was made for other keyframes than it has now
+        (``Track.solved_for``): patched at a drag until the re-solve comes, or made
+        before a keyframe was removed. A track made for unknown keyframes (None) counts
+        as made for these."""
+        return self.track is not None and self.track.solved_for not in (None,
+                                                                        self.keyframe_xy())
+
 
 @dataclass
 class Motion:

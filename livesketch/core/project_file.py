@@ -92,7 +92,7 @@ def project_to_dict(project: Project, project_path: Path | None = None) -> dict[
                 entry["track"] = _round(p.track.positions)
                 entry["visible"] = p.track.visible.tolist()
                 entry["cost"] = float(p.track.cost)
-                if p.track.solved_for not in (None, p.keyframe_xy()):
+                if p.track_is_stale():
                     entry["stale"] = True  # not made for these keyframes (a drag pending)
             points.append(entry)
         v = m.video

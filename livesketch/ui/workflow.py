@@ -84,7 +84,7 @@ class PointWorkflow(QObject):
         self.track_job: int | None = None
         self.track_text = ""
         self.applied: list[Command] = []
-        self.resolve_jobs: dict[int, int] = {}  # job id -> point id
+        self.resolve_jobs: dict[int, list[int]] = {}  # job id -> point ids
         self.preview_job: int | None = None
         self.preview_point: int | None = None
         self.menu: QMenu | None = None
@@ -273,23 +273,27 @@ class PointWorkflow(QObject):
             self.runner.cancel(self.track_job)
 
     def resolve(self, point_id: int) -> None:
+        self._resolve([point_id])
+
+    def _resolve(self, point_ids: list[int]) -> None:
+        """Re-solve ``point_ids`` in one job: one undo step when it comes."""
         motion = self.motion()
-        if motion is None or self.window.video is None:
+        if motion is None or self.window.video is None or not point_ids:
             return
-        job = self.runner.submit(RESOLVE, keyframe_snapshot(motion), [point_id],
+        job = self.runner.submit(RESOLVE, keyframe_snapshot(motion), list(point_ids),
                                  shown_tracks(motion), point_serials(motion))
-        self.resolve_jobs[job] = point_id
-        self.window.status(f"Re-tracking point {point_id + 1}…")
+        self.resolve_jobs[job] = list(point_ids)
+        self.window.status(f"Re-tracking {_points_text(point_ids)}…")
 
     def resolve_stale(self) -> None:
-        """Re-solve the points whose tracks were saved before their drag's re-solve came
-        (:func:`livesketch.pipeline.stale_tracks`): until then the project shows the
-        drag's one-frame jump, and its export would carry it."""
+        """Re-solve, in one job, the points whose tracks were made for other keyframes
+        than they have (:func:`livesketch.pipeline.stale_tracks`: saved before a drag's
+        re-solve came): until then the project shows the drag's one-frame jump, and its
+        export would carry it. The re-solved tracks are one undo step, and the project
+        is then modified (its file still holds the stale tracks)."""
         motion = self.motion()
-        if motion is None or self.window.video is None:
-            return
-        for pid in stale_tracks(motion):
-            self.resolve(pid)
+        if motion is not None:
+            self._resolve(stale_tracks(motion))
 
     def forget_jobs(self) -> None:
         """A new document: results of earlier jobs no longer apply."""
@@ -356,10 +360,18 @@ class PointWorkflow(QObject):
                 self.window.error("Tracking failed", message)
             self.tracking_finished.emit(note)
         elif kind == RESOLVE and job_id in self.resolve_jobs:
-            point_id = self.resolve_jobs.pop(job_id)
+            point_ids = self.resolve_jobs.pop(job_id)
             if status == "failed":
                 self.window.error("Re-tracking failed", message)
             elif status == "done":
-                self.window.status(f"Point {point_id + 1} re-tracked.")
+                text = _points_text(point_ids)
+                self.window.status(f"{text[0].upper()}{text[1:]} re-tracked.")
         elif kind == PREVIEW and job_id == self.preview_job:
             self.preview_job = None
+
+
+def _points_text(point_ids: list[int]) -> str:
+    """"point 3" or "points 1, 4", as the status bar names them (numbers from 1)."""
+    if len(point_ids) == 1:
+        return f"point {point_ids[0] + 1}"
+    return "points " + ", ".join(str(p + 1) for p in point_ids)
