@@ -26,7 +26,9 @@ points; a point is reported visible where its flow status is 1. In one run:
   identity, also with ``crossing_by_looks`` off;
 - the same look-alike pairs (36) and bounces (24) at sizes, lengths and seeds the
   crossing rules were not written against (``variants``): how many keep their
-  identities without collapsing, and what the others did;
+  identities without collapsing, and what the others did; and the synthetic object and
+  the limb clip (at 1x and 2x) at 256x192 and 400x300 with seeds 2 and 3, their mean
+  delta_avg and average Jaccard;
 - real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
   ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
   tracked positions inside the mask dilated by 5 px; beside it, the fraction of
@@ -825,6 +827,29 @@ def variants_section(rows, quick):
         rows.append((label, "  failed by: collapse / on the other disc / swap",
                      " / ".join(str(failed["ours"][k]) for k in kinds),
                      " / ".join(str(failed["klt"][k]) for k in kinds), None))
+    # The synthetic object and the limb clip off their benchmark configurations: the mean
+    # delta_avg and average Jaccard over the variants.
+    configs = [((256, 192), 2), ((256, 192), 3), ((400, 300), 2), ((400, 300), 3)]
+    clips = [("synthetic object", lambda w, h, seed: object_clip(w, h, n_frames=60,
+                                                                 n_points=12, seed=seed))]
+    clips += [(f"limbs at {speed:g}x", lambda w, h, seed, speed=speed: limb_clip(
+        w, h, n_frames=48, speed=speed, seed=seed)) for speed in (1.0, 2.0)]
+    if quick:
+        clips, configs = clips[:1], configs[:1]
+    for name, make in clips:
+        label = f"{name}, {len(configs)} variants"
+        scores = {"ours": [], "klt": []}
+        for (w, h), seed in configs:
+            sc = make(w, h, seed)
+            video = ArrayVideo(sc.frames)
+            ours, ovis, _, _ = run_ours(video, sc.tracks[0])
+            klt, kvis, _ = run_klt(video, sc.tracks[0])
+            for key, pred, vis in (("ours", ours, ovis), ("klt", klt, kvis)):
+                scores[key].append((tapvid(pred, vis, sc.tracks, sc.visible)[0],
+                                    average_jaccard(pred, vis, sc.tracks, sc.visible)))
+        o, k = np.mean(scores["ours"], axis=0), np.mean(scores["klt"], axis=0)
+        rows.append((label, "delta_avg, mean", float(o[0]), float(k[0]), None))
+        rows.append((label, "  average Jaccard, mean", float(o[1]), float(k[1]), None))
 
 
 def main() -> int:
