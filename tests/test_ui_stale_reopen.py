@@ -19,6 +19,8 @@ def test_opening_a_stale_project_re_solves_the_dragged_point(qtbot, tmp_path):
     assert head.track.solved_for == {0: (60.0, 60.0), 4: (68.0, 60.0)}
     np.testing.assert_array_equal(other.track.positions, np.tile((72.0, 48.0), (8, 1)))
     assert window.undo_stack.count() == 1  # "Re-track point": undo shows the saved one
+    assert window.statusBar().currentMessage() == (
+        "Point 1 re-tracked: the project was saved before its drag was re-tracked.")
     window.undo_stack.undo()
     assert head.track.solved_for == {}
 
@@ -34,6 +36,8 @@ def test_two_stale_points_are_re_solved_in_one_undo_step(qtbot, tmp_path):
     assert np.abs(head.track.positions - TRUTH).max() < 0.5
     assert np.abs(other.track.positions - TRUTH_2).max() < 0.5
     assert window.undo_stack.count() == 1
+    assert window.statusBar().currentMessage() == (
+        "Points 1, 2 re-tracked: the project was saved before their drags were re-tracked.")
     assert window.undo_stack.isClean() is False  # the file still holds the stale tracks
     window.undo_stack.undo()
     assert head.track.solved_for == {} and other.track.solved_for == {}

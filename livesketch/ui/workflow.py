@@ -84,7 +84,8 @@ class PointWorkflow(QObject):
         self.track_job: int | None = None
         self.track_text = ""
         self.applied: list[Command] = []
-        self.resolve_jobs: dict[int, list[int]] = {}  # job id -> point ids
+        # job id -> (point ids, why, for the status bar when it is done)
+        self.resolve_jobs: dict[int, tuple[list[int], str]] = {}
         self.preview_job: int | None = None
         self.preview_point: int | None = None
         self.menu: QMenu | None = None
@@ -275,14 +276,15 @@ class PointWorkflow(QObject):
     def resolve(self, point_id: int) -> None:
         self._resolve([point_id])
 
-    def _resolve(self, point_ids: list[int]) -> None:
-        """Re-solve ``point_ids`` in one job: one undo step when it comes."""
+    def _resolve(self, point_ids: list[int], why: str = "") -> None:
+        """Re-solve ``point_ids`` in one job: one undo step when it comes. ``why``
+        ends the status bar's message then."""
         motion = self.motion()
         if motion is None or self.window.video is None or not point_ids:
             return
         job = self.runner.submit(RESOLVE, keyframe_snapshot(motion), list(point_ids),
                                  shown_tracks(motion), point_serials(motion))
-        self.resolve_jobs[job] = list(point_ids)
+        self.resolve_jobs[job] = (list(point_ids), why)
         self.window.status(f"Re-tracking {_points_text(point_ids)}…")
 
     def resolve_stale(self) -> None:
@@ -293,7 +295,10 @@ class PointWorkflow(QObject):
         is then modified (its file still holds the stale tracks)."""
         motion = self.motion()
         if motion is not None:
-            self._resolve(stale_tracks(motion))
+            stale = stale_tracks(motion)
+            self._resolve(stale, ": the project was saved before "
+                          + ("its drag was" if len(stale) == 1 else "their drags were")
+                          + " re-tracked")
 
     def forget_jobs(self) -> None:
         """A new document: results of earlier jobs no longer apply."""
@@ -360,12 +365,12 @@ class PointWorkflow(QObject):
                 self.window.error("Tracking failed", message)
             self.tracking_finished.emit(note)
         elif kind == RESOLVE and job_id in self.resolve_jobs:
-            point_ids = self.resolve_jobs.pop(job_id)
+            point_ids, why = self.resolve_jobs.pop(job_id)
             if status == "failed":
                 self.window.error("Re-tracking failed", message)
             elif status == "done":
                 text = _points_text(point_ids)
-                self.window.status(f"{text[0].upper()}{text[1:]} re-tracked.")
+                self.window.status(f"{text[0].upper()}{text[1:]} re-tracked{why}.", 12000)
         elif kind == PREVIEW and job_id == self.preview_job:
             self.preview_job = None
 
