@@ -807,13 +807,14 @@ def variants_section(rows, quick):
                 sc = object_clip(w, h, n_frames=n, n_points=8 if bar else 2, occluder=bar,
                                  seed=seed)
                 pair = list(sc.lookalike)
-                q = sc.tracks[0] if bar else sc.tracks[0, pair]
+                # With the body points the pair's columns are its own; alone, the first two.
+                q, keep = (sc.tracks[0], pair) if bar else (sc.tracks[0, pair], [0, 1])
             else:
                 (w, h), n, gap = config
                 sc = bounce_clip(w, h, n_frames=n, gap=gap)
-                pair, q = [0, 1], sc.tracks[0]
+                pair = keep = [0, 1]
+                q = sc.tracks[0]
             video = ArrayVideo(sc.frames)
-            keep = pair if len(q) > len(pair) else [0, 1]
             ours, ovis, _, _ = run_ours(video, q)
             klt, kvis, _ = run_klt(video, q)
             gt, gt_vis = sc.tracks[:, pair], sc.visible[:, pair]

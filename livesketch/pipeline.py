@@ -169,7 +169,8 @@ def track_motion(motion: Motion, progress: Progress = None,
     from livesketch.tracking.frame_cache import to_gray
     from livesketch.tracking.trackability import smooth_hint, smooth_keyframes
 
-    todo = sorted(set(needs_tracking(motion)) | set(stale_tracks(motion)))
+    todo_set = set(needs_tracking(motion)) | set(stale_tracks(motion))
+    todo = sorted(todo_set)
     if not todo:
         if progress is not None:
             progress(1.0, 1.0)
@@ -181,10 +182,9 @@ def track_motion(motion: Motion, progress: Progress = None,
                 raise TransferError(
                     f"control point {p.label} ({p.name}) has no keyframe to track from"
                 )
-            session.add_point(p.id, p.keyframe_xy(),
-                              name=p.name)
+            session.add_point(p.id, p.keyframe_xy(), name=p.name)
         for p in motion.points:
-            if p.id not in todo and p.track is not None:
+            if p.id not in todo_set and p.track is not None:
                 # The tracks kept are the ones the points were given, as the app's
                 # session takes them (TrackerSession.adopt): a re-tracked point of their
                 # look-alike group is solved beside them, and the two agree. A track that

@@ -39,7 +39,6 @@ def test_tracks_go_with_the_keyframes_they_were_made_for():
         _solved(doc, pid)
     before = keyframe_snapshot(motion)
     assert sorted(shown_tracks(motion)) == [0, 1, 2]
-    assert sorted(shown_tracks(motion, skip=[1])) == [0, 2]
     assert all(shown_tracks(motion)[p][2] == before[p] for p in (0, 1, 2))
     # A drag patches point 0's track at once: made for no keyframes, it is not sent
     # until its re-solve comes; an undo of the drag brings back the one made before.

@@ -265,12 +265,12 @@ def crossing_swaps(tracks: list[tuple[np.ndarray, np.ndarray]], radius: float,
             # two points clicked close together, or a near pass, and a later one the
             # crossing.
             breaks = np.flatnonzero(np.diff(near) > 1)
+            seen = np.flatnonzero(tracks[i][1] & tracks[j][1])
             for run in np.split(near, breaks + 1):
                 a, b = int(run[0]), int(run[-1])
                 closest = a + int(np.argmin(gap[a:b + 1]))
                 if unseen[a:b + 1].any():
                     # Met out of sight: widened to the frames where both are seen.
-                    seen = np.flatnonzero(tracks[i][1] & tracks[j][1])
                     before, after = seen[seen <= a], seen[seen >= b]
                     if len(before) == 0 or len(after) == 0:
                         continue

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable, Iterable
+from dataclasses import replace
 
 import numpy as np
 
@@ -377,8 +378,7 @@ class TrackerSession(CandidateStage, SolveStage, VerifyStage):
                          not provisional, pid in wanted, CHECKED_PATHS)
             # A kept track goes out as a copy, with the cost of its path now: the
             # remembered arrays must not be changed by whoever holds the result.
-            results = {pid: TrackResult(kept[pid].track.positions.copy(),
-                                        kept[pid].track.visible.copy(), res.cost)
+            results = {pid: replace(kept[pid].track.copy(), cost=res.cost)
                        if pid in kept else checked[pid] for pid, res in results.items()}
         return results
 

@@ -7,6 +7,8 @@ joint selection of a group (Eq. 2), and the crossing check after it.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from livesketch.tracking.ambiguity import (
@@ -185,18 +187,19 @@ class SolveStage:
             cost, positions, visible = opts[c]
             out[pid] = TrackResult(positions, visible, cost)
         if p.untangle_crossings:
-            self._untangle(group, out, snapshot)
+            self._untangle(group, out, snapshot, graph)
         return out
 
     def _untangle(self, group: list[int], out: dict[int, TrackResult],
-                  snapshot: dict[int, dict]) -> None:
+                  snapshot: dict[int, dict], graph: Callable[[int], tuple]) -> None:
         """Exchange the tails of two tracks that met and turned back (see
         :func:`livesketch.tracking.ambiguity.crossing_swaps`, an addition to the paper),
         when the exchanged pair's E_tr stays within ``max_cost_ratio`` of the kept one;
         failing that, each point's cheapest path along its new tail, on the same test.
         With ``crossing_by_looks`` the exchanged tails must also not look less like
         their points than the kept ones (:meth:`_look_worse`): two look-alikes that meet
-        and turn back (a bounce) must keep their identities."""
+        and turn back (a bounce) must keep their identities. ``graph(point)`` is the
+        point's candidate graph (:meth:`_graph`), built once per group solve."""
         p = self.params
         tracks = [(out[pid].positions, out[pid].visible) for pid in group]
         # Two tracks meet where their Lucas-Kanade windows share most of their pixels
@@ -215,16 +218,17 @@ class SolveStage:
             if not new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
                 # Each point's own path along its new tail (where joining the two hidden
                 # stretches makes one longer than a skip, or costlier than its own path).
-                new_a = self._follow(group[i], new_a, snapshot[group[i]])
-                new_b = self._follow(group[j], new_b, snapshot[group[j]])
+                new_a = self._follow(graph(group[i]), new_a)
+                new_b = self._follow(graph(group[j]), new_b)
             if not new_a.cost + new_b.cost <= p.max_cost_ratio * (a.cost + b.cost):
                 continue
             if p.crossing_by_looks and self._look_worse(
-                    frame, [(group[i], a, new_a), (group[j], b, new_b)], snapshot):
+                    frame, [(group[i], a, new_a), (group[j], b, new_b)], snapshot, graph):
                 continue
             out[group[i]], out[group[j]] = new_a, new_b
 
-    def _look_worse(self, frame: int, pairs: list, snapshot: dict[int, dict]) -> bool:
+    def _look_worse(self, frame: int, pairs: list, snapshot: dict[int, dict],
+                    graph: Callable[[int], tuple]) -> bool:
         """Whether exchanged tails look less like their points than the kept ones do.
 
         ``pairs`` holds ``(point, kept track, exchanged track)`` for both points. On each
@@ -239,9 +243,8 @@ class SolveStage:
             both = kept.visible & new.visible
             both[:frame] = False
             if both.any():
-                graph = self._graph(pid, snapshot[pid])
-                diffs.append(self._part_looks(pid, new, snapshot[pid], both, graph)
-                             - self._part_looks(pid, kept, snapshot[pid], both, graph))
+                diffs.append(self._part_looks(pid, new, snapshot[pid], both, graph(pid))
+                             - self._part_looks(pid, kept, snapshot[pid], both, graph(pid)))
         if not diffs:
             return False
         diff = np.concatenate(diffs)
@@ -278,11 +281,11 @@ class SolveStage:
         q = np.stack([pt.kf_desc[f] for f in sorted(keyframes)])
         return desc, squared_distances(desc, q).min(axis=1)
 
-    def _follow(self, pid: int, track: TrackResult, keyframes: dict[int, tuple]) -> TrackResult:
-        """The point's cheapest path along ``track`` (see
+    def _follow(self, graph: tuple, track: TrackResult) -> TrackResult:
+        """A point's cheapest path along ``track`` on its candidate ``graph`` (see
         :func:`livesketch.tracking.ambiguity.follow_path`)."""
         cost, positions, visible = follow_path(
-            *self._graph(pid, keyframes), track.positions, track.visible,
+            *graph, track.positions, track.visible,
             self.params.ambiguity_radius, **self._dp_args())
         return TrackResult(positions, visible, cost)
 

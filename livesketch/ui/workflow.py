@@ -8,8 +8,6 @@ come back (only when the point's keyframes still match the ones tracked).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-
 import numpy as np
 from PySide6.QtCore import QObject, QPointF, Signal
 from PySide6.QtWidgets import QMenu
@@ -45,20 +43,17 @@ def point_serials(motion: Motion) -> Serials:
     return {p.id: p.serial for p in motion.points}
 
 
-def shown_tracks(motion: Motion, skip: Iterable[int] = ()) -> Shown:
+def shown_tracks(motion: Motion) -> Shown:
     """``{point_id: (positions, visible, keyframes it was made for)}`` of every point
-    with a track but those of ``skip``: what the user sees, which a tracker session new
+    with a track: what the user sees, which a tracker session new
     to the points keeps for the keyframes it was made for (those a drag does not
     reach, and those an undo brings back). A track whose keyframes are not known
     (``Track.solved_for`` None) is taken as made for its point's keyframes now; one made
     for none (patched at a drag until its re-solve comes, or left so by a failed one)
     is not sent. Copies: the session holds them while the model may change."""
-    keys = keyframe_snapshot(motion)
-    skip = set(skip)
     return {p.id: (p.track.positions.copy(), p.track.visible.copy(),
-                   dict(keys[p.id] if p.track.solved_for is None else p.track.solved_for))
-            for p in motion.points if p.track is not None and p.id not in skip
-            and p.track.solved_for != {}}
+                   p.keyframe_xy() if p.track.solved_for is None else dict(p.track.solved_for))
+            for p in motion.points if p.track is not None and p.track.solved_for != {}}
 
 
 class PointWorkflow(QObject):
