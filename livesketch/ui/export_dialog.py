@@ -40,6 +40,7 @@ from PySide6.QtWidgets import (
 from livesketch.core.animation import fit_canvas
 from livesketch.core.model import ExportSettings
 from livesketch.ui.tasks import run_in_background
+from livesketch.ui.workflow import stale_warning
 
 #: (ending, what the user sees); PNG frames are written into a folder.
 FORMATS = (
@@ -290,7 +291,11 @@ class ExportDialog(QDialog):
                      f"{f.width:.4g} x {f.height:.4g} to keep it in view. To keep the "
                      "drawing's own canvas, untick Grow (what moves beyond it is cut off), "
                      "or lower the Motion panel's Scale, or enlarge the Canvas.")
-        self.message.setText(text)
+        # Tracks made before a drag's re-solve carry the drag's one-frame jump into the
+        # file: say so before it is written.
+        w = self.window
+        stale = stale_warning(w.workflow.motion(), w.video is not None)
+        self.message.setText(f"{text} {stale}" if stale else text)
 
     def output_size(self) -> tuple[int, int] | None:
         """The frames' size in pixels, as the writers will make it (None before the

@@ -20,6 +20,7 @@ from livesketch.core.project_file import load_project, save_project
 from livesketch.ui import autosave, save_worker
 from livesketch.ui.dialogs import PROJECT_FILTER, SKETCH_FILTER, VIDEO_FILTER
 from livesketch.ui.tasks import run_in_background
+from livesketch.ui.workflow import stale_warning
 
 PROJECT_SUFFIX = ".livesketch"
 VIDEO_SUFFIXES = (".mp4", ".m4v", ".avi", ".mov", ".webm", ".mkv", ".gif")
@@ -219,7 +220,9 @@ class ProjectActions:
                 return
             if choice == 1:
                 self._install(document, None, modified, restored)
-                w.status("The video is missing: File ▸ Locate Video… when you find it.")
+                stale = stale_warning(project.motions[0], False)
+                w.status(stale or "The video is missing: File ▸ Locate Video… when you "
+                         "find it.")
                 return
             found = self.dialogs.open_file(w, f"Locate {video_path.name}", VIDEO_FILTER,
                                            str(video_path.parent))

@@ -370,6 +370,25 @@ class PointWorkflow(QObject):
             self.preview_job = None
 
 
+def stale_warning(motion: Motion | None, has_video: bool) -> str:
+    """What the user is told while tracks made before a drag's re-solve are used (the
+    re-solve still to come, or the project saved before it came): the animation jumps
+    where the drag was until they are re-tracked, which needs the video. "" when no
+    track is stale."""
+    stale = stale_tracks(motion) if motion is not None else []
+    if not stale:
+        return ""
+    one = len(stale) == 1
+    them = "it" if one else "them"
+    text = (f"{_points_text(stale).capitalize()} {'has' if one else 'have'} not been "
+            f"re-tracked since {'its drag' if one else 'their drags'}: the animation jumps "
+            "where the drag was. ")
+    if has_video:
+        return text + f"{'It is' if one else 'They are'} re-tracked in a moment (or use " \
+            "Track All Points)."
+    return text + f"Locate the video (File ▸ Locate Video…) to re-track {them}."
+
+
 def _points_text(point_ids: list[int]) -> str:
     """"point 3" or "points 1, 4", as the status bar names them (numbers from 1)."""
     if len(point_ids) == 1:
