@@ -28,7 +28,9 @@ points; a point is reported visible where its flow status is 1. In one run:
   crossing rules were not written against (``variants``): how many keep their
   identities without collapsing, and what the others did; and the synthetic object and
   the limb clip (at 1x and 2x) at 256x192 and 400x300 with seeds 2 and 3, their mean
-  delta_avg and average Jaccard;
+  delta_avg and average Jaccard; on each, how much longer a track's one-frame step is
+  than the truth's at most (where the drawing kicks), median and largest over the
+  variants;
 - real DAVIS clips of ``../shared/data`` with masks: 20 points picked on frame 0 by
   ``goodFeaturesToTrack`` inside the mask eroded by 8 px; the fraction of visible
   tracked positions inside the mask dilated by 5 px; beside it, the fraction of
@@ -161,6 +163,20 @@ def average_jaccard(pred, pred_vis, gt, gt_vis, where=None) -> float:
         tp = np.sum(shown & right)
         out.append(tp / max(tp + np.sum(shown & ~right) + np.sum(seen & ~(shown & right)), 1))
     return float(np.mean(out))
+
+
+def worst_jump(pred, gt) -> float:
+    """How much longer a track's one-frame step is than the truth's, px, at most over
+    every frame (shown or hidden: the drawing follows both) and point: where the drawing
+    kicks. A track that stands still or lags where its part moves is not counted here
+    (delta_avg counts it). pred, gt: (T, N, 2)."""
+    own = np.linalg.norm(np.diff(pred, axis=0), axis=-1)
+    true = np.linalg.norm(np.diff(gt, axis=0), axis=-1)
+    return float(max((own - true).max(), 0.0))
+
+
+def _jump_text(jumps) -> str:
+    return f"{np.median(jumps):.1f} / {np.max(jumps):.1f}"
 
 
 def lookalike_outcome(pred, pred_vis, gt, pair, gt_vis=None):
@@ -801,6 +817,7 @@ def variants_section(rows, quick):
                            (f"bounces, {len(bounces)} variants", bounces)):
         ok = {"ours": 0, "klt": 0}
         failed = {"ours": dict.fromkeys(kinds, 0), "klt": dict.fromkeys(kinds, 0)}
+        jumps = {"ours": [], "klt": []}
         for config in configs:
             if len(config) == 4:
                 (w, h), n, seed, bar = config
@@ -823,11 +840,14 @@ def variants_section(rows, quick):
                 ok[key] += outcome == "ok"
                 for kind in kinds:
                     failed[key][kind] += kind in outcome
+                jumps[key].append(worst_jump(pred[:, keep], gt))
         rows.append((label, "identities kept, never collapsed",
                      f"{ok['ours']} / {len(configs)}", f"{ok['klt']} / {len(configs)}", None))
         rows.append((label, "  failed by: collapse / on the other disc / swap",
                      " / ".join(str(failed["ours"][k]) for k in kinds),
                      " / ".join(str(failed["klt"][k]) for k in kinds), None))
+        rows.append((label, "  largest step beyond the truth's, px: median / max",
+                     _jump_text(jumps["ours"]), _jump_text(jumps["klt"]), None))
     # The synthetic object and the limb clip off their benchmark configurations: the mean
     # delta_avg and average Jaccard over the variants.
     configs = [((256, 192), 2), ((256, 192), 3), ((400, 300), 2), ((400, 300), 3)]
@@ -840,6 +860,7 @@ def variants_section(rows, quick):
     for name, make in clips:
         label = f"{name}, {len(configs)} variants"
         scores = {"ours": [], "klt": []}
+        jumps = {"ours": [], "klt": []}
         for (w, h), seed in configs:
             sc = make(w, h, seed)
             video = ArrayVideo(sc.frames)
@@ -848,9 +869,12 @@ def variants_section(rows, quick):
             for key, pred, vis in (("ours", ours, ovis), ("klt", klt, kvis)):
                 scores[key].append((tapvid(pred, vis, sc.tracks, sc.visible)[0],
                                     average_jaccard(pred, vis, sc.tracks, sc.visible)))
+                jumps[key].append(worst_jump(pred, sc.tracks))
         o, k = np.mean(scores["ours"], axis=0), np.mean(scores["klt"], axis=0)
         rows.append((label, "delta_avg, mean", float(o[0]), float(k[0]), None))
         rows.append((label, "  average Jaccard, mean", float(o[1]), float(k[1]), None))
+        rows.append((label, "  largest step beyond the truth's, px: median / max",
+                     _jump_text(jumps["ours"]), _jump_text(jumps["klt"]), None))
 
 
 def main() -> int:
