@@ -40,6 +40,7 @@ from livesketch.core.animation import AnimationGeometry, fit_canvas
 from livesketch.core.errors import Cancelled, TrackingError, TransferError
 from livesketch.core.model import ROLE_DECORATION, Binding, Motion, Project, Track
 from livesketch.core.stroke_chains import stroke_continues
+from livesketch.tracking.lost import lost_note
 from livesketch.transfer.folds import fold_report
 from livesketch.transfer.mapping import PointTransfer, transfer_points
 from livesketch.transfer.retarget import retarget
@@ -246,6 +247,22 @@ def fold_item(motion: Motion, ref_frame: int = 0) -> Note | None:
         f"{report.n_folded} of {len(report.folded)} frames (from frame {first + 1}); the "
         "drawing folds there: check those tracks and drag the points back where they drift",
         motion.id, tuple(p.id for p in involved), first)
+
+
+def lost_items(motion: Motion) -> list[Note]:
+    """Where the motion's points were not found for a while
+    (:func:`livesketch.tracking.lost.lost_note`), the longest stretch first: the frames a
+    user should look at first."""
+    found = []
+    for p in motion.points:
+        if p.track is None:
+            continue
+        note = lost_note(named(p), p.track.visible)
+        if note is not None:
+            text, frame, length = note
+            found.append((-length, p.id, Note(f"motion {motion.id}: {text}", motion.id,
+                                              (p.id,), frame)))
+    return [note for *_, note in sorted(found, key=lambda f: f[:2])]
 
 
 def driven_strokes(project: Project, motion_id: int) -> list:

@@ -60,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
     from livesketch.io.video import open_video
     from livesketch.pipeline import print_notes
     from livesketch.tracking.frame_cache import to_gray
+    from livesketch.tracking.lost import lost_note
     from livesketch.tracking.params import TrackerParams
     from livesketch.tracking.session import TrackerSession
     from livesketch.tracking.trackability import smooth_hint, smooth_keyframes
@@ -102,4 +103,8 @@ def run(args: argparse.Namespace) -> int:
         # Numbered from 1 as the app and `animate` number them, with the id the user wrote.
         hint = smooth_hint([f"{pid + 1} (id {pid})" for pid in smooth]).rstrip(".")
         print_notes([f"{args.points}: {hint}"])
+    # Where points were not found for a while, the longest stretch first: where to look.
+    lost = [note for note in (lost_note(f"{t.id + 1} (id {t.id})", t.visible)
+                              for t in tracks) if note is not None]
+    print_notes([f"{out}: {text}" for text, _, _ in sorted(lost, key=lambda n: -n[2])])
     return 0

@@ -23,7 +23,7 @@ from livesketch.core.commands import (
 )
 from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Motion
-from livesketch.pipeline import fold_item, needs_tracking, stale_tracks
+from livesketch.pipeline import fold_item, lost_items, needs_tracking, stale_tracks
 from livesketch.tracking.frame_cache import to_gray
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
@@ -134,18 +134,28 @@ class PointWorkflow(QObject):
         self.window.status(f"Point {label} selected ({where}). Drag it to move it, Delete "
                            "removes it.", 12000)
 
-    def _crossing_note(self) -> str:
-        """Where the tracks cross over each other ("" when they do not, or when a point is
-        untracked): the pipeline's note, so the user knows which frames to correct
-        (paper: correcting the tracks is the user's part)."""
+    def _tracking_notes(self) -> str:
+        """Refresh the Notes list's tracking notes: where the tracks cross over each
+        other (the pipeline's fold note) and where points were not found for a while
+        (:func:`livesketch.pipeline.lost_items`), so the user knows which frames to
+        correct (paper: correcting the tracks is the user's part). Returns what the
+        status bar says of them ("" for nothing, or while a point is untracked)."""
         motion = self.motion()
         if motion is None or needs_tracking(motion):
             return ""
-        note = fold_item(motion, self.document.project.reference_frame)
-        shown = shown_notes([note] if note else [], len(self.document.project.motions))
-        # Kept in the Notes list too: the status bar drops it after a while.
-        self.window.notes_panel.set_notes(TRACKING, shown)
-        return shown[0].text if shown else ""
+        fold = fold_item(motion, self.document.project.reference_frame)
+        lost = lost_items(motion)
+        n_motions = len(self.document.project.motions)
+        # Kept in the Notes list: the status bar drops its message after a while.
+        self.window.notes_panel.set_notes(TRACKING, shown_notes(([fold] if fold else [])
+                                                                + lost, n_motions))
+        if fold:
+            return shown_notes([fold], n_motions)[0].text
+        if lost:
+            many = len(lost) > 1
+            return (f"{len(lost)} point{'s were' if many else ' was'} not found on some "
+                    "frames: the Notes (the button below) say where to look.")
+        return ""
 
     def _smooth_hint(self, label: str, frame: int, x: float, y: float) -> str:
         """The warning for a click on a smooth patch of the frame ("" elsewhere)."""
@@ -351,7 +361,7 @@ class PointWorkflow(QObject):
                 self.window.undo.push_applied(applied, text)
             if status == "done":
                 note = "Tracking finished. " + (
-                    self._crossing_note() or "Scrub the timeline; drag a point that drifts.")
+                    self._tracking_notes() or "Scrub the timeline; drag a point that drifts.")
             elif status == "cancelled":
                 note = (f"Tracking cancelled; {len(applied)} finished tracks kept." if applied
                         else "Tracking cancelled; the tracks are as they were.")
@@ -364,6 +374,7 @@ class PointWorkflow(QObject):
             if status == "failed":
                 self.window.error("Re-tracking failed", message)
             elif status == "done":
+                self._tracking_notes()  # a drag may have found a lost point again
                 text = _points_text(point_ids)
                 self.window.status(f"{text[0].upper()}{text[1:]} re-tracked{why}.", 12000)
         elif kind == PREVIEW and job_id == self.preview_job:

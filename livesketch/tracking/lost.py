@@ -1,0 +1,72 @@
+"""Where a track says its point was not found: the stretches worth a user's look.
+
+A frame reported hidden is one the evidence does not vouch for (see
+:mod:`livesketch.tracking.visibility`): the point was covered, or the tracker lost it,
+and its position there is a guess from the points around it. On the hand-labelled DAVIS
+joints (``benchmarks/bench_tracking.py``, default tracker) 79% (dog) and 87%
+(horsejump-high) of the labels on hidden frames lie outside the PCK-T radius, against
+33% and 0% of those on frames reported visible: the hidden stretches are where a drag is
+most likely needed, so the app lists them (the Notes) and ``livesketch track`` prints
+them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Fewer hidden frames in a row are not named: a blink of an occlusion, or a frame or
+#: two the check could not vouch for, is not worth a look (a fifth of a second at 24 fps).
+LOST_FRAMES = 5
+
+
+def hidden_stretches(visible: np.ndarray, min_frames: int = 1) -> list[tuple[int, int]]:
+    """Runs of hidden frames of one track, in order.
+
+    Parameters
+    ----------
+    visible : ndarray of bool, shape (T,)
+    min_frames : int
+        Shorter runs are left out.
+
+    Returns
+    -------
+    stretches : list of (start, stop)
+        Frames ``start .. stop - 1`` hidden, ``stop - start >= min_frames``.
+    """
+    hidden = ~np.asarray(visible, dtype=bool)
+    edges = np.diff(np.concatenate([[0], hidden.astype(np.int8), [0]]))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    return [(int(a), int(b)) for a, b in zip(starts, stops, strict=True)
+            if b - a >= min_frames]
+
+
+def lost_note(label: str, visible: np.ndarray,
+              min_frames: int = LOST_FRAMES) -> tuple[str, int, int] | None:
+    """The note on one point's hidden stretches, or None when it has none that long.
+
+    Parameters
+    ----------
+    label : str
+        How the note names the point ("4", "4 (left paw)").
+    visible : ndarray of bool, shape (T,)
+    min_frames : int
+
+    Returns
+    -------
+    note : (text, frame, length) or None
+        The sentence (frames numbered from 1, as the app shows them), the frame to look
+        at (0-based: the middle of the longest stretch, where one drag splits it) and
+        the longest stretch's length, by which notes are ordered.
+    """
+    runs = hidden_stretches(visible, min_frames)
+    if not runs:
+        return None
+    a, b = max(runs, key=lambda r: r[1] - r[0])  # the first of the longest
+    others = int(np.count_nonzero(~np.asarray(visible, dtype=bool))) - (b - a)
+    where = f"frame {a + 1}" if b - a == 1 else f"frames {a + 1} to {b}"
+    more = f" (and on {others} other frames)" if others else ""
+    middle = (a + b - 1) // 2
+    text = (f"control point {label} was not found on {where}{more}: its place there is "
+            f"a guess from the points around it. Look at it on frame {middle + 1} and drag "
+            "it where it is if it is off")
+    return text, middle, b - a

@@ -1,0 +1,104 @@
+"""Where points were not found for a while: the stretches named, in the order a user
+should look, by the pipeline, ``livesketch track`` and the app's Notes list."""
+
+from __future__ import annotations
+
+import json
+
+import imageio.v2 as imageio
+import numpy as np
+import pytest
+
+from livesketch.cli import main
+from livesketch.core.model import ControlPoint, Keyframe, Motion, Track, VideoRef
+from livesketch.pipeline import lost_items
+from livesketch.tracking.lost import LOST_FRAMES, hidden_stretches, lost_note
+from livesketch.tracking.synthetic import object_clip
+
+
+def _visible(n: int, *hidden: tuple[int, int]) -> np.ndarray:
+    v = np.ones(n, bool)
+    for a, b in hidden:
+        v[a:b] = False
+    return v
+
+
+def test_hidden_stretches_are_the_runs_of_hidden_frames():
+    v = _visible(30, (0, 2), (10, 16), (29, 30))
+    assert hidden_stretches(v) == [(0, 2), (10, 16), (29, 30)]
+    assert hidden_stretches(v, 2) == [(0, 2), (10, 16)]
+    assert hidden_stretches(v, 7) == []
+    assert hidden_stretches(np.ones(5, bool)) == []
+    assert hidden_stretches(np.zeros(4, bool)) == [(0, 4)]
+
+
+def test_the_note_names_the_longest_stretch_and_counts_the_rest():
+    v = _visible(60, (5, 11), (20, 40), (50, 53))
+    text, frame, length = lost_note("4 (left paw)", v)
+    assert text == ("control point 4 (left paw) was not found on frames 21 to 40 (and on "
+                    "9 other frames): its place there is a guess from the points around "
+                    "it. Look at it on frame 30 and drag it where it is if it is off")
+    assert (frame, length) == (29, 20)  # 0-based, the middle of frames 20..39
+    # Shorter than LOST_FRAMES: not worth a look.
+    assert lost_note("4", _visible(60, (20, 20 + LOST_FRAMES - 1))) is None
+    text, frame, _ = lost_note("2", _visible(9, (3, 4)), min_frames=1)
+    assert text.startswith("control point 2 was not found on frame 4: ") and frame == 3
+
+
+def _motion(*visibles) -> Motion:
+    n = len(visibles[0])
+    points = [ControlPoint(i, name=f"paw {i}" if i == 1 else None,
+                           keyframes={0: Keyframe(0, 10.0, 10.0)},
+                           track=Track(np.zeros((n, 2)), v))
+              for i, v in enumerate(visibles)]
+    return Motion(3, VideoRef("v.mp4", 24.0, 64, 48, n), points)
+
+
+def test_lost_items_put_the_longest_stretch_first():
+    motion = _motion(_visible(40, (2, 8)), _visible(40, (10, 30)), _visible(40),
+                     _visible(40, (30, 36)))
+    items = lost_items(motion)
+    assert [(n.point_ids, n.frame) for n in items] == [((1,), 19), ((0,), 4), ((3,), 32)]
+    assert items[0].motion_id == 3
+    assert items[0].text.startswith("motion 3: control point 2 (paw 1) was not found on "
+                                    "frames 11 to 30: ")
+    motion.points[1].track = None  # untracked: nothing to say of it
+    assert [n.point_ids for n in lost_items(motion)] == [(0,), (3,)]
+
+
+@pytest.fixture
+def occluded(tmp_path):
+    """The synthetic object with a bar sweeping over it: point 0 is covered on frames
+    15-24."""
+    sc = object_clip(192, 144, n_frames=36, n_points=6, seed=1)
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    for k, f in enumerate(sc.frames):
+        imageio.imwrite(folder / f"{k:03d}.png", f)
+    return folder, sc
+
+
+def test_track_prints_where_a_covered_point_was_not_found(tmp_path, occluded, capsys):
+    folder, sc = occluded
+    assert hidden_stretches(sc.visible[:, 0]) == [(15, 25)]
+    pts = tmp_path / "points.json"
+    pts.write_text(json.dumps({"points": [
+        {"id": i, "frame": 0, "x": float(x), "y": float(y)}
+        for i, (x, y) in enumerate(sc.tracks[0])]}))
+    out = tmp_path / "motion.json"
+    assert main(["track", str(folder), "--points", str(pts), "--out", str(out),
+                 "--quiet"]) == 0
+    notes = [line for line in capsys.readouterr().err.splitlines()
+             if line.startswith("note: ")]
+    doc = json.loads(out.read_text())
+    found = [lost_note(f"{p['id'] + 1} (id {p['id']})", np.array(p["visible"]))
+             for p in doc["points"]]
+    expected = [f"note: {out}: {n[0]}" for n in sorted((n for n in found if n is not None),
+                                                       key=lambda n: -n[2])]
+    assert notes == expected  # one per point hidden for a while, as the file says
+    # The covered point is named, on frames within the bar's pass.
+    first = [n for n in notes if "control point 1 (id 0)" in n]
+    assert len(first) == 1
+    a, b = map(int, first[0].split("not found on frames ")[1].split(":")[0]
+               .split(" (")[0].split(" to "))
+    assert 15 <= a - 1 and b <= 25
