@@ -33,6 +33,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from livesketch.tracking.descriptors import squared_distances
+from livesketch.tracking.runs import true_runs
 from livesketch.tracking.shortest_path import ViaNodes, shortest_paths, via_nodes
 
 
@@ -290,8 +291,7 @@ def _continue_hidden(positions: np.ndarray, visible: np.ndarray, reach: int) -> 
     """Positions (T, 2) with each hidden stretch after a seen frame continued at the
     velocity over the ``reach`` frames before it (seen frames unchanged)."""
     out = np.array(positions, dtype=np.float64, copy=True)
-    edges = np.diff(np.concatenate([[0], (~visible).astype(np.int8), [0]]))
-    for h0, h1 in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True):
+    for h0, h1 in true_runs(~np.asarray(visible, dtype=bool)):
         if h0 == 0:
             continue  # hidden from the start: no velocity to continue
         last = h0 - 1

@@ -22,6 +22,7 @@ from livesketch.tracking.descriptors import squared_distances
 from livesketch.tracking.drift import drift_corrected
 from livesketch.tracking.graph import assemble, chain_block
 from livesketch.tracking.malloc_arenas import one_malloc_arena
+from livesketch.tracking.runs import true_runs
 from livesketch.tracking.session_state import _Chain, _Point
 
 #: Previous-frame candidates of a point carried forward by Lucas-Kanade each frame.
@@ -470,10 +471,8 @@ def _appearance_gate(node_w: np.ndarray, limit: float | None, skip: int) -> np.n
     if not empty.any():
         return gated
     # Runs of empty frames longer than a skip edge can jump.
-    edges = np.diff(np.concatenate([[0], empty.astype(np.int8), [0]]))
-    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
     rows = np.arange(node_w.shape[0])
-    for a, b in zip(starts, ends, strict=True):
+    for a, b in true_runs(empty):
         if b - a > skip - 1:
             r = rows[a:b]
             best = np.argmin(node_w[r], axis=1)

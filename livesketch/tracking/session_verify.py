@@ -14,6 +14,7 @@ import numpy as np
 from livesketch.tracking import candidates as cand
 from livesketch.tracking.appearance import APPEARANCE_SIZE, appearance_at
 from livesketch.tracking.descriptors import squared_distances
+from livesketch.tracking.runs import true_runs
 from livesketch.tracking.session_state import TrackResult, _xy_key
 from livesketch.tracking.visibility import (
     bridge_skips,
@@ -270,11 +271,9 @@ class VerifyStage:
         for pid, res in results.items():
             pt = self._points[pid]
             vis = res.visible
-            edges = np.diff(np.concatenate([[1], vis.astype(np.int8), [1]]))
             spans[pid] = []
-            for start, stop in zip(np.flatnonzero(edges == -1), np.flatnonzero(edges == 1),
-                                   strict=True):
-                a, b = int(start) - 1, int(stop)
+            for start, stop in true_runs(~vis):
+                a, b = start - 1, stop
                 if a < 0 or b >= self.n_frames:
                     continue  # no skip edge: the path starts or ends hidden
                 k = (a, b, _xy_key(res.positions[a]), _xy_key(res.positions[b]))

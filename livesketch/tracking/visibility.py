@@ -78,6 +78,7 @@ import cv2
 import numpy as np
 
 from livesketch.tracking.candidates import lk_flow, lk_flow_crop
+from livesketch.tracking.runs import true_runs
 
 #: Below this many steps on one frame pair, Lucas-Kanade runs on crops around each point
 #: (building pyramids of two whole frames costs more than a few crops).
@@ -510,10 +511,8 @@ def _unverified_stretches(verified: np.ndarray, rows=None):
         vis = verified[i]
         if vis.all() or not vis.any():
             continue
-        edges = np.diff(np.concatenate([[1], vis.astype(np.int8), [1]]))
-        for start, stop in zip(np.flatnonzero(edges == -1), np.flatnonzero(edges == 1),
-                               strict=True):
-            yield int(i), int(start), int(stop)
+        for start, stop in true_runs(~vis):
+            yield int(i), start, stop
 
 
 def _blend_ends(start: int, stop: int, fwd: np.ndarray | None,
