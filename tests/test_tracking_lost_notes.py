@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from livesketch.cli import main
+from livesketch.commands.track import KEYFRAME
 from livesketch.core.model import ControlPoint, Keyframe, Motion, Track, VideoRef
 from livesketch.pipeline import lost_items
 from livesketch.tracking.lost import LOST_FRAMES, hidden_stretches, lost_note
@@ -36,13 +37,19 @@ def test_the_note_names_the_longest_stretch_and_counts_the_rest():
     v = _visible(60, (5, 11), (20, 40), (50, 53))
     text, frame, length = lost_note("4 (left paw)", v)
     assert text == ("control point 4 (left paw) was not found on frames 21 to 40 (and on "
-                    "9 other frames): its place there is a guess from the points around "
-                    "it. Look at it on frame 30 and drag it where it is if it is off")
+                    "9 other frames): its place there is estimated, not seen. Look at it on "
+                    "frame 30 and drag it where it is if it is off")
     assert (frame, length) == (29, 20)  # 0-based, the middle of frames 20..39
-    # Shorter than LOST_FRAMES: not worth a look.
+    # Shorter than LOST_FRAMES: not worth a look; as long, it is.
     assert lost_note("4", _visible(60, (20, 20 + LOST_FRAMES - 1))) is None
+    text, frame, length = lost_note("4", _visible(60, (20, 20 + LOST_FRAMES), (50, 51)))
+    assert f"frames 21 to {20 + LOST_FRAMES} (and on 1 other frame): " in text
+    assert length == LOST_FRAMES
     text, frame, _ = lost_note("2", _visible(9, (3, 4)), min_frames=1)
     assert text.startswith("control point 2 was not found on frame 4: ") and frame == 3
+    # The advice is the caller's, with the frame counted from 0 where it asks for it.
+    text, _, _ = lost_note("2", _visible(9, (3, 4)), min_frames=1, advice="key {frame0}")
+    assert text.endswith("Look at it on frame 4 and key 3")
 
 
 def _motion(*visibles) -> Motion:
@@ -91,8 +98,8 @@ def test_track_prints_where_a_covered_point_was_not_found(tmp_path, occluded, ca
     notes = [line for line in capsys.readouterr().err.splitlines()
              if line.startswith("note: ")]
     doc = json.loads(out.read_text())
-    found = [lost_note(f"{p['id'] + 1} (id {p['id']})", np.array(p["visible"]))
-             for p in doc["points"]]
+    found = [lost_note(f"{p['id'] + 1} (id {p['id']})", np.array(p["visible"]),
+                       advice=KEYFRAME) for p in doc["points"]]
     expected = [f"note: {out}: {n[0]}" for n in sorted((n for n in found if n is not None),
                                                        key=lambda n: -n[2])]
     assert notes == expected  # one per point hidden for a while, as the file says
@@ -102,3 +109,7 @@ def test_track_prints_where_a_covered_point_was_not_found(tmp_path, occluded, ca
     a, b = map(int, first[0].split("not found on frames ")[1].split(":")[0]
                .split(" (")[0].split(" to "))
     assert 15 <= a - 1 and b <= 25
+    # The command line has nothing to drag: it asks for a keyframe, counted from 0.
+    middle = (a - 1 + b - 1) // 2
+    assert first[0].endswith(f'give it a keyframe there: an entry with its id and '
+                             f'"frame": {middle} in the points file')

@@ -65,9 +65,10 @@ def test_map_points_keeps_the_pipelines_notes_in_the_notes_list(qtbot, tmp_path)
     window.sketch_area.set_tool(POINTS_TOOL)
     assert "cross over" not in window.sketch_pane.hint_text()
     assert "see Notes" in window.sketch_pane.hint_text()
-    # Once Map Points is undone they go with the placements.
+    # Once Map Points is undone its notes go with the placements; the tracks' own note
+    # stays, since they still cross.
     window.undo_stack.undo()
-    assert panel.notes() == [] and window.notes_button.text() == "Notes"
+    assert panel.notes() == [crossing] and window.notes_button.text() == "Notes (1)"
 
 
 def test_the_hint_is_under_the_drawing_not_over_it_and_can_be_closed(qtbot, tmp_path):

@@ -50,6 +50,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default: the whole frame)")
 
 
+#: What a note on a point not found asks of the user here (there is nothing to drag).
+KEYFRAME = ("if it is off, give it a keyframe there: an entry with its id and "
+            '"frame": {frame0} in the points file')
+
+
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.outputs import check_writable, keep_result
     from livesketch.commands.overwrite import check_outputs
@@ -104,7 +109,8 @@ def run(args: argparse.Namespace) -> int:
         hint = smooth_hint([f"{pid + 1} (id {pid})" for pid in smooth]).rstrip(".")
         print_notes([f"{args.points}: {hint}"])
     # Where points were not found for a while, the longest stretch first: where to look.
-    lost = [note for note in (lost_note(f"{t.id + 1} (id {t.id})", t.visible)
-                              for t in tracks) if note is not None]
+    lost = [note for note in (lost_note(f"{t.id + 1} (id {t.id})", t.visible,
+                                        advice=KEYFRAME) for t in tracks)
+            if note is not None]
     print_notes([f"{out}: {text}" for text, _, _ in sorted(lost, key=lambda n: -n[2])])
     return 0

@@ -2,17 +2,19 @@
 
 A frame reported hidden is one the evidence does not vouch for (see
 :mod:`livesketch.tracking.visibility`): the point was covered, or the tracker lost it,
-and its position there is a guess from the points around it. On the hand-labelled DAVIS
-joints (``benchmarks/bench_tracking.py``, default tracker) 79% (dog) and 87%
-(horsejump-high) of the labels on hidden frames lie outside the PCK-T radius, against
-33% and 0% of those on frames reported visible: the hidden stretches are where a drag is
-most likely needed, so the app lists them (the Notes) and ``livesketch track`` prints
-them.
+and its position there is estimated (carried by its neighbours, or the path's own),
+not seen. On the hand-labelled DAVIS joints (``benchmarks/bench_tracking.py``, default
+tracker, one keyframe per joint) 68 of 86 labels on hidden frames (dog) and 103 of 119
+(horsejump-high) lie outside the PCK-T radius, against 28 of 85 and 0 of 30 of those on
+frames reported visible: the hidden stretches are where a drag is most likely needed,
+so the app lists them (the Notes) and ``livesketch track`` prints them.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from livesketch.tracking.runs import true_runs
 
 #: Fewer hidden frames in a row are not named: a blink of an occlusion, or a frame or
 #: two the check could not vouch for, is not worth a look (a fifth of a second at 24 fps).
@@ -26,6 +28,9 @@ def hidden_stretches(visible: np.ndarray, min_frames: int = 1) -> list[tuple[int
     ----------
     visible : ndarray of bool, shape (T,)
     min_frames : int
+    advice : str
+        The note's last words, after "Look at it on frame N and"; ``{frame0}`` in it
+        becomes that frame counted from 0 (as the points file counts).
         Shorter runs are left out.
 
     Returns
@@ -33,15 +38,16 @@ def hidden_stretches(visible: np.ndarray, min_frames: int = 1) -> list[tuple[int
     stretches : list of (start, stop)
         Frames ``start .. stop - 1`` hidden, ``stop - start >= min_frames``.
     """
-    hidden = ~np.asarray(visible, dtype=bool)
-    edges = np.diff(np.concatenate([[0], hidden.astype(np.int8), [0]]))
-    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    return [(int(a), int(b)) for a, b in zip(starts, stops, strict=True)
+    return [(a, b) for a, b in true_runs(~np.asarray(visible, dtype=bool))
             if b - a >= min_frames]
 
 
-def lost_note(label: str, visible: np.ndarray,
-              min_frames: int = LOST_FRAMES) -> tuple[str, int, int] | None:
+#: What the app's note asks the user to do (``livesketch track`` asks for a keyframe).
+DRAG = "drag it where it is if it is off"
+
+
+def lost_note(label: str, visible: np.ndarray, min_frames: int = LOST_FRAMES,
+              advice: str = DRAG) -> tuple[str, int, int] | None:
     """The note on one point's hidden stretches, or None when it has none that long.
 
     Parameters
@@ -64,9 +70,9 @@ def lost_note(label: str, visible: np.ndarray,
     a, b = max(runs, key=lambda r: r[1] - r[0])  # the first of the longest
     others = int(np.count_nonzero(~np.asarray(visible, dtype=bool))) - (b - a)
     where = f"frame {a + 1}" if b - a == 1 else f"frames {a + 1} to {b}"
-    more = f" (and on {others} other frames)" if others else ""
+    more = f" (and on {others} other frame{'s' if others > 1 else ''})" if others else ""
     middle = (a + b - 1) // 2
     text = (f"control point {label} was not found on {where}{more}: its place there is "
-            f"a guess from the points around it. Look at it on frame {middle + 1} and drag "
-            "it where it is if it is off")
+            f"estimated, not seen. Look at it on frame {middle + 1} and "
+            f"{advice.format(frame0=middle)}")
     return text, middle, b - a

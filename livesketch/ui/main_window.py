@@ -190,6 +190,9 @@ class MainWindow(WindowActions, QMainWindow):
         # emitting while it is destroyed does not call into a deleted window.
         self.undo_stack.cleanChanged.connect(self.update_title)
         self.undo_stack.indexChanged.connect(self._update_actions)
+        # Tracks change by commands (Track All, a re-solve, an undo): the tracking notes
+        # follow, so a note never names a point that was found again or deleted.
+        self.undo_stack.indexChanged.connect(self.workflow.refresh_tracking_notes)
         self.video_pane.selection_changed.connect(self._update_actions)
         self.splitter.splitterMoved.connect(self._show_maximise_state)
         w = self.workflow
@@ -221,6 +224,7 @@ class MainWindow(WindowActions, QMainWindow):
         self.cursor.set(0, force=True)
         self.update_title()
         self._update_actions()
+        self.workflow.refresh_tracking_notes()  # the opened project's tracks
         self.document_installed.emit()
 
     def set_video(self, video) -> None:

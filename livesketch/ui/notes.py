@@ -72,7 +72,10 @@ class NotesPanel(QDockWidget):
         self.toggleViewAction().setToolTip("Show or hide the notes on the mapping and tracks")
 
     def notes(self) -> list[ShownNote]:
-        return [n for source in (TRACKING, MAPPING) for n in self._by_source.get(source, [])]
+        """Every source's notes, the tracks' first, each note once: where the tracks
+        cross is found by Track All and by Map Points alike."""
+        every = [n for source in (TRACKING, MAPPING) for n in self._by_source.get(source, [])]
+        return list(dict.fromkeys(every))
 
     def set_notes(self, source: str, notes: list[ShownNote]) -> None:
         """Replace the notes of ``source`` (an empty list removes them)."""
