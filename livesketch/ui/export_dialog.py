@@ -19,7 +19,7 @@ import copy
 import threading
 from pathlib import Path
 
-from PySide6.QtCore import QObject, QRectF, Qt, Signal
+from PySide6.QtCore import QObject, QRectF, Qt, QTimer, Signal
 from PySide6.QtGui import QColor, QPainter, QPen, QPixmap
 from PySide6.QtWidgets import (
     QCheckBox,
@@ -52,6 +52,9 @@ FORMATS = (
     (".npz", "Geometry arrays for programs (.npz)"),
 )
 PREVIEW_PX = 260
+#: After a change of the project, the animation is computed again once it has been
+#: still this long (a brush stroke or a run of drags is one change, not many).
+PREPARE_AGAIN_MS = 400
 #: The long side of the output when the project has no width of its own: an OpenMoji
 #: drawing is 72 units, and exported "as drawn" it made a GIF the size of an icon.
 DEFAULT_LONG_SIDE_PX = 512
@@ -237,7 +240,16 @@ class ExportDialog(QDialog):
         self.grow_box.toggled.connect(self._canvas_chosen)
         self.transparent_box.toggled.connect(self._show_preview)
         self._format_changed()
+        self._generation = 0  # of _prepare: an older computation's result is dropped
         self._prepare()
+        # The dialog is not modal: the project can change while it is open (a re-solve
+        # that lands, a drag, a brush stroke). The animation is computed again a moment
+        # after the last change, so what is written is the project as it is now.
+        self._again = QTimer(self)
+        self._again.setSingleShot(True)
+        self._again.setInterval(PREPARE_AGAIN_MS)
+        self._again.timeout.connect(self._prepare_again)
+        window.undo_stack.indexChanged.connect(self._project_changed)
 
     # -------------------------------------------------------------- the animation
     def _prepare(self) -> None:
@@ -253,9 +265,23 @@ class ExportDialog(QDialog):
             return
         self.export_button.setEnabled(False)
         work = copy.deepcopy(project)
-        self.task = run_in_background(lambda: compute_geometry(work, transfers),
-                                      self._geometry_ready, self._prepare_failed,
-                                      "Computing the animation")
+        self._generation += 1
+        current = self._generation
+        self.task = run_in_background(
+            lambda: compute_geometry(work, transfers),
+            lambda g: self._geometry_ready(g) if current == self._generation else None,
+            lambda m: self._prepare_failed(m) if current == self._generation else None,
+            "Computing the animation")
+
+    def _project_changed(self, *_args) -> None:
+        if self.isVisible():
+            self._again.start()
+
+    def _prepare_again(self) -> None:
+        if self.task_running():
+            self._again.start()  # the file being written keeps what it started with
+        else:
+            self._prepare()
 
     def _prepare_failed(self, message: str) -> None:
         self.preview_label.setText("No preview")
@@ -294,7 +320,8 @@ class ExportDialog(QDialog):
         # Tracks made before a drag's re-solve carry the drag's one-frame jump into the
         # file: say so before it is written.
         w = self.window
-        stale = stale_warning(w.workflow.motion(), w.video is not None)
+        stale = stale_warning(w.document.project, w.video is not None,
+                              w.workflow.resolving())
         self.message.setText(f"{text} {stale}" if stale else text)
 
     def output_size(self) -> tuple[int, int] | None:

@@ -220,7 +220,7 @@ class ProjectActions:
                 return
             if choice == 1:
                 self._install(document, None, modified, restored)
-                stale = stale_warning(project.motions[0], False)
+                stale = stale_warning(project, False)
                 w.status(stale or "The video is missing: File ▸ Locate Video… when you "
                          "find it.")
                 return

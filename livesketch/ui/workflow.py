@@ -8,6 +8,8 @@ come back (only when the point's keyframes still match the ones tracked).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 from PySide6.QtCore import QObject, QPointF, Signal
 from PySide6.QtWidgets import QMenu
@@ -134,16 +136,19 @@ class PointWorkflow(QObject):
         self.window.status(f"Point {label} selected ({where}). Drag it to move it, Delete "
                            "removes it.", 12000)
 
-    def _tracking_notes(self) -> str:
-        """Refresh the Notes list's tracking notes: where the tracks cross over each
-        other (the pipeline's fold note) and where points were not found for a while
-        (:func:`livesketch.pipeline.lost_items`), so the user knows which frames to
-        correct (paper: correcting the tracks is the user's part). Returns what the
-        status bar says of them ("" for nothing, or while a point is untracked)."""
+    def refresh_tracking_notes(self, *_args) -> str:
+        """Refresh the Notes list's tracking notes (after every change of the tracks:
+        Track All, a re-solve, an undo): where the tracks cross over each other (the
+        pipeline's fold note, once every point is tracked) and where points were not
+        found for a while (:func:`livesketch.pipeline.lost_items`), so the user knows
+        which frames to correct (paper: correcting the tracks is the user's part).
+        Returns what the status bar says of them ("" for nothing)."""
         motion = self.motion()
-        if motion is None or needs_tracking(motion):
+        if motion is None:
+            self.window.notes_panel.set_notes(TRACKING, [])
             return ""
-        fold = fold_item(motion, self.document.project.reference_frame)
+        fold = None if needs_tracking(motion) else fold_item(
+            motion, self.document.project.reference_frame)
         lost = lost_items(motion)
         n_motions = len(self.document.project.motions)
         # Kept in the Notes list: the status bar drops its message after a while.
@@ -305,6 +310,10 @@ class PointWorkflow(QObject):
                           + ("its drag was" if len(stale) == 1 else "their drags were")
                           + " re-tracked")
 
+    def resolving(self) -> set[int]:
+        """Points whose re-solve is running."""
+        return {pid for pids, _why in self.resolve_jobs.values() for pid in pids}
+
     def forget_jobs(self) -> None:
         """A new document: results of earlier jobs no longer apply."""
         self.runner.cancel_all()
@@ -361,7 +370,8 @@ class PointWorkflow(QObject):
                 self.window.undo.push_applied(applied, text)
             if status == "done":
                 note = "Tracking finished. " + (
-                    self._tracking_notes() or "Scrub the timeline; drag a point that drifts.")
+                    self.refresh_tracking_notes()
+                    or "Scrub the timeline; drag a point that drifts.")
             elif status == "cancelled":
                 note = (f"Tracking cancelled; {len(applied)} finished tracks kept." if applied
                         else "Tracking cancelled; the tracks are as they were.")
@@ -374,30 +384,32 @@ class PointWorkflow(QObject):
             if status == "failed":
                 self.window.error("Re-tracking failed", message)
             elif status == "done":
-                self._tracking_notes()  # a drag may have found a lost point again
                 text = _points_text(point_ids)
                 self.window.status(f"{text[0].upper()}{text[1:]} re-tracked{why}.", 12000)
         elif kind == PREVIEW and job_id == self.preview_job:
             self.preview_job = None
 
 
-def stale_warning(motion: Motion | None, has_video: bool) -> str:
-    """What the user is told while tracks made before a drag's re-solve are used (the
-    re-solve still to come, or the project saved before it came): the animation jumps
-    where the drag was until they are re-tracked, which needs the video. "" when no
-    track is stale."""
-    stale = stale_tracks(motion) if motion is not None else []
+def stale_warning(project, has_video: bool, pending: Iterable[int] = ()) -> str:
+    """What the user is told while tracks made for other keyframes than their points
+    have are used (:func:`livesketch.pipeline.stale_tracks`: a drag's re-solve still to
+    come, or the project saved before it came): the animation can jump there until they
+    are re-tracked, which needs the video. ``pending``: points whose re-solve is running.
+    "" when no track is stale."""
+    stale = [pid for motion in project.motions for pid in stale_tracks(motion)]
     if not stale:
         return ""
     one = len(stale) == 1
-    them = "it" if one else "them"
+    it = "it" if one else "them"
     text = (f"{_points_text(stale).capitalize()} {'has' if one else 'have'} not been "
-            f"re-tracked since {'its drag' if one else 'their drags'}: the animation jumps "
-            "where the drag was. ")
-    if has_video:
-        return text + f"{'It is' if one else 'They are'} re-tracked in a moment (or use " \
-            "Track All Points)."
-    return text + f"Locate the video (File ▸ Locate Video…) to re-track {them}."
+            f"re-tracked since {'its' if one else 'their'} keyframes changed: the "
+            "animation can jump there. ")
+    if not has_video:
+        return text + f"Locate the video (File ▸ Locate Video…) to re-track {it}."
+    if set(stale) <= set(pending):
+        return text + (f"{'It is' if one else 'They are'} being re-tracked; the animation "
+                       "is computed again when that is done.")
+    return text + f"Track All Points re-tracks {it}."
 
 
 def _points_text(point_ids: list[int]) -> str:
