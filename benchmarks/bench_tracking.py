@@ -846,7 +846,7 @@ def variants_section(rows, quick):
         rows.append((label, "  failed by: collapse / on the other disc / swap",
                      " / ".join(str(failed["ours"][k]) for k in kinds),
                      " / ".join(str(failed["klt"][k]) for k in kinds), None))
-        rows.append((label, "  largest step beyond the truth's, px: median / max",
+        rows.append((label, "  a step longer than the truth's, px, at most: median / max",
                      _jump_text(jumps["ours"]), _jump_text(jumps["klt"]), None))
     # The synthetic object and the limb clip off their benchmark configurations: the mean
     # delta_avg and average Jaccard over the variants.
@@ -873,7 +873,7 @@ def variants_section(rows, quick):
         o, k = np.mean(scores["ours"], axis=0), np.mean(scores["klt"], axis=0)
         rows.append((label, "delta_avg, mean", float(o[0]), float(k[0]), None))
         rows.append((label, "  average Jaccard, mean", float(o[1]), float(k[1]), None))
-        rows.append((label, "  largest step beyond the truth's, px: median / max",
+        rows.append((label, "  a step longer than the truth's, px, at most: median / max",
                      _jump_text(jumps["ours"]), _jump_text(jumps["klt"]), None))
 
 
