@@ -1,6 +1,6 @@
 """After Track All the Notes list says where points were not found for a while, the
 status bar points there, and a click on a note shows the point on that frame; a drag
-that finds the point again takes its note away."""
+that finds the point again takes its note away, and an undo brings it back."""
 
 from __future__ import annotations
 
@@ -56,3 +56,12 @@ def test_track_all_lists_the_covered_point_and_a_drag_updates_the_list(qtbot, tm
     assert not np.any(~motion.points[0].track.visible[a:b])
     assert all(n.point_ids != (0,) for n in window.notes_panel.notes()
                if "was not found" in n.text)
+
+    # Undoing the drags brings the lost stretch, and its note, back.
+    def noted():
+        return any(n.point_ids == (0,) for n in window.notes_panel.notes()
+                   if "was not found" in n.text)
+
+    while window.undo_stack.canUndo() and not noted():
+        window.undo_stack.undo()
+    assert noted() and window.undo_stack.canUndo()  # before Track All itself is undone
