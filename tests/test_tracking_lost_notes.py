@@ -37,19 +37,19 @@ def test_the_note_names_the_longest_stretch_and_counts_the_rest():
     v = _visible(60, (5, 11), (20, 40), (50, 53))
     text, frame, length = lost_note("4 (left paw)", v)
     assert text == ("control point 4 (left paw) was not found on frames 21 to 40 (and on "
-                    "9 other frames): its place there is estimated, not seen. Look at it on "
-                    "frame 30 and drag it where it is if it is off")
+                    "9 other frames), where its place is estimated: if it is off on frame "
+                    "30, drag it where it is")
     assert (frame, length) == (29, 20)  # 0-based, the middle of frames 20..39
     # Shorter than LOST_FRAMES: not worth a look; as long, it is.
     assert lost_note("4", _visible(60, (20, 20 + LOST_FRAMES - 1))) is None
     text, frame, length = lost_note("4", _visible(60, (20, 20 + LOST_FRAMES), (50, 51)))
-    assert f"frames 21 to {20 + LOST_FRAMES} (and on 1 other frame): " in text
+    assert f"frames 21 to {20 + LOST_FRAMES} (and on 1 other frame), " in text
     assert length == LOST_FRAMES
     text, frame, _ = lost_note("2", _visible(9, (3, 4)), min_frames=1)
-    assert text.startswith("control point 2 was not found on frame 4: ") and frame == 3
+    assert text.startswith("control point 2 was not found on frame 4, ") and frame == 3
     # The advice is the caller's, with the frame counted from 0 where it asks for it.
     text, _, _ = lost_note("2", _visible(9, (3, 4)), min_frames=1, advice="key {frame0}")
-    assert text.endswith("Look at it on frame 4 and key 3")
+    assert text.endswith("if it is off on frame 4, key 3")
 
 
 def _motion(*visibles) -> Motion:
@@ -68,7 +68,7 @@ def test_lost_items_put_the_longest_stretch_first():
     assert [(n.point_ids, n.frame) for n in items] == [((1,), 19), ((0,), 4), ((3,), 32)]
     assert items[0].motion_id == 3
     assert items[0].text.startswith("motion 3: control point 2 (paw 1) was not found on "
-                                    "frames 11 to 30: ")
+                                    "frames 11 to 30, ")
     motion.points[1].track = None  # untracked: nothing to say of it
     assert [n.point_ids for n in lost_items(motion)] == [(0,), (3,)]
 
@@ -106,10 +106,10 @@ def test_track_prints_where_a_covered_point_was_not_found(tmp_path, occluded, ca
     # The covered point is named, on frames within the bar's pass.
     first = [n for n in notes if "control point 1 (id 0)" in n]
     assert len(first) == 1
-    a, b = map(int, first[0].split("not found on frames ")[1].split(":")[0]
+    a, b = map(int, first[0].split("not found on frames ")[1].split(",")[0]
                .split(" (")[0].split(" to "))
     assert 15 <= a - 1 and b <= 25
     # The command line has nothing to drag: it asks for a keyframe, counted from 0.
     middle = (a - 1 + b - 1) // 2
-    assert first[0].endswith(f'give it a keyframe there: an entry with its id and '
-                             f'"frame": {middle} in the points file')
+    assert first[0].endswith(f'give it a keyframe there (an entry with its id and '
+                             f'"frame": {middle} in the points file)')

@@ -51,8 +51,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 #: What a note on a point not found asks of the user here (there is nothing to drag).
-KEYFRAME = ("if it is off, give it a keyframe there: an entry with its id and "
-            '"frame": {frame0} in the points file')
+KEYFRAME = ('give it a keyframe there (an entry with its id and "frame": {frame0} in '
+            "the points file)")
 
 
 def run(args: argparse.Namespace) -> int:

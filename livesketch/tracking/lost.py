@@ -29,7 +29,7 @@ def hidden_stretches(visible: np.ndarray, min_frames: int = 1) -> list[tuple[int
     visible : ndarray of bool, shape (T,)
     min_frames : int
     advice : str
-        The note's last words, after "Look at it on frame N and"; ``{frame0}`` in it
+        The note's last words, after "if it is off on frame N,"; ``{frame0}`` in it
         becomes that frame counted from 0 (as the points file counts).
         Shorter runs are left out.
 
@@ -43,7 +43,7 @@ def hidden_stretches(visible: np.ndarray, min_frames: int = 1) -> list[tuple[int
 
 
 #: What the app's note asks the user to do (``livesketch track`` asks for a keyframe).
-DRAG = "drag it where it is if it is off"
+DRAG = "drag it where it is"
 
 
 def lost_note(label: str, visible: np.ndarray, min_frames: int = LOST_FRAMES,
@@ -72,7 +72,6 @@ def lost_note(label: str, visible: np.ndarray, min_frames: int = LOST_FRAMES,
     where = f"frame {a + 1}" if b - a == 1 else f"frames {a + 1} to {b}"
     more = f" (and on {others} other frame{'s' if others > 1 else ''})" if others else ""
     middle = (a + b - 1) // 2
-    text = (f"control point {label} was not found on {where}{more}: its place there is "
-            f"estimated, not seen. Look at it on frame {middle + 1} and "
-            f"{advice.format(frame0=middle)}")
+    text = (f"control point {label} was not found on {where}{more}, where its place is "
+            f"estimated: if it is off on frame {middle + 1}, {advice.format(frame0=middle)}")
     return text, middle, b - a
