@@ -42,7 +42,9 @@ points; a point is reported visible where its flow status is 1. In one run:
   source alone, then with the optional dense-flow chains), Eq. 1's own path on each
   point's candidates beside the cheapest one forced through the candidates near the
   labels, with both energies by term (``joints_eval.judge``), the fraction of labelled
-  visible joints reported visible, the Jaccard of positions and visibility at the PCK-T
+  visible joints reported visible (of those shown, how many are right; of those hidden,
+  how many are off; and whether the app's lost-point notes point at points that are
+  off, ``joints_eval.lost_notes``), the Jaccard of positions and visibility at the PCK-T
   radius (the joints labelled hidden count too; also with ``report_consistent`` off),
   30 drags one at a time (each on the worst label) with what they did to the other
   points' labels and frames (also with ``keep_untouched`` off), and the oracle user's
@@ -612,6 +614,15 @@ def joints_section(rows, quick):
                  for es, v in ((err, vis_o), (err_k, klt_alive))]
         rows.append((label, "  of those shown, within the PCK-T radius", right[0], right[1],
                      None))
+        hidden_off = [np.mean([e > 1.0 for (i, _, f), e in zip(clip.scored(q), es, strict=True)
+                               if not v[f, i]] or [np.nan])
+                      for es, v in ((err, vis_o), (err_k, klt_alive))]
+        rows.append((label, "  of those hidden, off the PCK-T radius", hidden_off[0],
+                     hidden_off[1], None))
+        # The app's notes on points not found for a while: do they point at errors?
+        named, checked, off_there = joints_eval.lost_notes(clip, q, ours, vis_o)
+        rows.append((label, "  lost-point notes: points named; off at the note's frame",
+                     f"{named} of {len(q)}; {off_there} of {checked}", "", None))
         rows.append((label, "Jaccard at the PCK-T radius (positions and visibility)",
                      joints_eval.jaccard(clip, q, ours, vis_o),
                      joints_eval.jaccard(clip, q, klt, klt_alive), None))

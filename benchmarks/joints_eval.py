@@ -141,6 +141,31 @@ def pck_intervals(clip: LabelledClip, queries, tracks: np.ndarray, other: np.nda
     return tuple((float(lo[c]), float(hi[c])) for c in range(3))
 
 
+def lost_notes(clip: LabelledClip, queries, tracks: np.ndarray,
+               visible: np.ndarray) -> tuple[int, int, int]:
+    """How well the app's lost-point notes (:func:`livesketch.tracking.lost.lost_note`)
+    point at errors: the points named, those with a label in the stretch named (the
+    labelled frame nearest the note's frame within it is the one looked at), and of
+    those the ones off the PCK-T radius there. ``tracks`` (T, P, 2), ``visible`` (T, P)."""
+    from livesketch.tracking.lost import LOST_FRAMES, hidden_stretches, lost_note
+
+    named = checked = off = 0
+    for n, (j, f0, _) in enumerate(queries):
+        note = lost_note(str(n + 1), visible[:, n])
+        if note is None:
+            continue
+        named += 1
+        a, b = max(hidden_stretches(visible[:, n], LOST_FRAMES), key=lambda r: r[1] - r[0])
+        labels = [(int(f), k) for k, f in enumerate(clip.frames)
+                  if f > f0 and clip.visible[k, j] and a <= f < b]
+        if not labels:
+            continue
+        f, k = min(labels, key=lambda fk: abs(fk[0] - note[1]))
+        checked += 1
+        off += bool(np.linalg.norm(tracks[f, n] - clip.gt[k, j]) > clip.radius[k])
+    return named, checked, off
+
+
 def candidate_recall(clip: LabelledClip, queries, candidates: list[np.ndarray]
                      ) -> tuple[float, float, float]:
     """Fractions of scored labels with a candidate within 4 px, 8 px, the PCK-T radius.
