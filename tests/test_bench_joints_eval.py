@@ -195,3 +195,23 @@ def test_nudges_count_the_other_points_each_nudge_moved():
     # Every other point, 3 px right three frames after its last keyframe (the last
     # frame at most).
     assert calls == [(0, 5, (3.0, 0.0)), (2, 9, (3.0, 0.0))]
+
+
+def test_lost_notes_count_the_points_named_and_those_off_where_the_note_points():
+    clip = _clip()  # labels on frames 0, 5, ..., 25; joint 0 up to frame 10 only
+    q = clip.queries()
+    row = {j: n for n, (j, _, _) in enumerate(q)}
+    tracks = _tracks(clip, (2,))  # joint 2 off everywhere, the others right
+    tracks[20, row[11]] += 25.0  # joint 11 off on frame 20 only
+    visible = np.ones((N_FRAMES, len(q)), bool)
+    assert je.lost_notes(clip, q, tracks, visible) == (0, 0, 0)
+    visible[8:20, row[2]] = False  # named; middle frame 13, label 15 looked at: off
+    visible[8:20, row[3]] = False  # named; right there
+    visible[6:11, row[9]] = False  # named; its one label inside, frame 10, right
+    visible[16:21, row[11]] = False  # named; label 20: off
+    visible[11:15, row[4]] = False  # 4 frames: too short to name
+    visible[16:19, row[5]] = False
+    visible[21:24, row[5]] = False  # two short stretches: not named either
+    assert je.lost_notes(clip, q, tracks, visible) == (4, 4, 2)
+    visible[21:26, row[0]] = False  # named, but no label inside: not checked
+    assert je.lost_notes(clip, q, tracks, visible) == (5, 4, 2)
