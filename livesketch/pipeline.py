@@ -40,7 +40,7 @@ from livesketch.core.animation import AnimationGeometry, fit_canvas
 from livesketch.core.errors import Cancelled, TrackingError, TransferError
 from livesketch.core.model import ROLE_DECORATION, Binding, Motion, Project, Track
 from livesketch.core.stroke_chains import stroke_continues
-from livesketch.tracking.lost import lost_note
+from livesketch.tracking.lost import DRAG, lost_note
 from livesketch.transfer.folds import fold_report
 from livesketch.transfer.mapping import PointTransfer, transfer_points
 from livesketch.transfer.retarget import retarget
@@ -249,20 +249,39 @@ def fold_item(motion: Motion, ref_frame: int = 0) -> Note | None:
         motion.id, tuple(p.id for p in involved), first)
 
 
-def lost_items(motion: Motion) -> list[Note]:
+def lost_items(motion: Motion, advice: str = DRAG, label=named) -> list[Note]:
     """Where the motion's points were not found for a while
     (:func:`livesketch.tracking.lost.lost_note`), the longest stretch first: the frames a
-    user should look at first."""
+    user should look at first.
+
+    Parameters
+    ----------
+    motion : Motion
+    advice : str
+        What the note asks of the user there (:func:`~livesketch.tracking.lost.lost_note`):
+        the app's drag by default.
+    label : callable(ControlPoint) -> str
+        How a note names a point (:func:`named` by default).
+    """
     found = []
     for p in motion.points:
         if p.track is None:
             continue
-        note = lost_note(named(p), p.track.visible)
+        note = lost_note(label(p), p.track.visible, advice=advice)
         if note is not None:
             text, frame, length = note
             found.append((-length, p.id, Note(f"motion {motion.id}: {text}", motion.id,
                                               (p.id,), frame)))
     return [note for *_, note in sorted(found, key=lambda f: f[:2])]
+
+
+def lost_notes(project: Project, advice: str, label=named) -> list[str]:
+    """:func:`lost_items` of every motion of the project, as the pipeline's other notes
+    are worded (``"motion <id>: ..."``), for the commands with no Notes list to show them
+    in (``livesketch animate``, ``livesketch export``): the frames where the animation
+    may follow a point's estimated place rather than a seen one."""
+    return [note.text for motion in project.motions
+            for note in lost_items(motion, advice, label)]
 
 
 def driven_strokes(project: Project, motion_id: int) -> list:

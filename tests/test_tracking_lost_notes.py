@@ -113,3 +113,46 @@ def test_track_prints_where_a_covered_point_was_not_found(tmp_path, occluded, ca
     middle = (a - 1 + b - 1) // 2
     assert first[0].endswith(f'give it a keyframe there (an entry with its id and '
                              f'"frame": {middle} in the points file)')
+
+
+def test_animate_and_export_say_where_points_were_not_found(tmp_path, occluded, capsys):
+    """The commands that track and render in one go say it too: `animate` as `track`
+    does (a keyframe in the points file), `export` of the project it saved by asking for
+    a drag in the app; the same stretches as the tracks it saved."""
+    from livesketch.core.project_file import load_project
+    from livesketch.pipeline import lost_notes
+
+    folder, sc = occluded
+    pts = tmp_path / "points.json"
+    pts.write_text(json.dumps({"points": [
+        {"id": i, "frame": 0, "x": float(x), "y": float(y)}
+        for i, (x, y) in enumerate(sc.tracks[0])]}))
+    sketch = tmp_path / "body.svg"
+    sketch.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 192 144">'
+                      '<path d="M 40 40 L 150 40 L 150 110 L 40 110 Z" fill="none" '
+                      'stroke="#000" stroke-width="2"/></svg>')
+    project = tmp_path / "body.livesketch"
+    assert main(["animate", "--video", str(folder), "--sketch", str(sketch), "--points",
+                 str(pts), "--out", str(tmp_path / "body.gif"), "--project",
+                 str(project)]) == 0
+    err = capsys.readouterr().err.splitlines()
+    saved = load_project(project)
+    lost = [line for line in err if "was not found on" in line]
+    expected = [f"note: {n}" for n in lost_notes(
+        saved, KEYFRAME, lambda p: f"{p.id + 1} (id {p.id})")]
+    assert lost == expected and expected  # the covered point at least
+    first = [n for n in lost if "control point 1 (id 0) " in n]
+    assert len(first) == 1 and first[0].startswith("note: motion 0: control point 1 ")
+    a, b = map(int, first[0].split("not found on frames ")[1].split(",")[0]
+               .split(" (")[0].split(" to "))
+    assert 15 <= a - 1 and b <= 25  # where the bar covers it
+    assert first[0].endswith(f'"frame": {(a - 1 + b - 1) // 2} in the points file)')
+    # Exported from the project: the same stretches, fixed in the app.
+    assert main(["export", str(project), str(tmp_path / "again.gif"), "--quiet"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    again = [line for line in err if "was not found on" in line]
+    assert len(again) == len(lost)
+    assert all(line.endswith(f"open {project} in the app and drag it where it is")
+               for line in again)
+    assert [a.split(" was not found on ")[1].split(", where")[0] for a in again] == \
+        [b.split(" was not found on ")[1].split(", where")[0] for b in lost]

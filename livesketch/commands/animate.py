@@ -189,7 +189,8 @@ def run(args: argparse.Namespace) -> int:
     from livesketch.commands.interrupt import interrupt_between_frames
     from livesketch.commands.progress import ProgressBar
     from livesketch.io.writers import write_animation
-    from livesketch.pipeline import print_notes, run_pipeline
+    from livesketch.commands.track import KEYFRAME, points_file_label
+    from livesketch.pipeline import lost_notes, print_notes, run_pipeline
     from livesketch.project_builder import project_from_files
 
     options = options_from_args(args)
@@ -226,7 +227,9 @@ def run(args: argparse.Namespace) -> int:
         return bars.setdefault(name, ProgressBar(name))
 
     result = run_pipeline(project, stage_progress=stage_bar)
-    print_notes(result.notes)
+    # Where points were not found, as `livesketch track` says it: the animation follows
+    # their estimated places there, and a keyframe in the points file is the fix.
+    print_notes(result.notes + lost_notes(project, KEYFRAME, points_file_label))
     try:
         with interrupt_between_frames() as stop:
             written = write_outputs(

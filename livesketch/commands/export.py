@@ -128,6 +128,13 @@ def run(args: argparse.Namespace) -> int:
     check_outputs([args.output], [args.input, *project_videos(project)],
                   overwrite=args.overwrite)
     geometry = load_animation_input(args.input, project)
+    if project is not None:
+        from livesketch.pipeline import lost_notes, print_notes
+
+        # Where the tracks only estimate a point's place, the animation may be off: the
+        # app is where it is fixed (braces escaped: the advice is a format string).
+        where = str(args.input).replace("{", "{{").replace("}", "}}")
+        print_notes(lost_notes(project, f"open {where} in the app and drag it where it is"))
     progress = None if args.quiet else ProgressBar("exporting")
     with interrupt_between_frames() as stop:
         written = write_animation(geometry, args.output, options=options, progress=progress,

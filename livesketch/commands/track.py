@@ -55,6 +55,12 @@ KEYFRAME = ('give it a keyframe there (an entry with its id and "frame": {frame0
             "the points file)")
 
 
+def points_file_label(point) -> str:
+    """A point as the command-line notes name it: its number as the app shows it, and
+    the id the points file gives it ("4 (id 3)")."""
+    return f"{point.id + 1} (id {point.id})"
+
+
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.outputs import check_writable, keep_result
     from livesketch.commands.overwrite import check_outputs
@@ -109,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
         hint = smooth_hint([f"{pid + 1} (id {pid})" for pid in smooth]).rstrip(".")
         print_notes([f"{args.points}: {hint}"])
     # Where points were not found for a while, the longest stretch first: where to look.
-    lost = [note for note in (lost_note(f"{t.id + 1} (id {t.id})", t.visible,
+    lost = [note for note in (lost_note(points_file_label(t), t.visible,
                                         advice=KEYFRAME) for t in tracks)
             if note is not None]
     print_notes([f"{out}: {text}" for text, _, _ in sorted(lost, key=lambda n: -n[2])])
