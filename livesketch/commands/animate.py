@@ -188,8 +188,8 @@ def export_settings(out: str, options):
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.interrupt import interrupt_between_frames
     from livesketch.commands.progress import ProgressBar
-    from livesketch.io.writers import write_animation
     from livesketch.commands.track import KEYFRAME, points_file_label
+    from livesketch.io.writers import write_animation
     from livesketch.pipeline import lost_notes, print_notes, run_pipeline
     from livesketch.project_builder import project_from_files
 

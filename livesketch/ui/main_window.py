@@ -27,6 +27,7 @@ from PySide6.QtWidgets import (
 from livesketch.core.document import Document
 from livesketch.ui import autosave
 from livesketch.ui.dialogs import Dialogs
+from livesketch.ui.frame_marks import frame_marks
 from livesketch.ui.hint_bar import with_hint_bar
 from livesketch.ui.notes import MAPPING, NotesPanel, notes_button
 from livesketch.ui.projects import ProjectActions
@@ -193,6 +194,10 @@ class MainWindow(WindowActions, QMainWindow):
         # Tracks change by commands (Track All, a re-solve, an undo): the tracking notes
         # follow, so a note never names a point that was found again or deleted.
         self.undo_stack.indexChanged.connect(self.workflow.refresh_tracking_notes)
+        # The timeline's strip too: the selected point's hidden frames and keyframes.
+        self.undo_stack.indexChanged.connect(self.refresh_frame_marks)
+        self.video_pane.selection_changed.connect(self.refresh_frame_marks)
+        self.cursor.range_changed.connect(self.refresh_frame_marks)
         self.video_pane.selection_changed.connect(self._update_actions)
         self.splitter.splitterMoved.connect(self._show_maximise_state)
         w = self.workflow
@@ -225,7 +230,19 @@ class MainWindow(WindowActions, QMainWindow):
         self.update_title()
         self._update_actions()
         self.workflow.refresh_tracking_notes()  # the opened project's tracks
+        self.refresh_frame_marks()
         self.document_installed.emit()
+
+    def refresh_frame_marks(self, *_args) -> None:
+        """Show on the timeline's strip where the selected point (or, with none
+        selected, every point) was not found, and its keyframes."""
+        motion = self.video_pane.motion()
+        selected = self.video_pane.selected
+        marks = frame_marks(motion, self.cursor.n_frames, selected)
+        label = ""
+        if motion is not None and any(p.id == selected for p in motion.points):
+            label = motion.point(selected).label
+        self.timeline.strip.set_marks(marks, label)
 
     def set_video(self, video) -> None:
         old = self.video

@@ -20,8 +20,11 @@ from PySide6.QtWidgets import (
     QStyle,
     QStyleOptionSlider,
     QToolButton,
+    QVBoxLayout,
     QWidget,
 )
+
+from livesketch.ui.track_strip import TrackStrip
 
 SPEEDS = (0.25, 0.5, 1.0, 1.5, 2.0)
 
@@ -164,7 +167,8 @@ class FrameSlider(QSlider):
 
 
 class Timeline(QWidget):
-    """Slider, frame number and time, play / pause, step, loop and speed."""
+    """Slider, frame number and time, play / pause, step, loop and speed; under the
+    slider, where points were not found and their keyframes (:class:`TrackStrip`)."""
 
     def __init__(self, cursor: FrameCursor, playback: Playback,
                  parent: QWidget | None = None) -> None:
@@ -180,6 +184,7 @@ class Timeline(QWidget):
         self.slider = FrameSlider(Qt.Orientation.Horizontal)
         self.slider.setFocusPolicy(Qt.FocusPolicy.NoFocus)
         self.slider.setMinimumHeight(32)
+        self.strip = TrackStrip(self.slider)
         self.label = QLabel()
         self.label.setMinimumWidth(170)
         self.loop_box = QCheckBox("Loop")
@@ -197,7 +202,12 @@ class Timeline(QWidget):
         for w in (self.first_button, self.back_button, self.play_button, self.forward_button,
                   self.last_button):
             row.addWidget(w)
-        row.addWidget(self.slider, 1)
+        track = QVBoxLayout()
+        track.setContentsMargins(0, 0, 0, 0)
+        track.setSpacing(0)
+        track.addWidget(self.slider)
+        track.addWidget(self.strip)
+        row.addLayout(track, 1)
         row.addWidget(self.label)
         row.addWidget(self.loop_box)
         row.addWidget(self.speed_box)
@@ -208,6 +218,7 @@ class Timeline(QWidget):
         self.last_button.clicked.connect(lambda: cursor.set(cursor.n_frames - 1))
         self.play_button.clicked.connect(playback.toggle)
         self.slider.valueChanged.connect(cursor.set)
+        self.strip.frame_chosen.connect(cursor.set)
         self.loop_box.toggled.connect(self._set_loop)
         self.speed_box.currentIndexChanged.connect(
             lambda i: playback.set_speed(self.speed_box.itemData(i)))

@@ -1,0 +1,51 @@
+"""The timeline's marks, counted by hand: hidden frames of the selected point or the
+share of every point, and keyframes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from livesketch.core.model import ControlPoint, Keyframe, Motion, Track, VideoRef
+from livesketch.ui.frame_marks import frame_marks
+
+
+def _point(pid: int, hidden: range, keys: tuple[int, ...], n: int = 20) -> ControlPoint:
+    visible = np.ones(n, bool)
+    visible[list(hidden)] = False
+    return ControlPoint(pid, keyframes={f: Keyframe(f, 1.0, 2.0) for f in keys},
+                        track=Track(np.zeros((n, 2)), visible))
+
+
+def _motion(*points) -> Motion:
+    return Motion(0, VideoRef("clip.mp4", 24.0, 64, 48, 20), points=list(points))
+
+
+def test_one_point_marks_its_own_hidden_frames_and_keyframes():
+    m = _motion(_point(0, range(5, 10), (0, 12)), _point(1, range(8, 14), (3,)))
+    marks = frame_marks(m, 20, point_id=1)
+    assert marks.points == 1
+    assert np.flatnonzero(marks.hidden).tolist() == list(range(8, 14))
+    assert set(marks.hidden.tolist()) == {0.0, 1.0}
+    assert marks.keyframes == (3,)
+
+
+def test_every_point_gives_the_share_hidden_on_each_frame():
+    m = _motion(_point(0, range(5, 10), (0, 12)), _point(1, range(8, 14), (3, 12)))
+    for selected in (None, 7):  # nothing selected, or an id the motion lacks
+        marks = frame_marks(m, 20, point_id=selected)
+        expected = np.zeros(20)
+        expected[5:10] += 0.5
+        expected[8:14] += 0.5
+        assert np.array_equal(marks.hidden, expected)
+        assert marks.keyframes == (0, 3, 12) and marks.points == 2
+
+
+def test_untracked_points_and_tracks_of_another_clip_mark_nothing_hidden():
+    untracked = ControlPoint(0, keyframes={4: Keyframe(4, 1.0, 1.0),
+                                           30: Keyframe(30, 1.0, 1.0)})
+    other = _point(1, range(0, 3), (2,), n=25)  # made for a longer video
+    marks = frame_marks(_motion(untracked, other), 20)
+    assert not marks.hidden.any() and len(marks.hidden) == 20
+    assert marks.keyframes == (2, 4)  # frame 30 lies beyond the clip
+    assert frame_marks(None, 20).points == 0
+    assert frame_marks(None, 0).hidden.shape == (0,)
