@@ -4,6 +4,7 @@ share of every point, and keyframes."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from livesketch.core.model import ControlPoint, Keyframe, Motion, Track, VideoRef
 from livesketch.ui.frame_marks import frame_marks
@@ -49,3 +50,25 @@ def test_untracked_points_and_tracks_of_another_clip_mark_nothing_hidden():
     assert marks.keyframes == (2, 4)  # frame 30 lies beyond the clip
     assert frame_marks(None, 20).points == 0
     assert frame_marks(None, 0).hidden.shape == (0,)
+
+
+def test_next_and_previous_marks_stop_on_keyframes_and_where_runs_begin():
+    from livesketch.ui.frame_marks import KEYFRAMES, NOT_FOUND, mark_frames, next_mark
+
+    m = _motion(_point(0, range(5, 10), (0, 12)), _point(1, range(8, 14), (3, 12)))
+    one = frame_marks(m, 20, point_id=1)
+    every = frame_marks(m, 20)
+    assert mark_frames(one, NOT_FOUND) == [8]
+    assert mark_frames(every, NOT_FOUND) == [5]  # 5-13 is one run of some point hidden
+    assert mark_frames(frame_marks(_motion(_point(0, range(0, 2), ()),
+                                          _point(1, range(4, 6), ())), 20),
+                       NOT_FOUND) == [0, 4]  # a run at frame 0 begins there
+    assert next_mark(every, 0, 1, KEYFRAMES) == 3
+    assert next_mark(every, 3, 1, KEYFRAMES) == 12  # strictly after
+    assert next_mark(every, 12, 1, KEYFRAMES) is None
+    assert next_mark(every, 12, -1, KEYFRAMES) == 3
+    assert next_mark(every, 0, -1, KEYFRAMES) is None
+    assert next_mark(one, 0, 1, NOT_FOUND) == 8 and next_mark(one, 8, 1, NOT_FOUND) is None
+    assert next_mark(one, 19, -1, NOT_FOUND) == 8
+    with pytest.raises(ValueError, match="unknown kind"):
+        mark_frames(one, "frames")

@@ -75,3 +75,85 @@ def test_the_strip_marks_the_selected_points_hidden_frames(qtbot, tmp_path):
 
     window.video_pane.select(None)
     assert strip.marks.points == len(motion.points)
+
+
+def test_j_k_and_n_go_to_keyframes_and_where_the_point_is_not_found(qtbot, tmp_path):
+    from livesketch.core.model import Keyframe, Track
+
+    window, _ = make_window(qtbot, tmp_path)
+    folder = tmp_path / "clip"
+    folder.mkdir()
+    for t in range(30):
+        frame = np.full((48, 64, 3), 40 + 5 * t, np.uint8)
+        cv2.imwrite(str(folder / f"frame{t:03d}.png"), frame)
+    new_project(qtbot, window, folder)
+    window.workflow.add_point(0, 20.0, 20.0)
+    window.workflow.add_point(0, 40.0, 20.0)
+    motion = window.document.project.motions[0]
+    visible = np.ones(30, bool)
+    visible[10:15] = False
+    visible[22:25] = False
+    for p in motion.points:  # set as a saved project would hold them
+        p.track = Track(np.tile([[20.0, 20.0]], (30, 1)), visible.copy())
+    motion.points[0].keyframes[18] = Keyframe(18, 21.0, 20.0)
+    window.video_pane.select(0)
+    window.refresh_frame_marks()
+    window.cursor.set(0)
+    shown = []
+
+    def press(action) -> int:
+        action.trigger()
+        shown.append(window.statusBar().currentMessage())
+        return window.cursor.frame
+
+    assert press(window.next_key_action) == 18
+    assert shown[-1] == "Frame 19: a keyframe of point 1."
+    assert press(window.next_key_action) == 18
+    assert shown[-1] == "No keyframe of point 1 lies after frame 19."
+    assert press(window.prev_key_action) == 0
+    assert press(window.next_lost_action) == 10
+    assert shown[-1].startswith("Frame 11: point 1 is not found from here on")
+    assert press(window.next_lost_action) == 22
+    assert press(window.next_lost_action) == 22
+    assert shown[-1] == ("No stretch of frames where point 1 is not found begins after "
+                         "frame 23.")
+    assert press(window.prev_lost_action) == 10
+    window.video_pane.select(None)  # every point: the other has no keyframe on 18
+    window.cursor.set(29)
+    assert press(window.prev_key_action) == 18
+    assert shown[-1] == "Frame 19: a keyframe."
+    window.video_pane.select(1)
+    assert press(window.prev_key_action) == 0  # its only keyframe
+    # The shortcuts are single keys, as in After Effects (J / K) and N.
+    assert window.next_key_action.shortcut().toString() == "K"
+    assert window.prev_key_action.shortcut().toString() == "J"
+    assert window.next_lost_action.shortcut().toString() == "N"
+    assert window.prev_lost_action.shortcut().toString() == "Shift+N"
+
+
+def test_typing_the_letters_in_a_text_box_does_not_jump(qtbot, tmp_path):
+    from PySide6.QtWidgets import QLineEdit
+
+    window, _ = make_window(qtbot, tmp_path)
+    folder = tmp_path / "clip"
+    folder.mkdir()
+    for t in range(12):
+        cv2.imwrite(str(folder / f"frame{t:03d}.png"), np.full((48, 64, 3), 9 * t, np.uint8))
+    new_project(qtbot, window, folder)
+    window.workflow.add_point(0, 20.0, 20.0)
+    window.workflow.add_point(6, 20.0, 20.0)  # a keyframe on frame 6 (the same point)
+    window.video_pane.select(None)
+    window.refresh_frame_marks()
+    window.cursor.set(0)
+    assert window.timeline.strip.marks.keyframes
+    box = QLineEdit()  # any text box of the window: a name, a number in the panel
+    window.statusBar().addWidget(box)
+    box.show()
+    box.setFocus()
+    qtbot.waitUntil(box.hasFocus)
+    qtbot.keyClicks(box, "kn")
+    assert window.cursor.frame == 0 and box.text() == "kn"
+    window.video_pane.setFocus()
+    qtbot.waitUntil(window.video_pane.hasFocus)
+    qtbot.keyClick(window.video_pane, Qt.Key.Key_K)
+    assert window.cursor.frame == 6  # the same key, away from the text box, goes there

@@ -56,3 +56,31 @@ def frame_marks(motion: Motion | None, n_frames: int,
         hidden /= len(points)
     keys = sorted({int(f) for p in points for f in p.keyframes if 0 <= int(f) < n})
     return FrameMarks(hidden, tuple(keys), len(points))
+
+
+#: What :func:`next_mark` goes to.
+KEYFRAMES, NOT_FOUND = "keyframes", "not found"
+
+
+def mark_frames(marks: FrameMarks, kind: str) -> list[int]:
+    """The frames :func:`next_mark` stops on: each keyframe (``KEYFRAMES``), or the first
+    frame of each run of frames where a marked point was not found (``NOT_FOUND``),
+    where its drift most often begins."""
+    if kind == KEYFRAMES:
+        return list(marks.keyframes)
+    if kind != NOT_FOUND:
+        raise ValueError(f"unknown kind of mark: {kind!r}")
+    hidden = marks.hidden > 0
+    starts = hidden & ~np.concatenate([[False], hidden[:-1]])
+    return np.flatnonzero(starts).tolist()
+
+
+def next_mark(marks: FrameMarks, frame: int, step: int, kind: str) -> int | None:
+    """The nearest mark of ``kind`` after ``frame`` (``step`` 1) or before it (-1); None
+    when there is none that way."""
+    frames = mark_frames(marks, kind)
+    if step > 0:
+        later = [f for f in frames if f > frame]
+        return later[0] if later else None
+    earlier = [f for f in frames if f < frame]
+    return earlier[-1] if earlier else None

@@ -27,7 +27,7 @@ from PySide6.QtWidgets import (
 from livesketch.core.document import Document
 from livesketch.ui import autosave
 from livesketch.ui.dialogs import Dialogs
-from livesketch.ui.frame_marks import frame_marks
+from livesketch.ui.frame_marks import KEYFRAMES, frame_marks, next_mark
 from livesketch.ui.hint_bar import with_hint_bar
 from livesketch.ui.notes import MAPPING, NotesPanel, notes_button
 from livesketch.ui.projects import ProjectActions
@@ -243,6 +243,29 @@ class MainWindow(WindowActions, QMainWindow):
         if motion is not None and any(p.id == selected for p in motion.points):
             label = motion.point(selected).label
         self.timeline.strip.set_marks(marks, label)
+
+    def go_to_mark(self, kind: str, step: int) -> None:
+        """Go to the strip's next (``step`` 1) or previous (-1) keyframe or frame not
+        found (:func:`livesketch.ui.frame_marks.next_mark`); the status bar says where,
+        or that there is none that way."""
+        strip = self.timeline.strip
+        frame = next_mark(strip.marks, self.cursor.frame, step, kind)
+        point = f"point {strip.label}" if strip.label else ""
+        way = "after" if step > 0 else "before"
+        if frame is None:
+            if kind == KEYFRAMES:
+                text = f"No keyframe{' of ' + point if point else ''}"
+            else:
+                text = f"No stretch of frames where {point or 'a point'} is not found"
+            self.status(f"{text} {'lies' if kind == KEYFRAMES else 'begins'} {way} "
+                        f"frame {self.cursor.frame + 1}.")
+            return
+        self.cursor.set(frame)
+        if kind == KEYFRAMES:
+            self.status(f"Frame {frame + 1}: a keyframe{' of ' + point if point else ''}.")
+        else:
+            self.status(f"Frame {frame + 1}: {point or 'a point'} is not found from here "
+                        "on; its place is estimated: check it, drag it where it drifts.")
 
     def set_video(self, video) -> None:
         old = self.video

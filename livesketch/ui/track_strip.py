@@ -46,11 +46,12 @@ class TrackStrip(QWidget):
         if self.label:
             tip = (f"Orange: frames where point {self.label} was not found (its place "
                    "there is estimated: check it, drag it where it drifts). Ticks: its "
-                   "keyframes.")
+                   "keyframes. N / Shift+N go to the next / previous stretch not found, "
+                   "K / J to the next / previous keyframe.")
         else:
             tip = ("Orange: frames where points were not found (their places there are "
                    "estimated), deeper where more were. Ticks: keyframes. Select a point "
-                   "to see its own.")
+                   "to see its own. N / Shift+N, K / J go to them.")
         self.setToolTip(tip)
 
     def frame_span(self) -> tuple[float, float]:

@@ -10,6 +10,8 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QAction, QKeySequence, QShortcut
 from PySide6.QtWidgets import QStyle
 
+from livesketch.ui.frame_marks import KEYFRAMES, NOT_FOUND
+
 
 class WindowActions:
     """Builds ``self.*_action``, the menus, the tool bar and the window shortcuts."""
@@ -80,6 +82,21 @@ class WindowActions:
         self.cancel_track_action = self._action("&Cancel Tracking", w.cancel_tracking, None,
                                                 "Stop tracking (finished tracks are kept)",
                                                 sp.SP_BrowserStop)
+        # Where to look next (the marks of the timeline's strip): After Effects' J / K
+        # for keyframes; N for the frames where the selected point was not found.
+        self.next_key_action = self._action(
+            "Next &Keyframe", lambda: self.go_to_mark(KEYFRAMES, 1), "K",
+            "Go to the selected point's next keyframe (any point's, with none selected)")
+        self.prev_key_action = self._action(
+            "Previous Ke&yframe", lambda: self.go_to_mark(KEYFRAMES, -1), "J",
+            "Go to the selected point's previous keyframe")
+        self.next_lost_action = self._action(
+            "Next Frame &Not Found", lambda: self.go_to_mark(NOT_FOUND, 1), "N",
+            "Go to where the selected point (any point, with none selected) is next not "
+            "found: its place there is estimated, check it")
+        self.prev_lost_action = self._action(
+            "Previous Frame Not F&ound", lambda: self.go_to_mark(NOT_FOUND, -1), "Shift+N",
+            "Go back to where the selected point was last not found")
         self.map_points_action = self._action(
             "&Map Points", lambda: self.sketch_flow.map_points(), "Ctrl+M",
             "Place the tracked points on the drawing (matches the outlines)")
@@ -120,8 +137,10 @@ class WindowActions:
         edit.addAction(self.rename_action)
         edit.addAction(self.delete_action)
         track = bar.addMenu("&Track")
-        for a in (self.track_all_action, self.track_one_action, self.cancel_track_action):
-            track.addAction(a)
+        for a in (self.track_all_action, self.track_one_action, self.cancel_track_action,
+                  None, self.prev_key_action, self.next_key_action, self.prev_lost_action,
+                  self.next_lost_action):
+            track.addSeparator() if a is None else track.addAction(a)
         sketch = bar.addMenu("&Sketch")
         sketch.addAction(self.import_sketch_action)
         sketch.addAction(self.map_points_action)

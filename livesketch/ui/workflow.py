@@ -357,6 +357,7 @@ class PointWorkflow(QObject):
             for command in commands:
                 command.do(self.document)  # shown at once; one undo step when the run ends
             self.applied.extend(commands)
+            self.window.refresh_frame_marks()  # the strip shows each track as it comes
         elif kind == RESOLVE and job_id in self.resolve_jobs:
             self.window.undo.push_resolve(commands)
 
