@@ -4,26 +4,15 @@ that finds the point again takes its note away, and an undo brings it back."""
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
-from test_ui_support import make_window, new_project, wait_idle
+from test_ui_support import make_window, track_covered_clip, wait_idle
 
 from livesketch.tracking.lost import hidden_stretches
-from livesketch.tracking.synthetic import object_clip
 
 
 def test_track_all_lists_the_covered_point_and_a_drag_updates_the_list(qtbot, tmp_path):
-    sc = object_clip(192, 144, n_frames=36, n_points=6, seed=1)  # point 0 covered 15-24
-    folder = tmp_path / "clip"
-    folder.mkdir()
-    for t, rgb in enumerate(sc.frames):
-        cv2.imwrite(str(folder / f"frame{t:03d}.png"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
     window, dialogs = make_window(qtbot, tmp_path)
-    new_project(qtbot, window, folder)
-    for x, y in sc.tracks[0]:
-        window.workflow.add_point(0, float(x), float(y))
-    window.track_all_action.trigger()
-    wait_idle(qtbot, window, timeout=300_000)
+    sc = track_covered_clip(qtbot, window, tmp_path)  # point 0 covered on frames 15-24
     assert dialogs.errors() == []
     motion = window.document.project.motions[0]
     hidden = {p.id: hidden_stretches(p.track.visible, 5) for p in motion.points}

@@ -118,3 +118,22 @@ def drag(pane, start: tuple[float, float], end: tuple[float, float], steps: int 
 def keyframes_of(window) -> dict[int, dict[int, tuple[float, float]]]:
     motion = window.document.project.motions[0]
     return {p.id: {f: (k.x, k.y) for f, k in p.keyframes.items()} for p in motion.points}
+
+
+def track_covered_clip(qtbot, window, tmp_path: Path):
+    """Open the synthetic object with a bar passing over its point 0 on frames 15-24
+    (``object_clip`` 192x144, 36 frames, seed 1) in ``window``, click each of its points
+    on frame 0 and Track All. Returns the clip (its ``tracks`` are the truth)."""
+    from livesketch.tracking.synthetic import object_clip
+
+    sc = object_clip(192, 144, n_frames=36, n_points=6, seed=1)
+    folder = tmp_path / "clip"
+    folder.mkdir()
+    for t, rgb in enumerate(sc.frames):
+        cv2.imwrite(str(folder / f"frame{t:03d}.png"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+    new_project(qtbot, window, folder)
+    for x, y in sc.tracks[0]:
+        window.workflow.add_point(0, float(x), float(y))
+    window.track_all_action.trigger()
+    wait_idle(qtbot, window, timeout=300_000)
+    return sc

@@ -8,9 +8,7 @@ import cv2
 import numpy as np
 from PySide6.QtCore import QPoint, QPointF, Qt
 from PySide6.QtWidgets import QStyle, QStyleOptionSlider
-from test_ui_support import make_window, new_project, wait_idle
-
-from livesketch.tracking.synthetic import object_clip
+from test_ui_support import make_window, new_project, track_covered_clip, wait_idle
 
 
 def _handle_centre_x(strip, frame: int) -> float:
@@ -26,19 +24,9 @@ def _handle_centre_x(strip, frame: int) -> float:
 
 
 def test_the_strip_marks_the_selected_points_hidden_frames(qtbot, tmp_path):
-    sc = object_clip(192, 144, n_frames=36, n_points=6, seed=1)  # point 0 covered 15-24
-    folder = tmp_path / "clip"
-    folder.mkdir()
-    for t, rgb in enumerate(sc.frames):
-        cv2.imwrite(str(folder / f"frame{t:03d}.png"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
     window, dialogs = make_window(qtbot, tmp_path)
     window.resize(1100, 700)
-    window.show()
-    new_project(qtbot, window, folder)
-    for x, y in sc.tracks[0]:
-        window.workflow.add_point(0, float(x), float(y))
-    window.track_all_action.trigger()
-    wait_idle(qtbot, window, timeout=300_000)
+    sc = track_covered_clip(qtbot, window, tmp_path)  # point 0 covered on frames 15-24
     assert dialogs.errors() == []
     strip = window.timeline.strip
     motion = window.document.project.motions[0]
