@@ -49,3 +49,38 @@ def test_a_broken_geometry_file_is_a_plain_error(tmp_path, capsys):
     assert main(["info", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("livesketch: error:") and "video" not in err
+
+
+def _motion_doc(visible: list[list[bool]]) -> dict:
+    from livesketch.io.motion_file import MotionFile, MotionTrack, motion_document
+
+    n = len(visible[0])
+    return motion_document(MotionFile(
+        video={"path": "clip.mp4", "fps": 24.0, "width": 64, "height": 48, "frames": n},
+        points=[MotionTrack(i, np.tile([[1.0, 2.0]], (n, 1)), np.array(v), 0.0,
+                            {0: (1.0, 2.0)}) for i, v in enumerate(visible)]))
+
+
+def test_a_motion_file_says_which_points_were_not_found_for_a_while(tmp_path, capsys):
+    runs = [[True] * 30, [True] * 30, [True] * 30]
+    runs[1][10:16] = [False] * 6  # 6 frames: named, with its 2 other frames
+    runs[1][20:22] = [False] * 2
+    runs[2][3:7] = [False] * 4    # 4 frames: under the 5 of a lost-point note
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps(_motion_doc(runs)))
+    assert main(["info", str(path)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[3:] == ["  not found for 5 frames or more in a row: 1 of 3 tracked points "
+                       "(the longest stretch, frames from 1)",
+                       "    point 2 (id 1): frames 11 to 16, 8 frames in all"]
+
+
+def test_a_motion_file_with_bad_tracks_is_described_as_far_as_it_goes(tmp_path, capsys):
+    doc = _motion_doc([[True] * 10])
+    doc["points"][0]["visible"] = doc["points"][0]["visible"][:9]  # one flag short
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps(doc))
+    assert main(["info", str(path)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[:2] == [f"motion file: {path}", "  control points: 1  entries: 1"]
+    assert out[-1].startswith("  tracks: cannot be read: motion file ")

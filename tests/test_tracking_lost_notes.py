@@ -156,3 +156,11 @@ def test_animate_and_export_say_where_points_were_not_found(tmp_path, occluded, 
                for line in again)
     assert [a.split(" was not found on ")[1].split(", where")[0] for a in again] == \
         [b.split(" was not found on ")[1].split(", where")[0] for b in lost]
+    # `info` of the project names the same points, each with its longest stretch.
+    assert main(["info", str(project)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    head = next(i for i, line in enumerate(out) if "not found for 5 frames" in line)
+    named = out[head + 1:head + 1 + len(lost)]
+    assert out[head].endswith(f": {len(lost)} of {len(saved.motions[0].points)} tracked "
+                              "points (the longest stretch, frames from 1)")
+    assert f"      point 1 (id 0): frames {a} to {b}" in [n.split(",")[0] for n in named]

@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from livesketch.core.errors import LiveSketchError
+
+if TYPE_CHECKING:  # numpy is imported where it is used: `livesketch --help` stays quick
+    import numpy as np
 
 NAME = "info"
 HELP = "summarise a video, sketch, project, points, motion, targets or geometry file"
@@ -12,7 +16,9 @@ DESCRIPTION = (
     "Print a short summary of PATH: for a video its frames (counted by decoding), fps and "
     "size; for a sketch (.svg, .ndjson) its size, strokes and points; for a project "
     "(.livesketch) its video, sketch, control points and tracks; for points.json / "
-    "motion.json / targets.json the points they hold; for an animation's geometry (.npz) "
+    "motion.json / targets.json the points they hold; for tracks (a project, motion.json) "
+    "the points not found for five frames or more in a row, with the longest such "
+    "stretch; for an animation's geometry (.npz) "
     "its frames, drawing and strokes."
 )
 ORDER = 10
@@ -51,6 +57,38 @@ def describe_sketch(path: Path) -> list[str]:
     ]
 
 
+def not_found_lines(tracks: list[tuple[int, np.ndarray]], indent: str) -> list[str]:
+    """Which of the tracked points were not found for a while
+    (:data:`~livesketch.tracking.lost.LOST_FRAMES` frames or more in a row: where the
+    lost-point notes would send a user), each with its longest such stretch.
+
+    Parameters
+    ----------
+    tracks : list of (point id, visible)
+        ``visible`` of shape (T,), bool.
+    indent : str
+    """
+    import numpy as np
+
+    from livesketch.tracking.lost import LOST_FRAMES, hidden_stretches
+
+    if not tracks:
+        return []
+    lines = []
+    for pid, visible in tracks:
+        runs = hidden_stretches(visible, LOST_FRAMES)
+        if not runs:
+            continue
+        a, b = max(runs, key=lambda r: r[1] - r[0])  # the first of the longest
+        hidden = int(np.count_nonzero(~np.asarray(visible, dtype=bool)))
+        more = f", {hidden} frames in all" if hidden > b - a else ""
+        lines.append(f"{indent}  point {pid + 1} (id {pid}): frames {a + 1} to {b}{more}")
+    head = (f"{indent}not found for {LOST_FRAMES} frames or more in a row: {len(lines)} of "
+            f"{len(tracks)} tracked points" + (" (the longest stretch, frames from 1)"
+                                               if lines else ""))
+    return [head, *lines]
+
+
 def describe_project(path: Path) -> list[str]:
     from livesketch.core.project_file import load_project
 
@@ -65,6 +103,8 @@ def describe_project(path: Path) -> list[str]:
             f"    frames: {v.frames}  fps: {v.fps:g}  size: {v.width} x {v.height}",
             f"    control points: {len(motion.points)}  tracked: {tracked}",
         ]
+        lines += not_found_lines([(p.id, p.track.visible) for p in motion.points
+                                  if p.track is not None], "    ")
     s = project.sketch
     roles = sum(st.role == "decoration" for st in s.strokes)
     rigid = sum(st.rigidity > 1 for st in s.strokes)
@@ -97,6 +137,15 @@ def describe_json(path: Path) -> list[str]:
     if kind == "motion" and isinstance(data.get("video"), dict):
         v = data["video"]
         lines.append(f"  video: {v.get('path')}  frames: {v.get('frames')}  fps: {v.get('fps')}")
+    if kind == "motion":
+        from livesketch.io.motion_file import parse_motion
+
+        try:
+            motion = parse_motion(data, f"motion file {path}")
+        except LiveSketchError as exc:  # described as far as it goes, then why no more
+            lines.append(f"  tracks: cannot be read: {exc}")
+        else:
+            lines += not_found_lines([(t.id, t.visible) for t in motion.points], "  ")
     if kind == "targets":
         lengths = {len(e["track"]) for e in entries if isinstance(e["track"], list)}
         frames = ", ".join(str(n) for n in sorted(lengths)) or "?"
