@@ -7,7 +7,8 @@ decides whether it can carry that judgement: on the hand-labelled joints of DAVI
 labelled frame as its query, what fraction of positions 15-45 px from the joint on its
 other labelled frames look more like the query than the joint itself does (0 is a
 perfect descriptor, 0.5 chance). Forty such positions per label, drawn with a fixed
-seed; the same positions for every descriptor.
+seed; the same positions for every descriptor; labels within 30 px of the frame's border
+are left out.
 
 Beside ours: OpenCV's own descriptors at the given keypoint size (SIFT at larger sizes,
 the learned VGG of Simonyan et al. and BinBoost, TEBLID, DAISY), the CIE Lab mean over a
@@ -29,6 +30,9 @@ from livesketch.io.video import open_video
 #: Distractors per label, and their distance from the joint, px.
 N_OTHERS = 40
 NEAR, FAR = 15.0, 45.0
+#: Labels and distractors this far inside the frame only, px: the largest descriptors
+#: here (TEBLID at size 24, DAISY at radius 15) would otherwise be cut by the border.
+MARGIN = 30
 
 
 def _keypoints(points, size: float) -> list:
@@ -88,17 +92,21 @@ def distances(name: str, describers: dict, seed: int = 0) -> dict[str, list[np.n
     with open_video(joints_eval.DATA / "videos" / f"{name}.mp4") as video:
         frames = {int(f): video.frame(int(f)) for f in clip.frames}
         h, w = video.height, video.width
+    def inside(xy) -> bool:  # 30 px in: every descriptor here has its whole support
+        return bool(np.all((xy > MARGIN) & (xy < (w - MARGIN, h - MARGIN))))
+
     for j, f0, query in clip.queries():
+        if not inside(query):
+            continue
         for k, f in enumerate(clip.frames):
-            if f <= f0 or not clip.visible[k, j]:
+            if f <= f0 or not clip.visible[k, j] or not inside(clip.gt[k, j]):
                 continue
             truth = clip.gt[k, j]
             angle = rng.uniform(0, 2 * np.pi, 3 * N_OTHERS)
             r = rng.uniform(NEAR, FAR, 3 * N_OTHERS)
             others = truth + np.column_stack([np.cos(angle) * r, np.sin(angle) * r])
-            # 30 px inside the frame: every descriptor here is defined there.
-            inside = np.all((others > 30) & (others < (w - 30, h - 30)), axis=1)
-            at = np.vstack([truth, others[inside][:N_OTHERS]])
+            keep = [inside(xy) for xy in others]
+            at = np.vstack([truth, others[keep][:N_OTHERS]])
             for d, (describe, binary) in describers.items():
                 q = describe(frames[f0], [query])
                 desc = describe(frames[int(f)], at)

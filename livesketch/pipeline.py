@@ -276,10 +276,24 @@ def lost_items(motion: Motion, advice: str = DRAG, label=named) -> list[Note]:
 
 
 def lost_notes(project: Project, advice: str, label=named) -> list[str]:
-    """:func:`lost_items` of every motion of the project, as the pipeline's other notes
-    are worded (``"motion <id>: ..."``), for the commands with no Notes list to show them
-    in (``livesketch animate``, ``livesketch export``): the frames where the animation
-    may follow a point's estimated place rather than a seen one."""
+    """:func:`lost_items` of every motion of the project, for the commands with no Notes
+    list to show them in (``livesketch animate``, ``livesketch export``): the frames
+    where the animation may follow a point's estimated place rather than a seen one.
+
+    Parameters
+    ----------
+    project : Project
+    advice : str
+        What each note asks of the user (see :func:`lost_items`).
+    label : callable(ControlPoint) -> str
+        How a note names a point.
+
+    Returns
+    -------
+    notes : list of str
+        Worded as the pipeline's other notes (``"motion <id>: control point ..."``), the
+        longest stretch of each motion first.
+    """
     return [note.text for motion in project.motions
             for note in lost_items(motion, advice, label)]
 

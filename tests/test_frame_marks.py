@@ -52,23 +52,33 @@ def test_untracked_points_and_tracks_of_another_clip_mark_nothing_hidden():
     assert frame_marks(None, 0).hidden.shape == (0,)
 
 
-def test_next_and_previous_marks_stop_on_keyframes_and_where_runs_begin():
-    from livesketch.ui.frame_marks import KEYFRAMES, NOT_FOUND, mark_frames, next_mark
+def test_next_and_previous_marks_stop_on_keyframes_and_where_stretches_begin():
+    from livesketch.ui.frame_marks import KEYFRAMES, LOST, lost_from, mark_frames, next_mark
 
     m = _motion(_point(0, range(5, 10), (0, 12)), _point(1, range(8, 14), (3, 12)))
     one = frame_marks(m, 20, point_id=1)
     every = frame_marks(m, 20)
-    assert mark_frames(one, NOT_FOUND) == [8]
-    assert mark_frames(every, NOT_FOUND) == [5]  # 5-13 is one run of some point hidden
-    assert mark_frames(frame_marks(_motion(_point(0, range(0, 2), ()),
-                                          _point(1, range(4, 6), ())), 20),
-                       NOT_FOUND) == [0, 4]  # a run at frame 0 begins there
+    assert one.stretches == ((1, 8, 14),)
+    assert mark_frames(one, LOST) == [8]
+    # Every point: point 1's stretch begins inside point 0's, and is a stop of its own.
+    assert every.stretches == ((0, 5, 10), (1, 8, 14))
+    assert mark_frames(every, LOST) == [5, 8]
+    # Stretches shorter than a lost-point note's five frames are no stops (they show on
+    # the strip all the same).
+    short = frame_marks(_motion(_point(0, range(0, 5), ()), _point(1, range(7, 11), ())), 20)
+    assert mark_frames(short, LOST) == [0] and short.hidden[7:11].tolist() == [0.5] * 4
     assert next_mark(every, 0, 1, KEYFRAMES) == 3
     assert next_mark(every, 3, 1, KEYFRAMES) == 12  # strictly after
     assert next_mark(every, 12, 1, KEYFRAMES) is None
     assert next_mark(every, 12, -1, KEYFRAMES) == 3
     assert next_mark(every, 0, -1, KEYFRAMES) is None
-    assert next_mark(one, 0, 1, NOT_FOUND) == 8 and next_mark(one, 8, 1, NOT_FOUND) is None
-    assert next_mark(one, 19, -1, NOT_FOUND) == 8
+    assert next_mark(one, 0, 1, LOST) == 8 and next_mark(one, 8, 1, LOST) is None
+    assert next_mark(one, 19, -1, LOST) == 8
+    assert next_mark(every, 5, 1, LOST) == 8
     with pytest.raises(ValueError, match="unknown kind"):
         mark_frames(one, "frames")
+    # What the status bar says there, frames from 1.
+    assert lost_from(one, 8) == "point 2 is not found on frames 9 to 14"
+    assert lost_from(one, 9) == ""
+    both = frame_marks(_motion(_point(3, range(2, 8), ()), _point(4, range(2, 12), ())), 20)
+    assert lost_from(both, 2) == "points 4 and 5 are not found from frame 3 (to 8, to 12)"

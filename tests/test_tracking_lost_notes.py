@@ -131,7 +131,8 @@ def test_animate_and_export_say_where_points_were_not_found(tmp_path, occluded, 
     sketch.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 192 144">'
                       '<path d="M 40 40 L 150 40 L 150 110 L 40 110 Z" fill="none" '
                       'stroke="#000" stroke-width="2"/></svg>')
-    project = tmp_path / "body.livesketch"
+    project = tmp_path / "a{b}" / "body.livesketch"  # braces: the advice is formatted
+    project.parent.mkdir()
     assert main(["animate", "--video", str(folder), "--sketch", str(sketch), "--points",
                  str(pts), "--out", str(tmp_path / "body.gif"), "--project",
                  str(project)]) == 0
@@ -164,3 +165,29 @@ def test_animate_and_export_say_where_points_were_not_found(tmp_path, occluded, 
     assert out[head].endswith(f": {len(lost)} of {len(saved.motions[0].points)} tracked "
                               "points (the longest stretch, frames from 1)")
     assert f"      point 1 (id 0): frames {a} to {b}" in [n.split(",")[0] for n in named]
+
+
+def test_animate_with_a_motion_file_asks_to_track_again(tmp_path, occluded, capsys):
+    """With --motion, a keyframe added to the points file alone is refused (the motion
+    file holds the old keyframes): the note says to track again."""
+    folder, sc = occluded
+    pts = tmp_path / "points.json"
+    pts.write_text(json.dumps({"points": [
+        {"id": i, "frame": 0, "x": float(x), "y": float(y)}
+        for i, (x, y) in enumerate(sc.tracks[0])]}))
+    motion = tmp_path / "{m}.json"
+    assert main(["track", str(folder), "--points", str(pts), "--out", str(motion),
+                 "--quiet"]) == 0
+    sketch = tmp_path / "body.svg"
+    sketch.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 192 144">'
+                      '<path d="M 40 40 L 150 40 L 150 110 L 40 110 Z" fill="none" '
+                      'stroke="#000" stroke-width="2"/></svg>')
+    capsys.readouterr()
+    assert main(["animate", "--video", str(folder), "--sketch", str(sketch), "--points",
+                 str(pts), "--motion", str(motion), "--out",
+                 str(tmp_path / "body.gif")]) == 0
+    lost = [line for line in capsys.readouterr().err.splitlines()
+            if "was not found on" in line]
+    assert lost and all(line.endswith(
+        f' in the points file), then track again (livesketch track, or animate without '
+        f'--motion {motion})') for line in lost)

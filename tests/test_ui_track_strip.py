@@ -65,22 +65,27 @@ def test_the_strip_marks_the_selected_points_hidden_frames(qtbot, tmp_path):
     assert strip.marks.points == len(motion.points)
 
 
-def test_j_k_and_n_go_to_keyframes_and_where_the_point_is_not_found(qtbot, tmp_path):
-    from livesketch.core.model import Keyframe, Track
-
-    window, _ = make_window(qtbot, tmp_path)
+def _two_point_clip(qtbot, window, tmp_path, n: int = 30):
     folder = tmp_path / "clip"
     folder.mkdir()
-    for t in range(30):
-        frame = np.full((48, 64, 3), 40 + 5 * t, np.uint8)
-        cv2.imwrite(str(folder / f"frame{t:03d}.png"), frame)
+    for t in range(n):
+        cv2.imwrite(str(folder / f"frame{t:03d}.png"), np.full((48, 64, 3), 40 + 5 * t,
+                                                              np.uint8))
     new_project(qtbot, window, folder)
     window.workflow.add_point(0, 20.0, 20.0)
     window.workflow.add_point(0, 40.0, 20.0)
-    motion = window.document.project.motions[0]
+    return window.document.project.motions[0]
+
+
+def test_j_k_and_n_go_to_keyframes_and_where_the_point_is_lost(qtbot, tmp_path):
+    from livesketch.core.model import Keyframe, Track
+
+    window, _ = make_window(qtbot, tmp_path)
+    motion = _two_point_clip(qtbot, window, tmp_path)
     visible = np.ones(30, bool)
-    visible[10:15] = False
-    visible[22:25] = False
+    visible[3:5] = False    # two frames: on the strip, but no stop
+    visible[10:15] = False  # frames 11-15 as the app numbers them
+    visible[22:28] = False
     for p in motion.points:  # set as a saved project would hold them
         p.track = Track(np.tile([[20.0, 20.0]], (30, 1)), visible.copy())
     motion.points[0].keyframes[18] = Keyframe(18, 21.0, 20.0)
@@ -100,16 +105,22 @@ def test_j_k_and_n_go_to_keyframes_and_where_the_point_is_not_found(qtbot, tmp_p
     assert shown[-1] == "No keyframe of point 1 lies after frame 19."
     assert press(window.prev_key_action) == 0
     assert press(window.next_lost_action) == 10
-    assert shown[-1].startswith("Frame 11: point 1 is not found from here on")
+    assert shown[-1] == ("Frame 11: point 1 is not found on frames 11 to 15; its place "
+                         "there is estimated: check it, drag it where it drifts.")
     assert press(window.next_lost_action) == 22
     assert press(window.next_lost_action) == 22
-    assert shown[-1] == ("No stretch of frames where point 1 is not found begins after "
-                         "frame 23.")
+    assert shown[-1] == ("No stretch of 5 frames or more where point 1 is not found "
+                         "begins after frame 23.")
     assert press(window.prev_lost_action) == 10
+    assert press(window.prev_lost_action) == 10  # frames 4-5 are too short to stop on
     window.video_pane.select(None)  # every point: the other has no keyframe on 18
     window.cursor.set(29)
     assert press(window.prev_key_action) == 18
     assert shown[-1] == "Frame 19: a keyframe."
+    assert press(window.prev_lost_action) == 10
+    assert shown[-1] == ("Frame 11: points 1 and 2 are not found from frame 11 (to 15, to "
+                         "15); their places there are estimated: check them, drag each "
+                         "where it drifts.")
     window.video_pane.select(1)
     assert press(window.prev_key_action) == 0  # its only keyframe
     # The shortcuts are single keys, as in After Effects (J / K) and N.
@@ -117,6 +128,57 @@ def test_j_k_and_n_go_to_keyframes_and_where_the_point_is_not_found(qtbot, tmp_p
     assert window.prev_key_action.shortcut().toString() == "J"
     assert window.next_lost_action.shortcut().toString() == "N"
     assert window.prev_lost_action.shortcut().toString() == "Shift+N"
+
+
+def test_the_strip_paints_its_marks_where_the_frames_are(qtbot, tmp_path):
+    from livesketch.core.model import Track
+    from livesketch.ui.track_strip import HIDDEN, KEYFRAME
+
+    window, _ = make_window(qtbot, tmp_path)
+    motion = _two_point_clip(qtbot, window, tmp_path)
+    visible = np.ones(30, bool)
+    visible[10:20] = False
+    motion.points[0].track = Track(np.zeros((30, 2)), visible)
+    window.video_pane.select(0)
+    window.refresh_frame_marks()
+    strip = window.timeline.strip
+    image = strip.grab().toImage()
+    row = [image.pixelColor(x, strip.height() // 2) for x in range(image.width())]
+
+    def is_colour(c, of) -> bool:
+        return abs(c.red() - of.red()) + abs(c.green() - of.green()) + \
+            abs(c.blue() - of.blue()) < 60
+
+    orange = [x for x, c in enumerate(row) if is_colour(c, HIDDEN)]
+    ticks = [x for x, c in enumerate(row) if is_colour(c, KEYFRAME)]
+    half = (strip.frame_x(1) - strip.frame_x(0)) / 2
+    assert orange and abs(orange[0] - (strip.frame_x(10) - half)) <= 2
+    assert abs(orange[-1] - (strip.frame_x(19) + half)) <= 2
+    assert ticks and abs(np.mean(ticks) - strip.frame_x(0)) <= 2  # the keyframe on 0
+
+
+def test_a_one_frame_clip_marks_its_frame_under_the_handle(qtbot, tmp_path):
+    from livesketch.core.model import Track
+
+    window, _ = make_window(qtbot, tmp_path)
+    motion = _two_point_clip(qtbot, window, tmp_path, n=1)
+    motion.points[0].track = Track(np.zeros((1, 2)), np.array([False]))
+    window.video_pane.select(0)
+    window.refresh_frame_marks()
+    strip = window.timeline.strip
+    image = strip.grab().toImage()
+    lit = [x for x in range(image.width())
+           if image.pixelColor(x, 3).red() > 200 and image.pixelColor(x, 3).blue() < 80]
+    first, _ = strip.frame_span()
+    assert lit and max(lit) - min(lit) < 0.2 * image.width()  # a cell, not half the strip
+    assert min(lit) - 2 <= first <= max(lit) + 2
+
+
+def test_the_actions_wait_for_points(qtbot, tmp_path):
+    window, _ = make_window(qtbot, tmp_path)
+    assert not window.next_lost_action.isEnabled()  # no video, no points
+    _two_point_clip(qtbot, window, tmp_path)
+    assert window.next_lost_action.isEnabled() and window.prev_key_action.isEnabled()
 
 
 def test_typing_the_letters_in_a_text_box_does_not_jump(qtbot, tmp_path):
@@ -140,7 +202,9 @@ def test_typing_the_letters_in_a_text_box_does_not_jump(qtbot, tmp_path):
     box.setFocus()
     qtbot.waitUntil(box.hasFocus)
     qtbot.keyClicks(box, "kn")
-    assert window.cursor.frame == 0 and box.text() == "kn"
+    qtbot.keyClick(box, Qt.Key.Key_N, Qt.KeyboardModifier.ShiftModifier)
+    # (QTest sends the shifted key with the text "n".) The box took all three keys.
+    assert window.cursor.frame == 0 and box.text() == "knn"
     window.video_pane.setFocus()
     qtbot.waitUntil(window.video_pane.hasFocus)
     qtbot.keyClick(window.video_pane, Qt.Key.Key_K)

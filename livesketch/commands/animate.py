@@ -188,7 +188,7 @@ def export_settings(out: str, options):
 def run(args: argparse.Namespace) -> int:
     from livesketch.commands.interrupt import interrupt_between_frames
     from livesketch.commands.progress import ProgressBar
-    from livesketch.commands.track import KEYFRAME, points_file_label
+    from livesketch.commands.track import KEYFRAME, RETRACK, points_file_label
     from livesketch.io.writers import write_animation
     from livesketch.pipeline import lost_notes, print_notes, run_pipeline
     from livesketch.project_builder import project_from_files
@@ -228,8 +228,13 @@ def run(args: argparse.Namespace) -> int:
 
     result = run_pipeline(project, stage_progress=stage_bar)
     # Where points were not found, as `livesketch track` says it: the animation follows
-    # their estimated places there, and a keyframe in the points file is the fix.
-    print_notes(result.notes + lost_notes(project, KEYFRAME, points_file_label))
+    # their estimated places there, and a keyframe in the points file is the fix (with
+    # --motion the tracks must then be made again: the motion file is checked against
+    # the points file's keyframes).
+    advice = KEYFRAME
+    if args.motion:  # braces doubled: the advice is a format string for the frame
+        advice += RETRACK.format(motion=args.motion.replace("{", "{{").replace("}", "}}"))
+    print_notes(result.notes + lost_notes(project, advice, points_file_label))
     try:
         with interrupt_between_frames() as stop:
             written = write_outputs(

@@ -67,6 +67,12 @@ def not_found_lines(tracks: list[tuple[int, np.ndarray]], indent: str) -> list[s
     tracks : list of (point id, visible)
         ``visible`` of shape (T,), bool.
     indent : str
+        Put before each line (the lines nest under the file's or the video's).
+
+    Returns
+    -------
+    lines : list of str
+        A count of such points, then one line per point; nothing without tracks.
     """
     import numpy as np
 

@@ -53,6 +53,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 #: What a note on a point not found asks of the user here (there is nothing to drag).
 KEYFRAME = ('give it a keyframe there (an entry with its id and "frame": {frame0} in '
             "the points file)")
+#: After KEYFRAME where the tracks came from a motion file (``animate --motion``): it
+#: holds the old keyframes, and animate refuses one that differs from the points file.
+RETRACK = ", then track again (livesketch track, or animate without --motion {motion})"
 
 
 def points_file_label(point) -> str:

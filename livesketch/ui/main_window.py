@@ -25,9 +25,10 @@ from PySide6.QtWidgets import (
 )
 
 from livesketch.core.document import Document
+from livesketch.tracking.lost import LOST_FRAMES
 from livesketch.ui import autosave
 from livesketch.ui.dialogs import Dialogs
-from livesketch.ui.frame_marks import KEYFRAMES, frame_marks, next_mark
+from livesketch.ui.frame_marks import KEYFRAMES, frame_marks, lost_from, next_mark
 from livesketch.ui.hint_bar import with_hint_bar
 from livesketch.ui.notes import MAPPING, NotesPanel, notes_button
 from livesketch.ui.projects import ProjectActions
@@ -198,6 +199,7 @@ class MainWindow(WindowActions, QMainWindow):
         self.undo_stack.indexChanged.connect(self.refresh_frame_marks)
         self.video_pane.selection_changed.connect(self.refresh_frame_marks)
         self.cursor.range_changed.connect(self.refresh_frame_marks)
+        self.cursor.range_changed.connect(self._update_actions)
         self.video_pane.selection_changed.connect(self._update_actions)
         self.splitter.splitterMoved.connect(self._show_maximise_state)
         w = self.workflow
@@ -245,27 +247,30 @@ class MainWindow(WindowActions, QMainWindow):
         self.timeline.strip.set_marks(marks, label)
 
     def go_to_mark(self, kind: str, step: int) -> None:
-        """Go to the strip's next (``step`` 1) or previous (-1) keyframe or frame not
-        found (:func:`livesketch.ui.frame_marks.next_mark`); the status bar says where,
-        or that there is none that way."""
+        """Go to the strip's next (``step`` 1) or previous (-1) keyframe or lost stretch
+        (:func:`livesketch.ui.frame_marks.next_mark`); the status bar says where, or
+        that there is none that way."""
         strip = self.timeline.strip
         frame = next_mark(strip.marks, self.cursor.frame, step, kind)
         point = f"point {strip.label}" if strip.label else ""
         way = "after" if step > 0 else "before"
         if frame is None:
             if kind == KEYFRAMES:
-                text = f"No keyframe{' of ' + point if point else ''}"
+                text = f"No keyframe{' of ' + point if point else ''} lies"
             else:
-                text = f"No stretch of frames where {point or 'a point'} is not found"
-            self.status(f"{text} {'lies' if kind == KEYFRAMES else 'begins'} {way} "
-                        f"frame {self.cursor.frame + 1}.")
+                text = (f"No stretch of {LOST_FRAMES} frames or more where "
+                        f"{point or 'a point'} is not found begins")
+            self.status(f"{text} {way} frame {self.cursor.frame + 1}.")
             return
         self.cursor.set(frame)
         if kind == KEYFRAMES:
             self.status(f"Frame {frame + 1}: a keyframe{' of ' + point if point else ''}.")
         else:
-            self.status(f"Frame {frame + 1}: {point or 'a point'} is not found from here "
-                        "on; its place is estimated: check it, drag it where it drifts.")
+            what = lost_from(strip.marks, frame)
+            advice = ("their places there are estimated: check them, drag each where it "
+                      "drifts" if what.startswith("points ") else
+                      "its place there is estimated: check it, drag it where it drifts")
+            self.status(f"Frame {frame + 1}: {what}; {advice}.")
 
     def set_video(self, video) -> None:
         old = self.video
@@ -381,6 +386,9 @@ class MainWindow(WindowActions, QMainWindow):
         self.new_action.setEnabled(not tracking)
         self.open_action.setEnabled(not tracking)
         self.locate_video_action.setEnabled(bool(self.document.project.motions))
+        for action in (self.next_key_action, self.prev_key_action, self.next_lost_action,
+                       self.prev_lost_action):
+            action.setEnabled(has_points and self.cursor.n_frames > 0)
 
     def _rename_selected(self) -> None:
         if self.video_pane.selected is not None:

@@ -37,6 +37,8 @@ class TrackStrip(QWidget):
         self._update_tip()
 
     def set_marks(self, marks: FrameMarks, label: str = "") -> None:
+        """Show ``marks``; ``label`` is the selected point's ("" when they are every
+        point's), for the tooltip."""
         self.marks = marks
         self.label = label
         self._update_tip()
@@ -46,12 +48,13 @@ class TrackStrip(QWidget):
         if self.label:
             tip = (f"Orange: frames where point {self.label} was not found (its place "
                    "there is estimated: check it, drag it where it drifts). Ticks: its "
-                   "keyframes. N / Shift+N go to the next / previous stretch not found, "
-                   "K / J to the next / previous keyframe.")
+                   "keyframes. N / Shift+N go to the next / previous stretch of frames "
+                   "where it is not found, K / J to its next / previous keyframe.")
         else:
             tip = ("Orange: frames where points were not found (their places there are "
                    "estimated), deeper where more were. Ticks: keyframes. Select a point "
-                   "to see its own. N / Shift+N, K / J go to them.")
+                   "to see its own. N / Shift+N go to the next / previous stretch where "
+                   "a point is not found, K / J to the next / previous keyframe.")
         self.setToolTip(tip)
 
     def frame_span(self) -> tuple[float, float]:
@@ -75,8 +78,10 @@ class TrackStrip(QWidget):
 
     def frame_x(self, frame: int) -> float:
         """Strip x of ``frame``'s centre."""
+        return self._x(frame, *self.frame_span())
+
+    def _x(self, frame: int, first: float, last: float) -> float:
         n = len(self.marks.hidden)
-        first, last = self.frame_span()
         return first if n < 2 else first + (last - first) * frame / (n - 1)
 
     def frame_at(self, x: float) -> int:
@@ -88,21 +93,33 @@ class TrackStrip(QWidget):
         return int(np.clip(round((x - first) / max(1e-6, last - first) * (n - 1)), 0, n - 1))
 
     def paintEvent(self, event) -> None:  # noqa: N802 - Qt's name
-        n = len(self.marks.hidden)
+        hidden = self.marks.hidden
+        n = len(hidden)
         if n == 0:
             return
         painter = QPainter(self)
-        first, last = self.frame_span()
-        cell = (last - first) / (n - 1) if n > 1 else float(self.width())
+        first, last = self.frame_span()  # once: style queries cost (10,000 frames)
+        # A frame's cell spans half-way to its neighbours; a one-frame clip gets a
+        # handle-wide cell where its one frame sits.
+        cell = (last - first) / (n - 1) if n > 1 else 2 * max(1.0, first - self._left())
         h = self.height()
-        for f in np.flatnonzero(self.marks.hidden > 0):
+        # One rectangle per run of equal shares: a long clip paints its bands, not frames.
+        change = np.flatnonzero(np.diff(hidden)) + 1
+        for a, b in zip(np.r_[0, change], np.r_[change, n], strict=True):
+            if hidden[a] <= 0:
+                continue
             colour = QColor(HIDDEN)
-            colour.setAlphaF(0.35 + 0.65 * float(self.marks.hidden[f]))
-            # Neighbouring frames' cells meet: a run of hidden frames reads as one band.
-            painter.fillRect(QRectF(self.frame_x(int(f)) - cell / 2, 2, cell, h - 4), colour)
+            colour.setAlphaF(0.35 + 0.65 * float(hidden[a]))
+            x0 = self._x(int(a), first, last) - cell / 2
+            x1 = self._x(int(b) - 1, first, last) + cell / 2
+            painter.fillRect(QRectF(x0, 2, x1 - x0, h - 4), colour)
         for f in self.marks.keyframes:
-            painter.fillRect(QRectF(self.frame_x(f) - 1.5, 0, 3, h), KEYFRAME)
+            painter.fillRect(QRectF(self._x(f, first, last) - 1.5, 0, 3, h), KEYFRAME)
         painter.end()
+
+    def _left(self) -> float:
+        """Strip x of the slider groove's left end."""
+        return float(self.mapFromGlobal(self.slider.mapToGlobal(QPoint(0, 0))).x())
 
     def mousePressEvent(self, event) -> None:  # noqa: N802 - Qt's name
         if event.button() == Qt.MouseButton.LeftButton and len(self.marks.hidden):

@@ -10,7 +10,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QAction, QKeySequence, QShortcut
 from PySide6.QtWidgets import QStyle
 
-from livesketch.ui.frame_marks import KEYFRAMES, NOT_FOUND
+from livesketch.ui.frame_marks import KEYFRAMES, LOST
 
 
 class WindowActions:
@@ -83,20 +83,22 @@ class WindowActions:
                                                 "Stop tracking (finished tracks are kept)",
                                                 sp.SP_BrowserStop)
         # Where to look next (the marks of the timeline's strip): After Effects' J / K
-        # for keyframes; N for the frames where the selected point was not found.
+        # for keyframes; N for where the selected point is lost (not found for a while).
         self.next_key_action = self._action(
             "Next &Keyframe", lambda: self.go_to_mark(KEYFRAMES, 1), "K",
             "Go to the selected point's next keyframe (any point's, with none selected)")
         self.prev_key_action = self._action(
             "Previous Ke&yframe", lambda: self.go_to_mark(KEYFRAMES, -1), "J",
-            "Go to the selected point's previous keyframe")
+            "Go to the selected point's previous keyframe (any point's, with none "
+            "selected)")
         self.next_lost_action = self._action(
-            "Next Frame &Not Found", lambda: self.go_to_mark(NOT_FOUND, 1), "N",
+            "Next &Lost Stretch", lambda: self.go_to_mark(LOST, 1), "N",
             "Go to where the selected point (any point, with none selected) is next not "
-            "found: its place there is estimated, check it")
+            "found for a while: its place there is estimated, check it")
         self.prev_lost_action = self._action(
-            "Previous Frame Not F&ound", lambda: self.go_to_mark(NOT_FOUND, -1), "Shift+N",
-            "Go back to where the selected point was last not found")
+            "Previous L&ost Stretch", lambda: self.go_to_mark(LOST, -1), "Shift+N",
+            "Go back to the start of the previous stretch where the selected point (any "
+            "point, with none selected) is not found")
         self.map_points_action = self._action(
             "&Map Points", lambda: self.sketch_flow.map_points(), "Ctrl+M",
             "Place the tracked points on the drawing (matches the outlines)")
