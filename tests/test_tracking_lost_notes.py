@@ -85,13 +85,28 @@ def occluded(tmp_path):
     return folder, sc
 
 
-def test_track_prints_where_a_covered_point_was_not_found(tmp_path, occluded, capsys):
-    folder, sc = occluded
-    assert hidden_stretches(sc.visible[:, 0]) == [(15, 25)]
+def _points_file(tmp_path, sc):
+    """Each point of the clip clicked on frame 0 (``points.json``)."""
     pts = tmp_path / "points.json"
     pts.write_text(json.dumps({"points": [
         {"id": i, "frame": 0, "x": float(x), "y": float(y)}
         for i, (x, y) in enumerate(sc.tracks[0])]}))
+    return pts
+
+
+def _body_sketch(tmp_path):
+    """A rectangle over the object's body: a drawing to animate."""
+    sketch = tmp_path / "body.svg"
+    sketch.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 192 144">'
+                      '<path d="M 40 40 L 150 40 L 150 110 L 40 110 Z" fill="none" '
+                      'stroke="#000" stroke-width="2"/></svg>')
+    return sketch
+
+
+def test_track_prints_where_a_covered_point_was_not_found(tmp_path, occluded, capsys):
+    folder, sc = occluded
+    assert hidden_stretches(sc.visible[:, 0]) == [(15, 25)]
+    pts = _points_file(tmp_path, sc)
     out = tmp_path / "motion.json"
     assert main(["track", str(folder), "--points", str(pts), "--out", str(out),
                  "--quiet"]) == 0
@@ -123,14 +138,8 @@ def test_animate_and_export_say_where_points_were_not_found(tmp_path, occluded, 
     from livesketch.pipeline import lost_notes
 
     folder, sc = occluded
-    pts = tmp_path / "points.json"
-    pts.write_text(json.dumps({"points": [
-        {"id": i, "frame": 0, "x": float(x), "y": float(y)}
-        for i, (x, y) in enumerate(sc.tracks[0])]}))
-    sketch = tmp_path / "body.svg"
-    sketch.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 192 144">'
-                      '<path d="M 40 40 L 150 40 L 150 110 L 40 110 Z" fill="none" '
-                      'stroke="#000" stroke-width="2"/></svg>')
+    pts = _points_file(tmp_path, sc)
+    sketch = _body_sketch(tmp_path)
     project = tmp_path / "a{b}" / "body.livesketch"  # braces: the advice is formatted
     project.parent.mkdir()
     assert main(["animate", "--video", str(folder), "--sketch", str(sketch), "--points",
@@ -171,17 +180,11 @@ def test_animate_with_a_motion_file_asks_to_track_again(tmp_path, occluded, caps
     """With --motion, a keyframe added to the points file alone is refused (the motion
     file holds the old keyframes): the note says to track again."""
     folder, sc = occluded
-    pts = tmp_path / "points.json"
-    pts.write_text(json.dumps({"points": [
-        {"id": i, "frame": 0, "x": float(x), "y": float(y)}
-        for i, (x, y) in enumerate(sc.tracks[0])]}))
+    pts = _points_file(tmp_path, sc)
     motion = tmp_path / "{m}.json"
     assert main(["track", str(folder), "--points", str(pts), "--out", str(motion),
                  "--quiet"]) == 0
-    sketch = tmp_path / "body.svg"
-    sketch.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 192 144">'
-                      '<path d="M 40 40 L 150 40 L 150 110 L 40 110 Z" fill="none" '
-                      'stroke="#000" stroke-width="2"/></svg>')
+    sketch = _body_sketch(tmp_path)
     capsys.readouterr()
     assert main(["animate", "--video", str(folder), "--sketch", str(sketch), "--points",
                  str(pts), "--motion", str(motion), "--out",

@@ -84,21 +84,21 @@ class WindowActions:
                                                 sp.SP_BrowserStop)
         # Where to look next (the marks of the timeline's strip): After Effects' J / K
         # for keyframes; N for where the selected point is lost (not found for a while).
-        self.next_key_action = self._action(
-            "Next &Keyframe", lambda: self.go_to_mark(KEYFRAMES, 1), "K",
-            "Go to the selected point's next keyframe (any point's, with none selected)")
-        self.prev_key_action = self._action(
-            "Previous Ke&yframe", lambda: self.go_to_mark(KEYFRAMES, -1), "J",
-            "Go to the selected point's previous keyframe (any point's, with none "
-            "selected)")
-        self.next_lost_action = self._action(
-            "Next &Lost Stretch", lambda: self.go_to_mark(LOST, 1), "N",
-            "Go to where the selected point (any point, with none selected) is next not "
-            "found for a while: its place there is estimated, check it")
-        self.prev_lost_action = self._action(
-            "Previous L&ost Stretch", lambda: self.go_to_mark(LOST, -1), "Shift+N",
-            "Go back to the start of the previous stretch where the selected point (any "
-            "point, with none selected) is not found")
+        any_point = "(any point, with none selected)"
+        for name, text, kind, step, key, tip in (
+                ("next_key", "Next &Keyframe", KEYFRAMES, 1, "K",
+                 f"Go to the selected point's next keyframe {any_point}"),
+                ("prev_key", "Previous Ke&yframe", KEYFRAMES, -1, "J",
+                 f"Go to the selected point's previous keyframe {any_point}"),
+                ("next_lost", "Next &Lost Stretch", LOST, 1, "N",
+                 f"Go to where the selected point {any_point} is next not found for a "
+                 "while: its place there is estimated, check it"),
+                ("prev_lost", "Previous L&ost Stretch", LOST, -1, "Shift+N",
+                 "Go back to the start of the previous stretch where the selected point "
+                 f"{any_point} is not found")):
+            setattr(self, f"{name}_action", self._action(
+                text, lambda kind=kind, step=step: self.go_to_mark(kind, step),
+                key, tip))
         self.map_points_action = self._action(
             "&Map Points", lambda: self.sketch_flow.map_points(), "Ctrl+M",
             "Place the tracked points on the drawing (matches the outlines)")
