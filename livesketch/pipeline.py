@@ -28,6 +28,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import os
+import re
 import sys
 import time
 from collections.abc import Callable
@@ -783,7 +784,7 @@ def animation_from_project(
 
         project = load_project(Path(project))
     result = run_pipeline(project, progress=progress, cancel=cancel)
-    print_notes(result.notes)
+    print_notes(result.notes, len(project.motions))
     return result.geometry
 
 
@@ -795,7 +796,20 @@ def canvas_note(drawn: AnimationGeometry, fitted: AnimationGeometry) -> str:
             f"{fitted.height:.4g} to keep it in view")
 
 
-def print_notes(notes: list[str]) -> None:
-    """Print each of the pipeline's notes to stderr as ``note: ...``."""
+#: How the pipeline's notes begin: which of the project's videos they are about.
+_MOTION_PREFIX = re.compile(r"motion \d+: ")
+
+
+def one_video_note(note: str, n_motions: int | None) -> str:
+    """``note`` without its ``"motion <id>: "`` where the project has one video (there is
+    nothing to tell apart, and the id means nothing to a user); as it is otherwise."""
+    if n_motions == 1 and _MOTION_PREFIX.match(note):
+        return note[_MOTION_PREFIX.match(note).end():]
+    return note
+
+
+def print_notes(notes: list[str], n_motions: int | None = None) -> None:
+    """Print each of the pipeline's notes to stderr as ``note: ...`` (without the motion
+    it is about when ``n_motions`` is 1: :func:`one_video_note`)."""
     for note in notes:
-        print(f"note: {note}", file=sys.stderr)
+        print(f"note: {one_video_note(note, n_motions)}", file=sys.stderr)

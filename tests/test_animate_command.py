@@ -119,7 +119,7 @@ def test_animate_on_a_video_without_an_object_says_it_fell_back(inputs, tmp_path
     out = tmp_path / "flat.gif"
     assert animate(inputs, out, video="flat.mp4") == 0
     err = capsys.readouterr().err
-    assert ("note: motion 0: GrabCut found no object around the control points; using the "
+    assert ("note: GrabCut found no object around the control points; using the "
             "points' outline grown by a margin instead") in err
     # The drawing stands still on a still video (the GIF writer then keeps one frame).
     assert (gif_frames(out)[0] < 128).sum() > 100
@@ -198,7 +198,7 @@ def test_the_headless_example_reports_the_pipelines_notes(inputs, tmp_path, monk
     assert main(["--example", "--out", str(out)]) == 0
     captured = capsys.readouterr()
     assert captured.out.splitlines() == [str(out.resolve())]
-    assert "note: motion 0: GrabCut found no object around the control points" in captured.err
+    assert "note: GrabCut found no object around the control points" in captured.err
     assert (gif_frames(out)[0] < 128).sum() > 100
 
 

@@ -148,11 +148,12 @@ def test_animate_and_export_say_where_points_were_not_found(tmp_path, occluded, 
     err = capsys.readouterr().err.splitlines()
     saved = load_project(project)
     lost = [line for line in err if "was not found on" in line]
-    expected = [f"note: {n}" for n in lost_notes(
+    # One video: the notes leave out the "motion 0: " the pipeline's notes begin with.
+    expected = [f"note: {n.removeprefix('motion 0: ')}" for n in lost_notes(
         saved, KEYFRAME, lambda p: f"{p.id + 1} (id {p.id})")]
     assert lost == expected and expected  # the covered point at least
     first = [n for n in lost if "control point 1 (id 0) " in n]
-    assert len(first) == 1 and first[0].startswith("note: motion 0: control point 1 ")
+    assert len(first) == 1 and first[0].startswith("note: control point 1 ")
     a, b = map(int, first[0].split("not found on frames ")[1].split(",")[0]
                .split(" (")[0].split(" to "))
     assert 15 <= a - 1 and b <= 25  # where the bar covers it
@@ -194,3 +195,15 @@ def test_animate_with_a_motion_file_asks_to_track_again(tmp_path, occluded, caps
     assert lost and all(line.endswith(
         f' in the points file), then track again (livesketch track, or animate without '
         f'--motion {motion})') for line in lost)
+
+
+def test_notes_name_the_motion_only_where_there_are_several(capsys):
+    from livesketch.pipeline import one_video_note, print_notes
+
+    assert one_video_note("motion 3: control point 2 ...", 1) == "control point 2 ..."
+    assert one_video_note("motion 3: control point 2 ...", 2) == "motion 3: control point 2 ..."
+    assert one_video_note("motion file m.json: ...", 1) == "motion file m.json: ..."
+    print_notes(["motion 0: a", "the canvas: b"], 1)
+    print_notes(["motion 0: a"])
+    assert capsys.readouterr().err.splitlines() == ["note: a", "note: the canvas: b",
+                                                    "note: motion 0: a"]

@@ -234,7 +234,8 @@ def run(args: argparse.Namespace) -> int:
     advice = KEYFRAME
     if args.motion:  # braces doubled: the advice is a format string for the frame
         advice += RETRACK.format(motion=args.motion.replace("{", "{{").replace("}", "}}"))
-    print_notes(result.notes + lost_notes(project, advice, points_file_label))
+    print_notes(result.notes + lost_notes(project, advice, points_file_label),
+                len(project.motions))
     try:
         with interrupt_between_frames() as stop:
             written = write_outputs(

@@ -24,6 +24,7 @@ from livesketch.core.model import Project
 from livesketch.pipeline import (
     MotionTransfer,
     needs_tracking,
+    one_video_note,
     reference_frames,
     stored_transfer,
     transfer_motion,
@@ -98,8 +99,7 @@ def readable_notes(notes: list[str], n_motions: int) -> list[str]:
     """The pipeline's notes as sentences for the app (no "motion 0:" with one video)."""
     out = []
     for note in notes:
-        if n_motions == 1 and note.startswith("motion ") and ": " in note:
-            note = note.split(": ", 1)[1]
+        note = one_video_note(note, n_motions)
         note = note[:1].upper() + note[1:]
         out.append(note if note.endswith(".") else note + ".")
     return out
