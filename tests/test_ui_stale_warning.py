@@ -81,3 +81,23 @@ def test_what_is_said_of_stale_tracks(tmp_path):
     for point in project.motions[0].points:
         point.track.solved_for = point.keyframe_xy()  # re-tracked
     assert stale_warning(project, True) == ""
+
+
+def test_the_export_dialog_does_not_compute_again_for_a_rename(qtbot, mapped):  # noqa: F811
+    from livesketch.core.commands import RenamePoint
+    from livesketch.ui.export_dialog import PREPARE_AGAIN_MS
+
+    dialog = _dialog(qtbot, mapped)
+    qtbot.waitUntil(dialog.export_button.isEnabled, timeout=60_000)
+    motion = mapped.document.project.motions[0]
+    point = motion.points[0]
+    generation = dialog._generation
+    mapped.undo.push(RenamePoint(point.id, "left paw", motion_id=motion.id))
+    mapped.undo_stack.undo()
+    mapped.undo_stack.redo()
+    qtbot.wait(3 * PREPARE_AGAIN_MS)
+    assert dialog._generation == generation and dialog.export_button.isEnabled()
+    x, y = point.track.positions[5]
+    mapped.undo.push(SetKeyframe(point.id, 5, float(x) + 4.0, float(y), motion_id=motion.id))
+    qtbot.waitUntil(lambda: dialog._generation > generation, timeout=5_000)
+    qtbot.waitUntil(dialog.export_button.isEnabled, timeout=60_000)  # computed again

@@ -38,6 +38,7 @@ from PySide6.QtWidgets import (
 )
 
 from livesketch.core.animation import fit_canvas
+from livesketch.core.commands import RenamePoint
 from livesketch.core.model import ExportSettings
 from livesketch.ui.tasks import run_in_background
 from livesketch.ui.workflow import stale_warning
@@ -76,6 +77,12 @@ def default_width(width: float, height: float, long_side: int = DEFAULT_LONG_SID
     """The output width that gives ``long_side`` pixels on the canvas's longer side."""
     return max(1, round(long_side * width / max(width, height)))
 
+
+
+def _names_only(step) -> bool:
+    """Whether an undo step only renames points (it changes nothing of the animation)."""
+    commands = getattr(step, "commands", None)
+    return bool(commands) and all(isinstance(c, RenamePoint) for c in commands)
 
 class _Relay(QObject):
     """Carries the writer thread's progress to the UI thread (queued signal)."""
@@ -249,6 +256,7 @@ class ExportDialog(QDialog):
         self._again.setSingleShot(True)
         self._again.setInterval(PREPARE_AGAIN_MS)
         self._again.timeout.connect(self._prepare_again)
+        self._seen_index = window.undo_stack.index()
         window.undo_stack.indexChanged.connect(self._project_changed)
 
     # -------------------------------------------------------------- the animation
@@ -273,9 +281,21 @@ class ExportDialog(QDialog):
             lambda m: self._prepare_failed(m) if current == self._generation else None,
             "Computing the animation")
 
-    def _project_changed(self, *_args) -> None:
-        if self.isVisible():
-            self._again.start()
+    def _project_changed(self, index: int) -> None:
+        # Only steps that can change the animation: a rename (or its undo) changes none
+        # of what is computed, and computing again would take the Export button away
+        # for as long as that takes.
+        seen, self._seen_index = self._seen_index, index
+        if not self.isVisible():
+            return
+        lo, hi = sorted((seen, index))
+        try:
+            steps = [self.window.undo_stack.command(i) for i in range(lo, hi)]
+        except RuntimeError:  # the stack is being deleted: the window is closing
+            return
+        if steps and all(_names_only(step) for step in steps):
+            return
+        self._again.start()
 
     def _prepare_again(self) -> None:
         if self.task_running():
@@ -547,5 +567,9 @@ class ExportDialog(QDialog):
     def reject(self) -> None:  # noqa: D102 - closing while writing cancels the write
         if self.task_running():
             self._cancel.set()
+        # A computation still running is for nothing now (a dialog is made anew at each
+        # opening): its result is dropped, and no new one starts.
+        self._generation += 1
+        self._again.stop()
         super().reject()
 
