@@ -209,3 +209,31 @@ def test_typing_the_letters_in_a_text_box_does_not_jump(qtbot, tmp_path):
     qtbot.waitUntil(window.video_pane.hasFocus)
     qtbot.keyClick(window.video_pane, Qt.Key.Key_K)
     assert window.cursor.frame == 6  # the same key, away from the text box, goes there
+
+
+def test_after_a_drag_the_status_bar_says_where_the_point_is_still_lost(qtbot, tmp_path):
+    from livesketch.tracking.lost import hidden_stretches
+
+    window, dialogs = make_window(qtbot, tmp_path)
+    sc = track_covered_clip(qtbot, window, tmp_path)  # point 0 covered on frames 15-24
+    motion = window.document.project.motions[0]
+    before = hidden_stretches(motion.points[0].track.visible, 5)
+    assert before  # covered: not found for a while
+    t = 3  # a drag well before the cover: the covered stretch stays
+    window.workflow.move_point(0, t, *map(float, sc.tracks[t, 0]))
+    wait_idle(qtbot, window)
+    message = window.statusBar().currentMessage()
+    assert message.startswith("Point 1 re-tracked.")
+    runs = hidden_stretches(motion.points[0].track.visible, 5)
+    assert runs and 14 <= runs[0][0] and runs[-1][1] <= 26  # still the cover's frames
+    a, b = max(runs, key=lambda r: r[1] - r[0])
+    more = ", and on others" if len(runs) > 1 else ""
+    assert message.endswith(f" It is still not found on frames {a + 1} to {b}{more} "
+                            "(N and Shift+N go to each such stretch).")
+    # Dragged where it is on every frame still lost: nothing more is said.
+    for a, b in runs:
+        for f in range(a, b):
+            window.workflow.move_point(0, f, *map(float, sc.tracks[f, 0]))
+            wait_idle(qtbot, window)
+    assert not hidden_stretches(motion.points[0].track.visible, 5)
+    assert "still not found" not in window.statusBar().currentMessage()

@@ -27,6 +27,7 @@ from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Motion
 from livesketch.pipeline import fold_item, lost_items, needs_tracking, stale_tracks
 from livesketch.tracking.frame_cache import to_gray
+from livesketch.tracking.lost import LOST_FRAMES, hidden_stretches
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
 from livesketch.ui.notes import TRACKING, shown_notes
@@ -161,6 +162,24 @@ class PointWorkflow(QObject):
             return (f"{len(lost)} point{'s were' if many else ' was'} not found on some "
                     "frames: the Notes (the button below) say where to look.")
         return ""
+
+    def _still_lost(self, point_ids: list[int]) -> str:
+        """After one point's re-solve: where it is still not found for a while (its
+        longest such stretch), so the next frame to check is named; "" elsewhere. The
+        user's loop is drag, look, drag: this is the look."""
+        motion = self.motion()
+        if motion is None or len(point_ids) != 1:
+            return ""
+        point = next((p for p in motion.points if p.id == point_ids[0]), None)
+        if point is None or point.track is None:
+            return ""
+        runs = hidden_stretches(point.track.visible, LOST_FRAMES)
+        if not runs:
+            return ""
+        a, b = max(runs, key=lambda r: r[1] - r[0])
+        more = ", and on others" if len(runs) > 1 else ""
+        return (f" It is still not found on frames {a + 1} to {b}{more} (N and Shift+N go "
+                "to each such stretch).")
 
     def _smooth_hint(self, label: str, frame: int, x: float, y: float) -> str:
         """The warning for a click on a smooth patch of the frame ("" elsewhere)."""
@@ -386,7 +405,8 @@ class PointWorkflow(QObject):
                 self.window.error("Re-tracking failed", message)
             elif status == "done":
                 text = _points_text(point_ids)
-                self.window.status(f"{text[0].upper()}{text[1:]} re-tracked{why}.", 12000)
+                self.window.status(f"{text[0].upper()}{text[1:]} re-tracked{why}."
+                                   + self._still_lost(point_ids), 12000)
         elif kind == PREVIEW and job_id == self.preview_job:
             self.preview_job = None
 
