@@ -803,9 +803,8 @@ _MOTION_PREFIX = re.compile(r"motion \d+: ")
 def one_video_note(note: str, n_motions: int | None) -> str:
     """``note`` without its ``"motion <id>: "`` where the project has one video (there is
     nothing to tell apart, and the id means nothing to a user); as it is otherwise."""
-    if n_motions == 1 and _MOTION_PREFIX.match(note):
-        return note[_MOTION_PREFIX.match(note).end():]
-    return note
+    prefix = _MOTION_PREFIX.match(note) if n_motions == 1 else None
+    return note[prefix.end():] if prefix else note
 
 
 def print_notes(notes: list[str], n_motions: int | None = None) -> None:

@@ -50,6 +50,19 @@ def test_the_note_names_the_longest_stretch_and_counts_the_rest():
     # The advice is the caller's, with the frame counted from 0 where it asks for it.
     text, _, _ = lost_note("2", _visible(9, (3, 4)), min_frames=1, advice="key {frame0}")
     assert text.endswith("if it is off on frame 4, key 3")
+    # Nothing else in it is a placeholder: a path with braces stays as it is.
+    text, _, _ = lost_note("2", _visible(9, (3, 4)), min_frames=1,
+                           advice="open {a}/p{0}.livesketch at {frame0}")
+    assert text.endswith("if it is off on frame 4, open {a}/p{0}.livesketch at 3")
+
+
+def test_the_longest_stretch_is_the_first_of_the_longest():
+    from livesketch.tracking.lost import longest_stretch
+
+    v = _visible(40, (2, 8), (12, 18), (25, 27))
+    assert longest_stretch(v) == (2, 8, 2, 14)  # two 6-frame stretches; 14 frames hidden
+    assert longest_stretch(v, min_frames=7) is None
+    assert longest_stretch(_visible(10)) is None
 
 
 def _motion(*visibles) -> Motion:

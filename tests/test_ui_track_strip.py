@@ -169,7 +169,7 @@ def test_a_one_frame_clip_marks_its_frame_under_the_handle(qtbot, tmp_path):
     image = strip.grab().toImage()
     lit = [x for x in range(image.width())
            if image.pixelColor(x, 3).red() > 200 and image.pixelColor(x, 3).blue() < 80]
-    first, _ = strip.frame_span()
+    first = strip.frame_x(0)
     assert lit and max(lit) - min(lit) < 0.2 * image.width()  # a cell, not half the strip
     assert min(lit) - 2 <= first <= max(lit) + 2
 
@@ -237,3 +237,57 @@ def test_after_a_drag_the_status_bar_says_where_the_point_is_still_lost(qtbot, t
             wait_idle(qtbot, window)
     assert not hidden_stretches(motion.points[0].track.visible, 5)
     assert "still not found" not in window.statusBar().currentMessage()
+
+
+def _strip_alone(qtbot, n_frames: int):
+    from PySide6.QtWidgets import QVBoxLayout, QWidget
+
+    from livesketch.ui.timeline import FrameSlider
+    from livesketch.ui.track_strip import TrackStrip
+
+    holder = QWidget()
+    column = QVBoxLayout(holder)
+    slider = FrameSlider(Qt.Orientation.Horizontal)
+    strip = TrackStrip(slider)
+    column.addWidget(slider)
+    column.addWidget(strip)
+    qtbot.addWidget(holder)
+    holder.resize(600, 60)
+    holder.show()
+    qtbot.waitExposed(holder)
+    slider.setRange(0, n_frames - 1)
+    return holder, slider, strip  # the holder too: its children go with it
+
+
+def test_the_frames_x_in_numpy_are_qts_own(qtbot):
+    _holder, slider, _ = _strip_alone(qtbot, 2)
+    for n in (2, 3, 7, 60, 599, 3000, 100_000):
+        slider.setRange(0, n - 1)
+        values = np.unique(np.linspace(0, n - 1, 400).astype(int))
+        x0, span, _, upside = travel = slider.travel()
+        expected = [x0 + QStyle.sliderPositionFromValue(0, n - 1, int(v), span, upside)
+                    for v in values]
+        assert slider.value_xs(values, travel).tolist() == expected
+        assert [slider.value_x(int(v)) for v in values[:5]] == expected[:5]
+
+
+def test_a_long_clip_paints_its_hidden_frames_where_they_are(qtbot):
+    from livesketch.ui.frame_marks import FrameMarks
+    from livesketch.ui.track_strip import HIDDEN
+
+    n = 5000  # more frames than the strip has pixels
+    _holder, _, strip = _strip_alone(qtbot, n)
+    hidden = np.zeros(n)
+    hidden[1000:1400] = 1.0
+    hidden[3000] = 0.5  # one frame: still a pixel's column
+    strip.set_marks(FrameMarks(hidden, (), 2))
+    image = strip.grab().toImage()
+    row = [image.pixelColor(x, strip.height() // 2) for x in range(image.width())]
+    lit = [x for x, c in enumerate(row) if c.red() > 200 and c.blue() < 150
+           and abs(c.green() - HIDDEN.green()) < 80]
+    band = [x for x in lit if x < strip.frame_x(2000)]
+    assert abs(band[0] - strip.frame_x(1000)) <= 1 and abs(band[-1] - strip.frame_x(1399)) <= 1
+    assert len(band) == band[-1] - band[0] + 1  # unbroken
+    single = [x for x in lit if x > strip.frame_x(2000)]
+    assert single and max(single) - min(single) <= 1
+    assert abs(single[0] - strip.frame_x(3000)) <= 1

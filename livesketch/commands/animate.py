@@ -231,9 +231,7 @@ def run(args: argparse.Namespace) -> int:
     # their estimated places there, and a keyframe in the points file is the fix (with
     # --motion the tracks must then be made again: the motion file is checked against
     # the points file's keyframes).
-    advice = KEYFRAME
-    if args.motion:  # braces doubled: the advice is a format string for the frame
-        advice += RETRACK.format(motion=args.motion.replace("{", "{{").replace("}", "}}"))
+    advice = KEYFRAME + (RETRACK.format(motion=args.motion) if args.motion else "")
     print_notes(result.notes + lost_notes(project, advice, points_file_label),
                 len(project.motions))
     try:

@@ -132,10 +132,9 @@ def run(args: argparse.Namespace) -> int:
         from livesketch.pipeline import lost_notes, print_notes
 
         # Where the tracks only estimate a point's place, the animation may be off: the
-        # app is where it is fixed (braces escaped: the advice is a format string).
-        where = str(args.input).replace("{", "{{").replace("}", "}}")
-        print_notes(lost_notes(project, f"open {where} in the app and drag it where it is"),
-                    len(project.motions))
+        # app is where it is fixed.
+        print_notes(lost_notes(project, f"open {args.input} in the app and drag it where "
+                                        "it is"), len(project.motions))
     progress = None if args.quiet else ProgressBar("exporting")
     with interrupt_between_frames() as stop:
         written = write_animation(geometry, args.output, options=options, progress=progress,

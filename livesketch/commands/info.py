@@ -74,21 +74,19 @@ def not_found_lines(tracks: list[tuple[int, np.ndarray]], indent: str) -> list[s
     lines : list of str
         A count of such points, then one line per point; nothing without tracks.
     """
-    import numpy as np
-
-    from livesketch.tracking.lost import LOST_FRAMES, hidden_stretches
+    from livesketch.tracking.lost import LOST_FRAMES, longest_stretch
 
     if not tracks:
         return []
     lines = []
     for pid, visible in tracks:
-        runs = hidden_stretches(visible, LOST_FRAMES)
-        if not runs:
+        lost = longest_stretch(visible)
+        if lost is None:
             continue
-        a, b = max(runs, key=lambda r: r[1] - r[0])  # the first of the longest
-        hidden = int(np.count_nonzero(~np.asarray(visible, dtype=bool)))
-        more = f", {hidden} frames in all" if hidden > b - a else ""
-        lines.append(f"{indent}  point {pid + 1} (id {pid}): frames {a + 1} to {b}{more}")
+        more = (f", {lost.hidden} frames in all" if lost.hidden > lost.stop - lost.start
+                else "")
+        lines.append(f"{indent}  point {pid + 1} (id {pid}): frames {lost.start + 1} to "
+                     f"{lost.stop}{more}")
     head = (f"{indent}not found for {LOST_FRAMES} frames or more in a row: {len(lines)} of "
             f"{len(tracks)} tracked points" + (" (the longest stretch, frames from 1)"
                                                if lines else ""))

@@ -12,6 +12,8 @@ so the app lists them (the Notes) and ``livesketch track`` prints them.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from livesketch.tracking.runs import true_runs
@@ -28,9 +30,6 @@ def hidden_stretches(visible: np.ndarray, min_frames: int = 1) -> list[tuple[int
     ----------
     visible : ndarray of bool, shape (T,)
     min_frames : int
-    advice : str
-        The note's last words, after "if it is off on frame N,"; ``{frame0}`` in it
-        becomes that frame counted from 0 (as the points file counts).
         Shorter runs are left out.
 
     Returns
@@ -40,6 +39,28 @@ def hidden_stretches(visible: np.ndarray, min_frames: int = 1) -> list[tuple[int
     """
     return [(a, b) for a, b in true_runs(~np.asarray(visible, dtype=bool))
             if b - a >= min_frames]
+
+
+class Lost(NamedTuple):
+    """A track's longest hidden stretch, frames ``start .. stop - 1`` (the first of the
+    longest), with how many stretches that long it has and how many frames in all it is
+    hidden on."""
+
+    start: int
+    stop: int
+    stretches: int
+    hidden: int
+
+
+def longest_stretch(visible: np.ndarray, min_frames: int = LOST_FRAMES) -> Lost | None:
+    """What every lost-point message names (the notes, ``livesketch info``, the status
+    bar after a re-solve): the longest of :func:`hidden_stretches`, or None without one
+    ``min_frames`` long."""
+    runs = hidden_stretches(visible, min_frames)
+    if not runs:
+        return None
+    a, b = max(runs, key=lambda r: r[1] - r[0])  # the first of the longest
+    return Lost(a, b, len(runs), int(np.count_nonzero(~np.asarray(visible, dtype=bool))))
 
 
 #: What the app's note asks the user to do (``livesketch track`` asks for a keyframe).
@@ -56,6 +77,10 @@ def lost_note(label: str, visible: np.ndarray, min_frames: int = LOST_FRAMES,
         How the note names the point ("4", "4 (left paw)").
     visible : ndarray of bool, shape (T,)
     min_frames : int
+    advice : str
+        The note's last words, after "if it is off on frame N,"; ``{frame0}`` in it
+        becomes that frame counted from 0 (as the points file counts). Nothing else in
+        it is read as a placeholder: a path with braces in it stays as it is.
 
     Returns
     -------
@@ -64,14 +89,15 @@ def lost_note(label: str, visible: np.ndarray, min_frames: int = LOST_FRAMES,
         at (0-based: the middle of the longest stretch, where one drag splits it) and
         the longest stretch's length, by which notes are ordered.
     """
-    runs = hidden_stretches(visible, min_frames)
-    if not runs:
+    lost = longest_stretch(visible, min_frames)
+    if lost is None:
         return None
-    a, b = max(runs, key=lambda r: r[1] - r[0])  # the first of the longest
-    others = int(np.count_nonzero(~np.asarray(visible, dtype=bool))) - (b - a)
+    a, b = lost.start, lost.stop
+    others = lost.hidden - (b - a)
     where = f"frame {a + 1}" if b - a == 1 else f"frames {a + 1} to {b}"
     more = f" (and on {others} other frame{'s' if others > 1 else ''})" if others else ""
     middle = (a + b - 1) // 2
     text = (f"control point {label} was not found on {where}{more}, where its place is "
-            f"estimated: if it is off on frame {middle + 1}, {advice.format(frame0=middle)}")
+            f"estimated: if it is off on frame {middle + 1}, "
+            f"{advice.replace('{frame0}', str(middle))}")
     return text, middle, b - a

@@ -78,11 +78,11 @@ def default_width(width: float, height: float, long_side: int = DEFAULT_LONG_SID
     return max(1, round(long_side * width / max(width, height)))
 
 
-
 def _names_only(step) -> bool:
     """Whether an undo step only renames points (it changes nothing of the animation)."""
     commands = getattr(step, "commands", None)
     return bool(commands) and all(isinstance(c, RenamePoint) for c in commands)
+
 
 class _Relay(QObject):
     """Carries the writer thread's progress to the UI thread (queued signal)."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 from PySide6.QtCore import QObject, QSize, Qt, QTimer, Signal
 from PySide6.QtWidgets import (
     QCheckBox,
@@ -147,21 +148,56 @@ class FrameSlider(QSlider):
     reach a frame by tapping it; the handle still drags as usual.
     """
 
+    def _rects(self):
+        """The groove and the handle as this slider's style draws them, and whether
+        values run right to left."""
+        option = QStyleOptionSlider()
+        self.initStyleOption(option)
+        style, cc = self.style(), QStyle.ComplexControl.CC_Slider
+        return (style.subControlRect(cc, option, QStyle.SubControl.SC_SliderGroove, self),
+                style.subControlRect(cc, option, QStyle.SubControl.SC_SliderHandle, self),
+                option.upsideDown)
+
+    def travel(self) -> tuple[float, int, int, bool]:
+        """Where the handle's centre goes: (its x at the start of the groove, the span
+        it travels in px, the handle's width, values right to left). The handle's centre
+        travels from half a handle in to half a handle short of the groove's ends."""
+        groove, handle, upside = self._rects()
+        return (groove.x() + handle.width() / 2, max(1, groove.width() - handle.width()),
+                handle.width(), upside)
+
+    def value_x(self, value: int, travel=None) -> float:
+        """This slider's x of the handle's centre at ``value`` (Qt's own mapping, so a
+        mark drawn there sits under the handle); ``travel`` from :meth:`travel`."""
+        x0, span, _, upside = travel or self.travel()
+        return x0 + QStyle.sliderPositionFromValue(self.minimum(), self.maximum(), value,
+                                                   span, upside)
+
+    def value_xs(self, values: np.ndarray, travel=None) -> np.ndarray:
+        """:meth:`value_x` of many values at once, (N,) float: QStyle's
+        ``sliderPositionFromValue`` rounding (p * span / range, halves up), in numpy,
+        because a paint of 10,000 frames calling it per frame spent its time in calls."""
+        x0, span, _, upside = travel or self.travel()
+        lo, hi = self.minimum(), self.maximum()
+        values = np.asarray(values, dtype=np.int64)
+        if hi <= lo:
+            return np.full(len(values), float(x0))
+        p = np.clip(values, lo, hi) - lo
+        if upside:
+            p = (hi - lo) - p
+        return x0 + (2 * p * span + (hi - lo)) // (2 * (hi - lo))
+
+    def value_at(self, x: float, travel=None) -> int:
+        """The value whose handle centre is nearest this slider's x (clamped)."""
+        x0, span, _, upside = travel or self.travel()
+        return QStyle.sliderValueFromPosition(self.minimum(), self.maximum(), round(x - x0),
+                                              span, upside)
+
     def mousePressEvent(self, event) -> None:  # noqa: N802 - Qt's name
         if event.button() == Qt.MouseButton.LeftButton and self.maximum() > self.minimum():
-            option = QStyleOptionSlider()
-            self.initStyleOption(option)
-            style = self.style()
-            cc = QStyle.ComplexControl.CC_Slider
-            handle = style.subControlRect(cc, option, QStyle.SubControl.SC_SliderHandle, self)
+            _, handle, _ = self._rects()
             if not handle.contains(event.position().toPoint()):
-                groove = style.subControlRect(cc, option, QStyle.SubControl.SC_SliderGroove,
-                                              self)
-                # The handle's centre travels from half a handle in to half a handle short.
-                x = event.position().x() - groove.x() - handle.width() / 2
-                span = max(1, groove.width() - handle.width())
-                self.setValue(QStyle.sliderValueFromPosition(
-                    self.minimum(), self.maximum(), round(x), span, option.upsideDown))
+                self.setValue(self.value_at(event.position().x()))
         # The handle is under the pointer now: the press goes on as a drag of it.
         super().mousePressEvent(event)
 

@@ -10,12 +10,17 @@ line up; a press on the strip goes to the frame under it, as a press on the slid
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from PySide6.QtCore import QPoint, QRectF, Qt, Signal
 from PySide6.QtGui import QColor, QPainter
-from PySide6.QtWidgets import QSlider, QStyle, QStyleOptionSlider, QWidget
+from PySide6.QtWidgets import QWidget
 
 from livesketch.ui.frame_marks import FrameMarks
+
+if TYPE_CHECKING:  # the timeline holds both: no import of it at run time
+    from livesketch.ui.timeline import FrameSlider
 
 #: Not found: the lost-point notes' orange, its opacity growing with the share of points.
 HIDDEN = QColor(230, 120, 20)
@@ -24,11 +29,12 @@ STRIP_HEIGHT = 10
 
 
 class TrackStrip(QWidget):
-    """Paints :class:`FrameMarks` aligned with ``slider``'s frames."""
+    """Paints :class:`FrameMarks` aligned with ``slider``'s frames
+    (:meth:`FrameSlider.value_x`)."""
 
     frame_chosen = Signal(int)
 
-    def __init__(self, slider: QSlider, parent: QWidget | None = None) -> None:
+    def __init__(self, slider: FrameSlider, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.slider = slider
         self.marks = FrameMarks(np.zeros(0), (), 0)
@@ -57,69 +63,53 @@ class TrackStrip(QWidget):
                    "a point is not found, K / J to the next / previous keyframe.")
         self.setToolTip(tip)
 
-    def frame_span(self) -> tuple[float, float]:
-        """Strip x of the handle's centre on the first and on the last frame."""
-        option = QStyleOptionSlider()
-        option.initFrom(self.slider)
-        option.orientation = self.slider.orientation()
-        option.minimum, option.maximum = self.slider.minimum(), self.slider.maximum()
-        option.sliderPosition = option.sliderValue = self.slider.value()
-        style = self.slider.style()
-        cc = QStyle.ComplexControl.CC_Slider
-        groove = style.subControlRect(cc, option, QStyle.SubControl.SC_SliderGroove,
-                                      self.slider)
-        handle = style.subControlRect(cc, option, QStyle.SubControl.SC_SliderHandle,
-                                      self.slider)
-        # The handle's centre travels from half a handle in to half a handle short.
-        first = groove.x() + handle.width() / 2
-        last = groove.x() + groove.width() - handle.width() / 2
-        offset = self.mapFromGlobal(self.slider.mapToGlobal(QPoint(0, 0))).x()
-        return first + offset, last + offset
+    def _offset(self) -> float:
+        """Strip x of the slider's x = 0 (they share a column, maybe not an origin)."""
+        return float(self.mapFromGlobal(self.slider.mapToGlobal(QPoint(0, 0))).x())
 
     def frame_x(self, frame: int) -> float:
-        """Strip x of ``frame``'s centre."""
-        return self._x(frame, *self.frame_span())
-
-    def _x(self, frame: int, first: float, last: float) -> float:
-        n = len(self.marks.hidden)
-        return first if n < 2 else first + (last - first) * frame / (n - 1)
+        """Strip x of ``frame``'s centre: under the slider handle's centre there."""
+        return self.slider.value_x(frame) + self._offset()
 
     def frame_at(self, x: float) -> int:
         """The frame whose centre is nearest strip x (clamped to the clip)."""
-        n = len(self.marks.hidden)
-        if n < 2:
-            return 0
-        first, last = self.frame_span()
-        return int(np.clip(round((x - first) / max(1e-6, last - first) * (n - 1)), 0, n - 1))
+        return self.slider.value_at(x - self._offset())
 
     def paintEvent(self, event) -> None:  # noqa: N802 - Qt's name
         hidden = self.marks.hidden
         n = len(hidden)
         if n == 0:
             return
+        # The style's rectangles once per paint, and every frame's x in one numpy call.
+        travel, offset = self.slider.travel(), self._offset()
+        _, span, handle_width, _ = travel
+        xs = self.slider.value_xs(np.arange(n), travel) + offset  # (n,)
+        # A frame's cell spans half-way to its neighbours; a one-frame clip's is the
+        # handle's width.
+        cell = span / (n - 1) if n > 1 else float(handle_width)
+        if cell < 1:
+            # More frames than pixels: each pixel column shows the most hidden of its
+            # frames, so a paint costs the strip's width, not the clip's length.
+            cols = np.floor(xs)
+            firsts = np.flatnonzero(np.r_[True, np.diff(cols) != 0])
+            shares = np.maximum.reduceat(hidden, firsts)
+            lefts = cols[firsts]
+            rights = lefts + 1
+        else:
+            shares, lefts, rights = hidden, xs - cell / 2, xs + cell / 2
         painter = QPainter(self)
-        first, last = self.frame_span()  # once: style queries cost (10,000 frames)
-        # A frame's cell spans half-way to its neighbours; a one-frame clip gets a
-        # handle-wide cell where its one frame sits.
-        cell = (last - first) / (n - 1) if n > 1 else 2 * max(1.0, first - self._left())
         h = self.height()
-        # One rectangle per run of equal shares: a long clip paints its bands, not frames.
-        change = np.flatnonzero(np.diff(hidden)) + 1
-        for a, b in zip(np.r_[0, change], np.r_[change, n], strict=True):
-            if hidden[a] <= 0:
+        # One rectangle per run of equal shares: bands, not frames.
+        change = np.flatnonzero(np.diff(shares)) + 1
+        for a, b in zip(np.r_[0, change], np.r_[change, len(shares)], strict=True):
+            if shares[a] <= 0:
                 continue
             colour = QColor(HIDDEN)
-            colour.setAlphaF(0.35 + 0.65 * float(hidden[a]))
-            x0 = self._x(int(a), first, last) - cell / 2
-            x1 = self._x(int(b) - 1, first, last) + cell / 2
-            painter.fillRect(QRectF(x0, 2, x1 - x0, h - 4), colour)
+            colour.setAlphaF(0.35 + 0.65 * float(shares[a]))
+            painter.fillRect(QRectF(lefts[a], 2, rights[b - 1] - lefts[a], h - 4), colour)
         for f in self.marks.keyframes:
-            painter.fillRect(QRectF(self._x(f, first, last) - 1.5, 0, 3, h), KEYFRAME)
+            painter.fillRect(QRectF(xs[f] - 1.5, 0, 3, h), KEYFRAME)
         painter.end()
-
-    def _left(self) -> float:
-        """Strip x of the slider groove's left end."""
-        return float(self.mapFromGlobal(self.slider.mapToGlobal(QPoint(0, 0))).x())
 
     def mousePressEvent(self, event) -> None:  # noqa: N802 - Qt's name
         if event.button() == Qt.MouseButton.LeftButton and len(self.marks.hidden):

@@ -27,7 +27,7 @@ from livesketch.core.errors import LiveSketchError
 from livesketch.core.model import Motion
 from livesketch.pipeline import fold_item, lost_items, needs_tracking, stale_tracks
 from livesketch.tracking.frame_cache import to_gray
-from livesketch.tracking.lost import LOST_FRAMES, hidden_stretches
+from livesketch.tracking.lost import longest_stretch
 from livesketch.tracking.params import TrackerParams
 from livesketch.tracking.trackability import smooth_hint, smooth_points
 from livesketch.ui.notes import TRACKING, shown_notes
@@ -173,13 +173,12 @@ class PointWorkflow(QObject):
         point = next((p for p in motion.points if p.id == point_ids[0]), None)
         if point is None or point.track is None:
             return ""
-        runs = hidden_stretches(point.track.visible, LOST_FRAMES)
-        if not runs:
+        lost = longest_stretch(point.track.visible)
+        if lost is None:
             return ""
-        a, b = max(runs, key=lambda r: r[1] - r[0])
-        more = ", and on others" if len(runs) > 1 else ""
-        return (f" It is still not found on frames {a + 1} to {b}{more} (N and Shift+N go "
-                "to each such stretch).")
+        more = ", and on others" if lost.stretches > 1 else ""
+        return (f" It is still not found on frames {lost.start + 1} to {lost.stop}{more} "
+                "(N and Shift+N go to each such stretch).")
 
     def _smooth_hint(self, label: str, frame: int, x: float, y: float) -> str:
         """The warning for a click on a smooth patch of the frame ("" elsewhere)."""
